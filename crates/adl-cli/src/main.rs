@@ -1,0 +1,63 @@
+//! The `adl` command line: thin glue over `adl-pipeline`. Run it through `cargo xtask <command>`,
+//! which checks build prerequisites first and always runs optimised code.
+//!
+//! Errors are printed on one line to stderr (`error: ...`) with a non-zero exit code.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod gen_data;
+mod plan;
+mod sim_report;
+mod train;
+
+/// Act, Delegate or Learn: plan which tasks a robot should act on, delegate to a human, or learn
+/// from a demonstration.
+#[derive(Parser)]
+#[command(name = "adl", version, about, long_about = None, arg_required_else_help = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Plan a task sequence from a problem file (costs, success probabilities, transfer table).
+    Plan(plan::Args),
+    /// Benchmark the planner: ADL MIP and exact search solve times on random instances.
+    BenchPlan(plan::BenchArgs),
+    /// Learn skills for sampled block-insertion tasks, run every skill on every task, report.
+    SimReport(sim_report::Args),
+    /// Benchmark simulator rollouts (milliseconds per rollout, steps per second).
+    BenchSim(sim_report::BenchArgs),
+    /// Algorithm 1: write labelled (train task, test task) pairs for the precondition model.
+    GenData(gen_data::Args),
+    /// Join the shards of a sharded `gen-data` run into one data set.
+    Merge(gen_data::MergeArgs),
+    /// Train the precondition model on a gen-data output directory.
+    Train(train::Args),
+    /// Benchmark precondition model training time and inference throughput.
+    BenchTrain(train::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Plan(args) => plan::run(args),
+        Command::BenchPlan(args) => plan::bench(args),
+        Command::SimReport(args) => sim_report::run(args),
+        Command::BenchSim(args) => sim_report::bench(args),
+        Command::GenData(args) => gen_data::run(args),
+        Command::Merge(args) => gen_data::merge(args),
+        Command::Train(args) => train::run(args),
+        Command::BenchTrain(args) => train::bench(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

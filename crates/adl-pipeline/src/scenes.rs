@@ -1,0 +1,1 @@
+//! Loading the block-insertion scenes (`scenes/*.toml`) from disk. Placeholder.

@@ -1,0 +1,1 @@
+//! `sim-report`: learn skills on sampled tasks, cross-evaluate, summarise. Placeholder.

@@ -1,0 +1,1 @@
+//! Training the precondition model from a data set directory. Placeholder.

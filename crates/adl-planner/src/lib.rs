@@ -1,0 +1,1 @@
+//! adl-planner: placeholder, filled in below.

@@ -1,0 +1,1 @@
+//! adl-precond: placeholder, filled in below.

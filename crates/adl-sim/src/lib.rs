@@ -1,0 +1,1 @@
+//! adl-sim: placeholder, filled in below.

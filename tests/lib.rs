@@ -1,0 +1,1 @@
+//! End-to-end tests of the `adl` binary live in `tests/e2e_*.rs`; this library is empty.
