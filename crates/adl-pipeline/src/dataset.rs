@@ -100,16 +100,26 @@ pub struct Manifest {
     pub adl_version: String,
     /// Domain configuration, as the domain serializes it (e.g. simulator and learner settings).
     pub domain_config: serde_json::Value,
-    /// Wall-clock time of the whole run in seconds (sum over shards for merged data sets).
-    pub wall_clock_s: f64,
-    /// Seconds spent learning skills (summed over worker threads).
-    pub learn_cpu_s: f64,
-    /// Seconds spent evaluating skills (summed over worker threads).
-    pub evaluate_cpu_s: f64,
-    /// Number of skill executions (rollouts) performed, own-task checks included.
-    pub n_rollouts: u64,
     /// Summary statistics.
     pub summary: Summary,
+    /// How long the run took. The only part of a data set that differs between two runs with
+    /// the same parameters (every other file and field is identical byte for byte).
+    pub run: RunInfo,
+}
+
+/// Timing of a gen-data run (not part of the data set's identity).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunInfo {
+    /// Wall-clock seconds of the run (summed over shards for a merged data set).
+    pub wall_clock_s: f64,
+    /// Seconds spent in skill learning, summed over iterations (they overlap in parallel runs).
+    pub learn_s: f64,
+    /// Seconds spent evaluating skills, summed over iterations (they overlap in parallel runs).
+    pub evaluate_s: f64,
+    /// Number of skill executions (rollouts), own-task checks included.
+    pub n_rollouts: u64,
+    /// Rollouts per wall-clock second.
+    pub rollouts_per_s: f64,
 }
 
 /// A loaded data set: the manifest and the pairs.
@@ -119,7 +129,8 @@ pub struct Dataset {
     pub manifest: Manifest,
     /// The pairs, in file order (by `train_idx`, then test task order).
     pub pairs: Vec<PairRecord>,
-    /// SHA-256 of `manifest.json` and `pairs.csv`, hex: identifies the data set a model saw.
+    /// SHA-256 of `pairs.csv`, `tasks.json` and `skills.json`, hex: identifies the data set a
+    /// model saw (timings in the manifest do not change it).
     pub hash: String,
 }
 
@@ -141,8 +152,9 @@ impl Dataset {
         let csv_bytes = std::fs::read(&pairs_path).with_context(|| format!("cannot read {}", pairs_path.display()))?;
         let pairs = parse_pairs_csv(&csv_bytes, &manifest.feature_names)
             .with_context(|| format!("malformed {}", pairs_path.display()))?;
-        let manifest_bytes = std::fs::read(&manifest_path)?;
-        let hash = sha256_hex(&[&manifest_bytes, &csv_bytes]);
+        let tasks = std::fs::read(dir.join(TASKS_FILE)).with_context(|| format!("cannot read {}", dir.join(TASKS_FILE).display()))?;
+        let skills = std::fs::read(dir.join(SKILLS_FILE)).with_context(|| format!("cannot read {}", dir.join(SKILLS_FILE).display()))?;
+        let hash = sha256_hex(&[&csv_bytes, &tasks, &skills]);
         Ok(Self { manifest, pairs, hash })
     }
 }

@@ -4,9 +4,13 @@
 //! `adl-precond`, `adl-planner`) are pure; this crate reads scenes and data sets, runs the engines
 //! and writes results atomically (write a temporary file, then rename).
 
+pub mod algorithm1;
 pub mod dataset;
+pub mod domains;
 pub mod fsutil;
+pub mod gen_data;
 pub mod plot;
+pub mod progress;
 pub mod scenes;
 pub mod sim_report;
 pub mod train;

@@ -1,0 +1,265 @@
+//! Algorithm 1 of the paper, `GetTrainingData(m, n)`, generic over any [`Domain`].
+//!
+//! ```text
+//! procedure GetTrainingData(m, n)
+//!     X <- {}, Y <- {}
+//!     S <- sample m tasks from D
+//!     for i in 1..n
+//!         sample tau from D
+//!         pi <- learn policy for tau
+//!         for tau' in S
+//!             x <- (tau, tau');  y <- evaluate pi on tau'
+//!             X.insert(x), Y.insert(y)
+//!     return X, Y
+//! ```
+//!
+//! Each outer iteration is independent given its index, which is what makes the loop parallel,
+//! resumable and shardable: iteration `i` draws its training task, its learning seed and the
+//! execution noise of every trial from seeds derived from `(seed, i, ...)` alone
+//! ([`adl_domain::derive_seed`]). "Evaluate" runs the skill `trials` times on tau', each with
+//! fresh execution noise, and keeps the number of successes, so both a binary label and a
+//! success rate are available.
+
+use std::time::Instant;
+
+use adl_domain::{Domain, derive_seed};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Parameters of Algorithm 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Params {
+    /// Number of test tasks m (the set S).
+    pub m: usize,
+    /// Number of training tasks n (outer iterations, one learned skill each).
+    pub n: usize,
+    /// Executions of a skill per (skill, test task) pair, each with fresh execution noise.
+    pub trials: u32,
+    /// Base seed; every random choice derives from it.
+    pub seed: u64,
+}
+
+/// Seed streams, one per kind of random choice (first element of the derivation path).
+mod stream {
+    pub const TEST_TASK: u64 = 0;
+    pub const TRAIN_TASK: u64 = 1;
+    pub const LEARN: u64 = 2;
+    pub const EVALUATE: u64 = 3;
+    pub const OWN_TASK: u64 = 4;
+}
+
+/// A task together with what the data set records of it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TaskEntry<T> {
+    /// Stable task id (`Domain::task_id`).
+    pub id: String,
+    /// Task family (`Domain::task_family`).
+    pub family: String,
+    /// Feature vector (`Domain::features`).
+    pub features: Vec<f64>,
+    /// The task itself, as the domain serializes it.
+    pub task: T,
+}
+
+impl<T> TaskEntry<T> {
+    /// Describe `task` with the domain's id, family and features.
+    pub fn new<D: Domain<Task = T>>(domain: &D, task: T) -> Self {
+        Self { id: domain.task_id(&task), family: domain.task_family(&task), features: domain.features(&task), task }
+    }
+}
+
+/// The result of one outer iteration `i` of Algorithm 1.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Iteration<T, S> {
+    /// The iteration index i (0-based).
+    pub train_idx: usize,
+    /// The training task tau.
+    pub train: TaskEntry<T>,
+    /// The skill pi learned for tau.
+    pub skill: S,
+    /// Successes of pi on each test task of S (in S's order), out of `trials`.
+    pub successes: Vec<u32>,
+    /// Successes of pi on its own training task, out of `trials` (a sanity check of learning).
+    pub own_successes: u32,
+    /// Seconds spent learning pi.
+    pub learn_s: f64,
+    /// Seconds spent evaluating pi (all test tasks and the own-task check).
+    pub evaluate_s: f64,
+    /// Skill executions performed in this iteration.
+    pub rollouts: u64,
+}
+
+/// `S <- sample m tasks from D`.
+pub fn sample_test_tasks<D: Domain>(domain: &D, params: &Params) -> Vec<TaskEntry<D::Task>> {
+    (0..params.m)
+        .map(|j| TaskEntry::new(domain, domain.sample_task(derive_seed(params.seed, &[stream::TEST_TASK, j as u64]))))
+        .collect()
+}
+
+/// `y <- evaluate pi on tau'`: the number of successes in `trials` executions, trial `t` with
+/// execution noise from `derive_seed(seed, path ++ [t])`.
+pub fn evaluate<D: Domain>(domain: &D, skill: &D::Skill, task: &D::Task, trials: u32, seed: u64, path: &[u64]) -> u32 {
+    (0..trials)
+        .map(|t| {
+            let mut trial_path = path.to_vec();
+            trial_path.push(t as u64);
+            u32::from(domain.execute(skill, task, derive_seed(seed, &trial_path)))
+        })
+        .sum()
+}
+
+/// One outer iteration: sample tau, learn pi for tau, evaluate pi on every tau' in S.
+pub fn iteration<D: Domain>(domain: &D, params: &Params, test_tasks: &[TaskEntry<D::Task>], i: usize) -> Iteration<D::Task, D::Skill> {
+    let seed = params.seed;
+    let i64 = i as u64;
+    let tau = domain.sample_task(derive_seed(seed, &[stream::TRAIN_TASK, i64]));
+    let started = Instant::now();
+    let pi = domain.learn_skill(&tau, derive_seed(seed, &[stream::LEARN, i64]));
+    let learn_s = started.elapsed().as_secs_f64();
+
+    let started = Instant::now();
+    let successes: Vec<u32> = test_tasks
+        .par_iter()
+        .enumerate()
+        .map(|(j, tau_prime)| evaluate(domain, &pi, &tau_prime.task, params.trials, seed, &[stream::EVALUATE, i64, j as u64]))
+        .collect();
+    let own_successes = evaluate(domain, &pi, &tau, params.trials, seed, &[stream::OWN_TASK, i64]);
+    let evaluate_s = started.elapsed().as_secs_f64();
+
+    Iteration {
+        train_idx: i,
+        train: TaskEntry::new(domain, tau),
+        skill: pi,
+        successes,
+        own_successes,
+        learn_s,
+        evaluate_s,
+        rollouts: (test_tasks.len() as u64 + 1) * params.trials as u64,
+    }
+}
+
+/// `GetTrainingData(m, n)` restricted to the outer iterations `indices` (all of `0..n` for a
+/// whole run; a shard's or the unfinished ones' otherwise). Iterations run in parallel;
+/// `on_done` is called as each finishes (from a worker thread, in any order), and the result is
+/// in the order of `indices` whatever the number of threads.
+pub fn get_training_data<D: Domain>(
+    domain: &D,
+    params: &Params,
+    test_tasks: &[TaskEntry<D::Task>],
+    indices: &[usize],
+    on_done: &(dyn Fn(&Iteration<D::Task, D::Skill>) + Sync),
+) -> Vec<Iteration<D::Task, D::Skill>> {
+    indices
+        .par_iter()
+        .map(|&i| {
+            let it = iteration(domain, params, test_tasks, i);
+            on_done(&it);
+            it
+        })
+        .collect()
+}
+
+#[cfg(test)]
+pub(crate) mod toy {
+    //! A cheap deterministic domain for testing Algorithm 1 and the data set plumbing without
+    //! physics: a task is a point on a 4 x 4 grid, a skill remembers its training point, and an
+    //! execution succeeds with a probability that falls with the distance to it.
+
+    use adl_domain::Domain;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The toy domain.
+    pub struct Toy;
+
+    impl Domain for Toy {
+        type Task = [u8; 2];
+        type Skill = [u8; 2];
+        fn name(&self) -> &str {
+            "toy"
+        }
+        fn feature_names(&self) -> Vec<String> {
+            vec!["x".into(), "y".into()]
+        }
+        fn feature_ranges(&self) -> Vec<(f64, f64)> {
+            vec![(0.0, 3.0), (0.0, 3.0)]
+        }
+        fn sample_task(&self, seed: u64) -> [u8; 2] {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            [rng.random_range(0..4), rng.random_range(0..4)]
+        }
+        fn task_id(&self, t: &[u8; 2]) -> String {
+            format!("p{}{}", t[0], t[1])
+        }
+        fn task_family(&self, t: &[u8; 2]) -> String {
+            format!("row{}", t[0])
+        }
+        fn features(&self, t: &[u8; 2]) -> Vec<f64> {
+            vec![t[0] as f64, t[1] as f64]
+        }
+        fn learn_skill(&self, t: &[u8; 2], _seed: u64) -> [u8; 2] {
+            *t
+        }
+        fn execute(&self, s: &[u8; 2], t: &[u8; 2], seed: u64) -> bool {
+            let d = (s[0] as i32 - t[0] as i32).abs() + (s[1] as i32 - t[1] as i32).abs();
+            ChaCha8Rng::seed_from_u64(seed).random::<f64>() < 0.9 / (1.0 + d as f64)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::toy::Toy;
+    use super::*;
+
+    fn run(threads: usize, params: &Params) -> Vec<Iteration<[u8; 2], [u8; 2]>> {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let s = sample_test_tasks(&Toy, params);
+            let idx: Vec<usize> = (0..params.n).collect();
+            get_training_data(&Toy, params, &s, &idx, &|_| {})
+        })
+    }
+
+    fn strip_timing(mut its: Vec<Iteration<[u8; 2], [u8; 2]>>) -> Vec<Iteration<[u8; 2], [u8; 2]>> {
+        for it in &mut its {
+            it.learn_s = 0.0;
+            it.evaluate_s = 0.0;
+        }
+        its
+    }
+
+    #[test]
+    fn same_seed_same_outcomes_for_any_thread_count() {
+        let params = Params { m: 7, n: 9, trials: 5, seed: 3 };
+        let one = strip_timing(run(1, &params));
+        assert_eq!(one, strip_timing(run(2, &params)));
+        assert_eq!(one, strip_timing(run(4, &params)));
+        assert_eq!(one.len(), 9);
+        assert!(one.iter().all(|it| it.successes.len() == 7 && it.rollouts == 8 * 5));
+        // Another seed gives another data set.
+        assert_ne!(one, strip_timing(run(1, &Params { seed: 4, ..params })));
+    }
+
+    #[test]
+    fn an_iteration_depends_only_on_its_index() {
+        let params = Params { m: 5, n: 6, trials: 4, seed: 11 };
+        let s = sample_test_tasks(&Toy, &params);
+        let all = strip_timing(get_training_data(&Toy, &params, &s, &[0, 1, 2, 3, 4, 5], &|_| {}));
+        let some = strip_timing(get_training_data(&Toy, &params, &s, &[4, 1], &|_| {}));
+        assert_eq!(some, vec![all[4].clone(), all[1].clone()]);
+    }
+
+    #[test]
+    fn own_task_outcome_reflects_the_domain() {
+        // In the toy domain a skill succeeds on its own task with probability 0.9 and on the far
+        // corner with 0.9 / 7: over many trials the own-task rate must be clearly higher.
+        let params = Params { m: 1, n: 1, trials: 400, seed: 5 };
+        let it = iteration(&Toy, &params, &[TaskEntry::new(&Toy, [3, 3])], 0);
+        let own = it.own_successes as f64 / 400.0;
+        assert!((own - 0.9).abs() < 0.06, "own-task success {own}");
+        if it.train.task != [3, 3] {
+            assert!(it.successes[0] < it.own_successes);
+        }
+    }
+}

@@ -1,0 +1,518 @@
+//! `gen-data`: run Algorithm 1 into a data set directory, resumably and shardably.
+//!
+//! Layout of an output directory while a run is under way:
+//! - `progress/header.json`: the run's parameters, domain configuration and the test tasks S.
+//!   A rerun with other parameters into the same directory is refused.
+//! - `progress/iter-NNNNN.json`: one file per finished outer iteration (training task, skill,
+//!   outcomes), written atomically the moment it finishes. Killing the job loses at most the
+//!   iterations that were running; rerunning the same command skips the finished ones.
+//! - `progress/shard-I-of-K.json`: written when shard I of K has finished (wall time of it).
+//!
+//! When every iteration is present (a one-machine run, or [`merge`] over the shards' directories),
+//! the data set files of [`crate::dataset`] are assembled from the progress files alone; they
+//! depend only on the parameters, never on thread count, sharding or interruptions.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use adl_domain::Domain;
+use anyhow::{Context, Result, bail, ensure};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::algorithm1::{self, Iteration, Params, TaskEntry};
+use crate::dataset::{self, FORMAT_VERSION, Manifest, PairRecord, RunInfo, Summary};
+use crate::fsutil;
+use crate::progress::Progress;
+
+/// Default number of test tasks m (see the README for why).
+pub const DEFAULT_M: usize = 64;
+/// Default number of training tasks n (learned skills).
+pub const DEFAULT_N: usize = 64;
+/// Default executions per pair.
+pub const DEFAULT_TRIALS: u32 = 10;
+/// Default base seed.
+pub const DEFAULT_SEED: u64 = 1;
+
+/// Which part of the outer loop this machine runs: iterations `i` with `i % count == index`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 0-based shard index.
+    pub index: usize,
+    /// Number of shards k.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole loop on one machine.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// Parse `I/K` (0-based I, 0 <= I < K).
+    pub fn parse(text: &str) -> Result<Self> {
+        let (i, k) = text.split_once('/').with_context(|| format!("shard {text:?} is not of the form I/K (e.g. 0/4)"))?;
+        let index: usize = i.trim().parse().with_context(|| format!("shard index {i:?} is not a number"))?;
+        let count: usize = k.trim().parse().with_context(|| format!("shard count {k:?} is not a number"))?;
+        ensure!(count >= 1, "shard count must be at least 1");
+        ensure!(index < count, "shard index {index} is out of range for {count} shards (0..={})", count - 1);
+        Ok(Self { index, count })
+    }
+
+    /// Whether outer iteration `i` belongs to this shard.
+    pub fn contains(&self, i: usize) -> bool {
+        i % self.count == self.index
+    }
+}
+
+/// Options of a gen-data run.
+#[derive(Clone, Debug)]
+pub struct GenDataOptions {
+    /// Algorithm 1 parameters.
+    pub params: Params,
+    /// Output directory.
+    pub out: PathBuf,
+    /// The part of the outer loop to run.
+    pub shard: Shard,
+    /// Worker threads (`None`: one per core). Results do not depend on it.
+    pub threads: Option<usize>,
+}
+
+/// What a run did.
+#[derive(Clone, Debug)]
+pub struct GenDataOutcome {
+    /// Iterations computed by this invocation.
+    pub computed: usize,
+    /// Iterations found finished from an earlier invocation.
+    pub resumed: usize,
+    /// The manifest, when the data set was assembled (one shard, or the last missing piece).
+    pub manifest: Option<Manifest>,
+}
+
+/// `progress/header.json`: everything that identifies a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct Header {
+    format_version: u32,
+    domain: String,
+    domain_config: Value,
+    feature_names: Vec<String>,
+    feature_ranges: Vec<(f64, f64)>,
+    params: Params,
+    adl_version: String,
+    test_tasks: Vec<TaskEntry<Value>>,
+}
+
+/// `progress/shard-I-of-K.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct ShardDone {
+    shard: Shard,
+    wall_clock_s: f64,
+}
+
+fn progress_dir(out: &Path) -> PathBuf {
+    out.join("progress")
+}
+
+fn iteration_path(out: &Path, i: usize) -> PathBuf {
+    progress_dir(out).join(format!("iter-{i:05}.json"))
+}
+
+fn shard_path(out: &Path, shard: Shard) -> PathBuf {
+    progress_dir(out).join(format!("shard-{}-of-{}.json", shard.index, shard.count))
+}
+
+/// Check Algorithm 1's parameters.
+pub fn validate_params(params: &Params) -> Result<()> {
+    ensure!(params.m > 0, "--m must be at least 1 (the number of test tasks)");
+    ensure!(params.n > 0, "--n must be at least 1 (the number of training tasks)");
+    ensure!(params.trials > 0, "--trials must be at least 1");
+    Ok(())
+}
+
+/// Run (or resume) Algorithm 1 for `domain` into `options.out`.
+pub fn gen_data<D: Domain>(domain: &D, domain_config: Value, options: &GenDataOptions) -> Result<GenDataOutcome> {
+    let started = Instant::now();
+    let params = options.params;
+    validate_params(&params)?;
+    ensure!(
+        options.shard.count <= params.n,
+        "{} shards for n = {} training tasks would leave shards empty",
+        options.shard.count,
+        params.n
+    );
+    if let Some(t) = options.threads {
+        ensure!(t >= 1, "--threads must be at least 1");
+    }
+    let out = &options.out;
+    std::fs::create_dir_all(progress_dir(out)).with_context(|| format!("cannot create output directory {}", out.display()))?;
+    // Fail early (before hours of work) if the directory is not writable.
+    fsutil::write_atomic(&progress_dir(out).join(".writable"), b"")
+        .with_context(|| format!("output directory {} is not writable", out.display()))?;
+
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads.unwrap_or(0))
+        .build()
+        .context("cannot start worker threads")?;
+
+    pool.install(|| {
+        let test_tasks = algorithm1::sample_test_tasks(domain, &params);
+        let header = Header {
+            format_version: FORMAT_VERSION,
+            domain: domain.name().to_string(),
+            domain_config,
+            feature_names: domain.feature_names(),
+            feature_ranges: domain.feature_ranges(),
+            params,
+            adl_version: env!("CARGO_PKG_VERSION").to_string(),
+            test_tasks: test_tasks.iter().map(to_value_entry).collect::<Result<_>>()?,
+        };
+        check_or_write_header(out, &header)?;
+
+        let mine: Vec<usize> = (0..params.n).filter(|&i| options.shard.contains(i)).collect();
+        let finished = finished_iterations(out, params.n)?;
+        let todo: Vec<usize> = mine.iter().copied().filter(|i| !finished.contains(i)).collect();
+        let resumed = mine.len() - todo.len();
+
+        let progress = Progress::new("gen-data: skills", mine.len() as u64);
+        progress.inc(resumed as u64);
+        if resumed > 0 {
+            progress.println(&format!("gen-data: resuming, {resumed} of {} skills already finished", mine.len()));
+        }
+        let write_error = std::sync::Mutex::new(None);
+        let on_done = |it: &Iteration<D::Task, D::Skill>| {
+            let result = to_value_iteration(it).and_then(|record| fsutil::write_json(&iteration_path(out, it.train_idx), &record));
+            if let Err(e) = result {
+                write_error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+            }
+            progress.inc(1);
+        };
+        algorithm1::get_training_data(domain, &params, &test_tasks, &todo, &on_done);
+        progress.finish();
+        if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+            return Err(e);
+        }
+        let previous = std::fs::read(shard_path(out, options.shard))
+            .ok()
+            .and_then(|b| serde_json::from_slice::<ShardDone>(&b).ok())
+            .map_or(0.0, |d| d.wall_clock_s);
+        let wall = if todo.is_empty() { previous } else { previous + started.elapsed().as_secs_f64() };
+        fsutil::write_json(&shard_path(out, options.shard), &ShardDone { shard: options.shard, wall_clock_s: wall })?;
+
+        let manifest = if finished_iterations(out, params.n)?.len() == params.n {
+            Some(assemble(out, &[out.clone()])?)
+        } else {
+            None
+        };
+        Ok(GenDataOutcome { computed: todo.len(), resumed, manifest })
+    })
+}
+
+/// Join the progress of shard directories into a complete data set in `out` (which may be one of
+/// them). The result is identical to a one-machine run with the same parameters.
+pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<Manifest> {
+    ensure!(!shard_dirs.is_empty(), "merge needs at least one shard directory");
+    let header = read_header(&shard_dirs[0])?;
+    for dir in &shard_dirs[1..] {
+        let other = read_header(dir)?;
+        ensure!(
+            other == header,
+            "{} and {} are shards of different runs (parameters or domain differ)",
+            shard_dirs[0].display(),
+            dir.display()
+        );
+    }
+    std::fs::create_dir_all(progress_dir(out)).with_context(|| format!("cannot create {}", out.display()))?;
+    if !shard_dirs.iter().any(|d| same_dir(d, out)) {
+        check_or_write_header(out, &header)?;
+    }
+    assemble(out, shard_dirs)
+}
+
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    }
+}
+
+fn to_value_entry<T: Serialize>(e: &TaskEntry<T>) -> Result<TaskEntry<Value>> {
+    Ok(TaskEntry { id: e.id.clone(), family: e.family.clone(), features: e.features.clone(), task: serde_json::to_value(&e.task)? })
+}
+
+fn to_value_iteration<T: Serialize, S: Serialize>(it: &Iteration<T, S>) -> Result<Iteration<Value, Value>> {
+    Ok(Iteration {
+        train_idx: it.train_idx,
+        train: to_value_entry(&it.train)?,
+        skill: serde_json::to_value(&it.skill)?,
+        successes: it.successes.clone(),
+        own_successes: it.own_successes,
+        learn_s: it.learn_s,
+        evaluate_s: it.evaluate_s,
+        rollouts: it.rollouts,
+    })
+}
+
+fn read_header(dir: &Path) -> Result<Header> {
+    let path = progress_dir(dir).join("header.json");
+    ensure!(path.is_file(), "{} holds no gen-data run (no progress/header.json)", dir.display());
+    fsutil::read_json(&path)
+}
+
+fn check_or_write_header(out: &Path, header: &Header) -> Result<()> {
+    let path = progress_dir(out).join("header.json");
+    if path.is_file() {
+        let existing = read_header(out)?;
+        if &existing != header {
+            bail!(
+                "{} holds a run with other parameters or another domain configuration; use another --out or delete it",
+                out.display()
+            );
+        }
+        Ok(())
+    } else {
+        fsutil::write_json(&path, header)
+    }
+}
+
+/// Indices of iterations whose progress file exists and parses.
+fn finished_iterations(out: &Path, n: usize) -> Result<BTreeSet<usize>> {
+    let mut done = BTreeSet::new();
+    for i in 0..n {
+        let path = iteration_path(out, i);
+        if path.is_file() {
+            let it: Iteration<Value, Value> = fsutil::read_json(&path)?;
+            ensure!(it.train_idx == i, "{} records iteration {} (expected {i})", path.display(), it.train_idx);
+            done.insert(i);
+        }
+    }
+    Ok(done)
+}
+
+/// Assemble the data set files in `out` from the progress of `dirs`.
+fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
+    let header = read_header(&dirs[0])?;
+    let params = header.params;
+    let mut iterations: BTreeMap<usize, Iteration<Value, Value>> = BTreeMap::new();
+    let mut wall_clock_s = 0.0;
+    for dir in dirs {
+        for i in 0..params.n {
+            let path = iteration_path(dir, i);
+            if path.is_file() && !iterations.contains_key(&i) {
+                iterations.insert(i, fsutil::read_json(&path)?);
+            }
+        }
+        if let Ok(entries) = std::fs::read_dir(progress_dir(dir)) {
+            for entry in entries.flatten() {
+                if entry.file_name().to_string_lossy().starts_with("shard-") {
+                    let done: ShardDone = fsutil::read_json(&entry.path())?;
+                    wall_clock_s += done.wall_clock_s;
+                }
+            }
+        }
+    }
+    let missing: Vec<usize> = (0..params.n).filter(|i| !iterations.contains_key(i)).collect();
+    if !missing.is_empty() {
+        let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
+        bail!(
+            "{} of {} skills are missing (iterations {}{}); run the missing shards first",
+            missing.len(),
+            params.n,
+            shown.join(", "),
+            if missing.len() > 10 { ", ..." } else { "" }
+        );
+    }
+    let iterations: Vec<Iteration<Value, Value>> = iterations.into_values().collect();
+
+    let mut pairs = Vec::with_capacity(params.n * params.m);
+    for it in &iterations {
+        ensure!(it.successes.len() == params.m, "iteration {} has {} outcomes for m = {}", it.train_idx, it.successes.len(), params.m);
+        for (tau_prime, &successes) in header.test_tasks.iter().zip(&it.successes) {
+            pairs.push(PairRecord {
+                train_idx: it.train_idx,
+                train_task: it.train.id.clone(),
+                test_task: tau_prime.id.clone(),
+                train_features: it.train.features.clone(),
+                test_features: tau_prime.features.clone(),
+                trials: params.trials,
+                successes,
+            });
+        }
+    }
+    let summary = summarize(&header, &iterations, &pairs);
+    let run = RunInfo {
+        wall_clock_s,
+        learn_s: iterations.iter().map(|it| it.learn_s).sum(),
+        evaluate_s: iterations.iter().map(|it| it.evaluate_s).sum(),
+        n_rollouts: iterations.iter().map(|it| it.rollouts).sum(),
+        rollouts_per_s: if wall_clock_s > 0.0 { iterations.iter().map(|it| it.rollouts).sum::<u64>() as f64 / wall_clock_s } else { 0.0 },
+    };
+    let manifest = Manifest {
+        format_version: FORMAT_VERSION,
+        domain: header.domain.clone(),
+        feature_names: header.feature_names.clone(),
+        feature_ranges: header.feature_ranges.clone(),
+        m: params.m,
+        n: params.n,
+        trials: params.trials,
+        seed: params.seed,
+        adl_version: header.adl_version.clone(),
+        domain_config: header.domain_config.clone(),
+        summary,
+        run,
+    };
+
+    #[derive(Serialize)]
+    struct Tasks<'a> {
+        test: &'a [TaskEntry<Value>],
+        train: Vec<&'a TaskEntry<Value>>,
+    }
+    #[derive(Serialize)]
+    struct SkillEntry<'a> {
+        train_idx: usize,
+        train_task: &'a str,
+        skill: &'a Value,
+    }
+    let tasks = Tasks { test: &header.test_tasks, train: iterations.iter().map(|it| &it.train).collect() };
+    let skills: Vec<SkillEntry> =
+        iterations.iter().map(|it| SkillEntry { train_idx: it.train_idx, train_task: &it.train.id, skill: &it.skill }).collect();
+    fsutil::write_atomic(&out.join(dataset::PAIRS_FILE), &dataset::pairs_to_csv(&header.feature_names, &pairs)?)?;
+    fsutil::write_json(&out.join(dataset::TASKS_FILE), &tasks)?;
+    fsutil::write_json(&out.join(dataset::SKILLS_FILE), &skills)?;
+    // Last: a directory with a manifest is a complete data set.
+    fsutil::write_json(&out.join(dataset::MANIFEST_FILE), &manifest)?;
+    Ok(manifest)
+}
+
+fn summarize(header: &Header, iterations: &[Iteration<Value, Value>], pairs: &[PairRecord]) -> Summary {
+    let trials = header.params.trials as f64;
+    let mean = |xs: &[f64]| if xs.is_empty() { f64::NAN } else { xs.iter().sum::<f64>() / xs.len() as f64 };
+    let rates: Vec<f64> = pairs.iter().map(PairRecord::success_rate).collect();
+    let (mut same, mut other) = (Vec::new(), Vec::new());
+    for it in iterations {
+        for (tau_prime, &s) in header.test_tasks.iter().zip(&it.successes) {
+            let rate = s as f64 / trials;
+            if tau_prime.family == it.train.family { same.push(rate) } else { other.push(rate) }
+        }
+    }
+    let families: BTreeSet<&str> =
+        header.test_tasks.iter().map(|t| t.family.as_str()).chain(iterations.iter().map(|it| it.train.family.as_str())).collect();
+    Summary {
+        n_pairs: pairs.len(),
+        positive_fraction: mean(&rates.iter().map(|&r| f64::from(u8::from(r >= 0.5))).collect::<Vec<_>>()),
+        mean_success: mean(&rates),
+        own_task_success: mean(&iterations.iter().map(|it| it.own_successes as f64 / trials).collect::<Vec<_>>()),
+        same_family_success: mean(&same),
+        other_family_success: mean(&other),
+        n_families: families.len(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithm1::toy::Toy;
+
+    fn options(out: &Path, shard: Shard, threads: usize) -> GenDataOptions {
+        GenDataOptions { params: Params { m: 6, n: 8, trials: 4, seed: 9 }, out: out.to_path_buf(), shard, threads: Some(threads) }
+    }
+
+    /// The files that make up the data set's identity (the manifest without its `run` timings).
+    fn identity(dir: &Path) -> Vec<Vec<u8>> {
+        let mut manifest: Value = serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
+        manifest.as_object_mut().unwrap().remove("run");
+        let mut files: Vec<Vec<u8>> =
+            ["pairs.csv", "tasks.json", "skills.json"].iter().map(|f| std::fs::read(dir.join(f)).unwrap()).collect();
+        files.push(serde_json::to_vec(&manifest).unwrap());
+        files
+    }
+
+    #[test]
+    fn identical_data_sets_for_any_thread_count_and_sharding() {
+        let tmp = tempfile::tempdir().unwrap();
+        let one = tmp.path().join("one");
+        let outcome = gen_data(&Toy, Value::Null, &options(&one, Shard::WHOLE, 1)).unwrap();
+        assert_eq!(outcome.computed, 8);
+        assert_eq!(outcome.manifest.unwrap().summary.n_pairs, 48);
+
+        let two = tmp.path().join("two");
+        gen_data(&Toy, Value::Null, &options(&two, Shard::WHOLE, 2)).unwrap();
+        assert_eq!(identity(&one), identity(&two));
+
+        let shards: Vec<PathBuf> = (0..3).map(|i| tmp.path().join(format!("shard{i}"))).collect();
+        for (i, dir) in shards.iter().enumerate() {
+            let o = gen_data(&Toy, Value::Null, &options(dir, Shard { index: i, count: 3 }, 2)).unwrap();
+            assert!(o.manifest.is_none(), "a single shard must not assemble a data set");
+        }
+        let merged = tmp.path().join("merged");
+        merge(&merged, &shards).unwrap();
+        assert_eq!(identity(&one), identity(&merged));
+
+        let loaded = dataset::Dataset::load(&merged).unwrap();
+        assert_eq!(loaded.pairs.len(), 48);
+        assert_eq!(loaded.hash, dataset::Dataset::load(&one).unwrap().hash);
+    }
+
+    #[test]
+    fn resume_after_interruption_gives_the_same_files() {
+        let tmp = tempfile::tempdir().unwrap();
+        let full = tmp.path().join("full");
+        gen_data(&Toy, Value::Null, &options(&full, Shard::WHOLE, 2)).unwrap();
+
+        // Interrupted run: only some iterations finished, one progress file was half-written
+        // by a crash (a temporary file, never renamed into place).
+        let part = tmp.path().join("part");
+        gen_data(&Toy, Value::Null, &options(&part, Shard { index: 1, count: 2 }, 2)).unwrap();
+        std::fs::write(progress_dir(&part).join(".tmpXYZ"), b"{\"train_idx\": ").unwrap();
+        assert!(!part.join("manifest.json").exists());
+        let resumed = gen_data(&Toy, Value::Null, &options(&part, Shard::WHOLE, 1)).unwrap();
+        assert_eq!((resumed.resumed, resumed.computed), (4, 4));
+        assert_eq!(identity(&full), identity(&part));
+        // Running again finds everything done.
+        let again = gen_data(&Toy, Value::Null, &options(&part, Shard::WHOLE, 1)).unwrap();
+        assert_eq!((again.resumed, again.computed), (8, 0));
+    }
+
+    #[test]
+    fn other_parameters_in_the_same_directory_are_refused() {
+        let tmp = tempfile::tempdir().unwrap();
+        gen_data(&Toy, Value::Null, &options(tmp.path(), Shard::WHOLE, 1)).unwrap();
+        let mut other = options(tmp.path(), Shard::WHOLE, 1);
+        other.params.trials = 5;
+        let err = gen_data(&Toy, Value::Null, &other).unwrap_err().to_string();
+        assert!(err.contains("other parameters"), "{err}");
+    }
+
+    #[test]
+    fn merge_reports_missing_shards() {
+        let tmp = tempfile::tempdir().unwrap();
+        let a = tmp.path().join("a");
+        gen_data(&Toy, Value::Null, &options(&a, Shard { index: 0, count: 2 }, 1)).unwrap();
+        let err = merge(&tmp.path().join("m"), &[a]).unwrap_err().to_string();
+        assert!(err.contains("4 of 8 skills are missing"), "{err}");
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        let tmp = tempfile::tempdir().unwrap();
+        for (m, n, trials, needle) in [(0, 1, 1, "--m"), (1, 0, 1, "--n"), (1, 1, 0, "--trials")] {
+            let mut o = options(tmp.path(), Shard::WHOLE, 1);
+            o.params = Params { m, n, trials, seed: 1 };
+            let err = gen_data(&Toy, Value::Null, &o).unwrap_err().to_string();
+            assert!(err.contains(needle), "{err}");
+        }
+        assert!(Shard::parse("2/2").unwrap_err().to_string().contains("out of range"));
+        assert!(Shard::parse("x").is_err());
+        assert_eq!(Shard::parse("1/3").unwrap(), Shard { index: 1, count: 3 });
+        let mut o = options(tmp.path(), Shard { index: 0, count: 9 }, 1);
+        o.out = tmp.path().join("s");
+        assert!(gen_data(&Toy, Value::Null, &o).unwrap_err().to_string().contains("shards"));
+    }
+
+    #[test]
+    fn unwritable_output_directory_is_an_error() {
+        let tmp = tempfile::tempdir().unwrap();
+        let file = tmp.path().join("a-file");
+        std::fs::write(&file, b"x").unwrap();
+        let err = gen_data(&Toy, Value::Null, &options(&file.join("sub"), Shard::WHOLE, 1)).unwrap_err();
+        assert!(format!("{err:#}").contains("cannot create output directory"), "{err:#}");
+    }
+}
