@@ -1,0 +1,309 @@
+//! One execution of a skill on a task: a fresh rapier world, the impedance controller, the
+//! success test.
+//!
+//! World (SI units, `y` up, board top at `y = 0`): the board is four static cuboids around the
+//! 1.2 cm x 1.2 cm hole plus a floor at the slot bottom (`y = -0.02`); walls are static cuboids;
+//! the end-effector holding the block is one dynamic 1 x 6 x 1 cm cuboid with gravity scale 0
+//! (gravity compensated) and locked rotations by default. `length_unit = 0.01` scales rapier's
+//! tolerances to the centimetre: allowed penetration 0.05 mm, prediction distance 0.2 mm
+//! (at the default `length_unit = 1` they would be 5 mm and 2 cm, larger than the 1 mm clearance).
+
+use rapier3d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::control::{Gains, from_rotvec, impedance_wrench, qmul, rotate};
+use crate::scene::{BLOCK_HALF, BLOCK_LENGTH, SLOT_DEPTH, SLOT_HALF, Scene};
+use crate::skill::Skill;
+
+/// Simulation and controller settings. Defaults in brackets.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimConfig {
+    /// Control and physics step, seconds [0.002: 500 Hz, one physics step per control step].
+    pub dt: f64,
+    /// Mass of the end-effector + block body, kg [0.1].
+    pub mass: f64,
+    /// Damping ratio of the impedance law, 1 = critical [1.0].
+    pub damping_ratio: f64,
+    /// Maximum controller force norm, N [8].
+    pub force_limit: f64,
+    /// Maximum controller torque norm, N m [0.5].
+    pub torque_limit: f64,
+    /// Fraction of each waypoint's duration over which the target is interpolated linearly from
+    /// the start pose [0.5]; the rest of the duration tracks the final target.
+    pub ramp_fraction: f64,
+    /// Time the last target is held after the last waypoint, seconds [0.2].
+    pub settle_time: f64,
+    /// Hard time limit of a rollout, seconds [3.0]: the sum of waypoint durations plus the settle
+    /// time, capped at this value. Not inserted by then = failure (timeout).
+    pub time_limit: f64,
+    /// Friction coefficient of every contact [0.3].
+    pub friction: f64,
+    /// Height of the block bottom above the board at the start, metres [0.005].
+    pub start_height: f64,
+    /// Insertion depth (block bottom below the board top) that counts as success, metres [0.015].
+    pub success_depth: f64,
+    /// Lock the body's rotations (the torque law is still computed and applied) [true].
+    pub lock_rotations: bool,
+    /// rapier `length_unit` [0.01].
+    pub length_unit: f64,
+    /// rapier solver iterations [4].
+    pub solver_iterations: usize,
+    /// Record the trajectory every this many steps when recording [5].
+    pub record_every: u32,
+    /// Jam detection: speed threshold, m/s [0.002].
+    pub jam_speed: f64,
+    /// Jam detection: time below `jam_speed` (after the last waypoint's ramp), seconds [0.06].
+    pub jam_time: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            dt: 0.002,
+            mass: 0.1,
+            damping_ratio: 1.0,
+            force_limit: 8.0,
+            torque_limit: 0.5,
+            ramp_fraction: 0.5,
+            settle_time: 0.2,
+            time_limit: 3.0,
+            friction: 0.3,
+            start_height: 0.005,
+            success_depth: 0.015,
+            lock_rotations: true,
+            length_unit: 0.01,
+            solver_iterations: 4,
+            record_every: 5,
+            jam_speed: 0.002,
+            jam_time: 0.06,
+        }
+    }
+}
+
+/// How a rollout ended.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The block reached the success depth inside the slot.
+    Inserted,
+    /// The time limit passed without insertion.
+    Timeout,
+    /// The block left the board area (or the simulation became non-finite).
+    LeftBoard,
+    /// The block came to rest outside the slot during the last waypoint or the settle phase
+    /// (speed below `jam_speed` for `jam_time`): it can no longer succeed, stop early.
+    Jammed,
+}
+
+/// The result of one rollout. Positions are end-effector positions `[x, y, z]`, metres; the
+/// end-effector is at the top of the block, 6 cm above its bottom.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Rollout {
+    /// `outcome == Inserted`.
+    pub success: bool,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Physics (= control) steps run.
+    pub steps: u32,
+    /// True slot centre `(x, z)`, metres.
+    pub slot: [f64; 2],
+    /// Estimated slot centre `(x, z)` (true + noise), where the skill starts.
+    pub estimate: [f64; 2],
+    /// Block-bottom depth below the board top at the end, metres (negative: above).
+    pub depth: f64,
+    /// Horizontal distance of the block centre from the slot centre at the end, metres.
+    pub final_offset: f64,
+    /// End-effector position at the end of each executed waypoint.
+    pub waypoint_ends: Vec<[f64; 3]>,
+    /// Final target of each executed waypoint.
+    pub targets: Vec<[f64; 3]>,
+    /// End-effector positions every `record_every` steps, when recording.
+    pub trajectory: Option<Vec<[f64; 3]>>,
+}
+
+fn v3(v: Vector) -> [f64; 3] {
+    [f64::from(v.x), f64::from(v.y), f64::from(v.z)]
+}
+fn vr(a: [f64; 3]) -> Vector {
+    Vector::new(a[0] as f32, a[1] as f32, a[2] as f32)
+}
+
+/// Build the static world for a slot at `(sx, sz)` of `scene` (board, floor, walls).
+fn build_static(world: &mut PhysicsWorld, scene: &Scene, sx: f64, sz: f64, friction: f32) {
+    let h = scene.spec.board_size / 2.0;
+    let s = SLOT_HALF;
+    let d = SLOT_DEPTH;
+    let mut add = |x0: f64, x1: f64, y0: f64, y1: f64, z0: f64, z1: f64| {
+        if x1 - x0 > 1e-6 && z1 - z0 > 1e-6 {
+            let c = ColliderBuilder::cuboid(((x1 - x0) / 2.0) as f32, ((y1 - y0) / 2.0) as f32, ((z1 - z0) / 2.0) as f32)
+                .translation(vr([(x0 + x1) / 2.0, (y0 + y1) / 2.0, (z0 + z1) / 2.0]))
+                .friction(friction);
+            world.colliders.insert(c);
+        }
+    };
+    // Four board pieces around the hole, then the floor at the slot bottom.
+    add(-h, sx - s, -d, 0.0, -h, h);
+    add(sx + s, h, -d, 0.0, -h, h);
+    add(sx - s, sx + s, -d, 0.0, -h, sz - s);
+    add(sx - s, sx + s, -d, 0.0, sz + s, h);
+    add(-h, h, -d - 0.01, -d, -h, h);
+    for w in &scene.spec.walls {
+        let (cx, cz) = (w.center[0], w.center[1]);
+        let (hx, hz) = (w.size[0] / 2.0, w.size[1] / 2.0);
+        add(cx - hx, cx + hx, 0.0, w.height, cz - hz, cz + hz);
+    }
+}
+
+/// Execute `skill` on the slot of cell `cell` of `scene`, starting above the estimated slot
+/// position `true + estimate_error` (metres, `(x, z)`). Pure and deterministic: the same inputs
+/// give a bit-identical result. Records the trajectory when `record`.
+pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [f64; 2], cfg: &SimConfig, record: bool) -> Rollout {
+    let (sx, sz) = scene.cell_center(cell.0, cell.1);
+    let est = [sx + estimate_error[0], sz + estimate_error[1]];
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::new(0.0, -9.81, 0.0);
+    world.integration_parameters.dt = cfg.dt as f32;
+    world.integration_parameters.length_unit = cfg.length_unit as f32;
+    world.integration_parameters.num_solver_iterations = cfg.solver_iterations.max(1);
+    build_static(&mut world, scene, sx, sz, cfg.friction as f32);
+
+    let half_len = BLOCK_LENGTH / 2.0;
+    let start_centre = [est[0], cfg.start_height + half_len, est[1]];
+    let mut rb = RigidBodyBuilder::dynamic().translation(vr(start_centre)).gravity_scale(0.0).can_sleep(false);
+    if cfg.lock_rotations {
+        rb = rb.lock_rotations();
+    }
+    let block = ColliderBuilder::cuboid(BLOCK_HALF as f32, half_len as f32, BLOCK_HALF as f32)
+        .mass(cfg.mass as f32)
+        .friction(cfg.friction as f32);
+    let (body, _) = world.insert(rb, block);
+
+    // End-effector offset from the body centre, body frame: the top of the block.
+    let ee_local = [0.0, half_len, 0.0];
+    let inertia = cfg.mass * (4.0 * BLOCK_HALF * BLOCK_HALF + BLOCK_LENGTH * BLOCK_LENGTH) / 12.0;
+    let ee_state = |world: &PhysicsWorld| {
+        let b = &world.bodies[body];
+        let r = b.rotation();
+        let q = [f64::from(r.x), f64::from(r.y), f64::from(r.z), f64::from(r.w)];
+        let c = v3(b.translation());
+        let off = rotate(q, ee_local);
+        let w = v3(b.angvel());
+        let v = v3(b.linvel());
+        let wxr = [w[1] * off[2] - w[2] * off[1], w[2] * off[0] - w[0] * off[2], w[0] * off[1] - w[1] * off[0]];
+        let x = [c[0] + off[0], c[1] + off[1], c[2] + off[2]];
+        (x, q, [v[0] + wxr[0], v[1] + wxr[1], v[2] + wxr[2]], w, off)
+    };
+
+    let board_half = scene.spec.board_size / 2.0;
+    let mut steps = 0u32;
+    let mut traj = record.then(Vec::new);
+    let mut ends = Vec::new();
+    let mut targets = Vec::new();
+    let total: f64 = skill.waypoints.iter().map(|w| w.duration.clamp(0.05, 2.0)).sum::<f64>() + cfg.settle_time;
+    let max_steps = (total.min(cfg.time_limit) / cfg.dt).round() as u32;
+    let mut outcome = Outcome::Timeout;
+    let n_wp = skill.waypoints.len();
+    let jam_steps = (cfg.jam_time / cfg.dt).round().max(1.0) as u32;
+    let mut slow_steps = 0u32;
+
+    'outer: for k in 0..=n_wp {
+        let (x0, q0, _, _, _) = ee_state(&world);
+        if k > 0 {
+            ends.push(x0);
+        }
+        // Waypoint k (or the settle phase after the last one, holding the last target).
+        let (target_x, target_q, gains, dur, ramp) = if k < n_wp {
+            let wp = &skill.waypoints[k];
+            let dx = rotate(q0, wp.translation);
+            let tx = [x0[0] + dx[0], x0[1] + dx[1], x0[2] + dx[2]];
+            let tq = qmul(q0, from_rotvec(wp.rotation));
+            let k_rot = wp.rot_stiffness.max(0.0);
+            let g = Gains::with_damping(
+                wp.stiffness.map(|s| s.clamp(0.0, 5000.0)),
+                [k_rot; 3],
+                cfg.mass,
+                inertia,
+                cfg.damping_ratio,
+                cfg.force_limit,
+                cfg.torque_limit,
+            );
+            targets.push(tx);
+            let dur = wp.duration.clamp(0.05, 2.0);
+            (tx, tq, g, dur, dur * cfg.ramp_fraction)
+        } else {
+            if n_wp == 0 {
+                break;
+            }
+            let wp = &skill.waypoints[n_wp - 1];
+            let g = Gains::with_damping(wp.stiffness, [wp.rot_stiffness; 3], cfg.mass, inertia, cfg.damping_ratio, cfg.force_limit, cfg.torque_limit);
+            (targets[n_wp - 1], q0, g, cfg.settle_time, 0.0)
+        };
+        let wp_steps = (dur / cfg.dt).round().max(1.0) as u32;
+        let ramp_steps = (ramp / cfg.dt).round() as u32;
+        for s in 0..wp_steps {
+            if steps >= max_steps {
+                break 'outer;
+            }
+            let (x, q, v, w, off) = ee_state(&world);
+            let a = if ramp_steps == 0 { 1.0 } else { (f64::from(s + 1) / f64::from(ramp_steps)).min(1.0) };
+            let xt = [x0[0] + a * (target_x[0] - x0[0]), x0[1] + a * (target_x[1] - x0[1]), x0[2] + a * (target_x[2] - x0[2])];
+            let (f, tau) = impedance_wrench(&gains, x, q, v, w, xt, target_q);
+            // Move the wrench from the end-effector to the centre of mass: tau_c = tau + r x F.
+            let rxf = [off[1] * f[2] - off[2] * f[1], off[2] * f[0] - off[0] * f[2], off[0] * f[1] - off[1] * f[0]];
+            {
+                let b = &mut world.bodies[body];
+                b.reset_forces(false);
+                b.reset_torques(false);
+                b.add_force(vr(f), true);
+                b.add_torque(vr([tau[0] + rxf[0], tau[1] + rxf[1], tau[2] + rxf[2]]), true);
+            }
+            world.step();
+            steps += 1;
+            let c = v3(world.bodies[body].translation());
+            if let Some(t) = traj.as_mut()
+                && steps % cfg.record_every.max(1) == 0
+            {
+                let (x, ..) = ee_state(&world);
+                t.push(x);
+            }
+            let bottom = c[1] - half_len;
+            if !c.iter().all(|v| v.is_finite()) || c[0].abs() > board_half || c[2].abs() > board_half || c[1] > 0.3 {
+                outcome = Outcome::LeftBoard;
+                break 'outer;
+            }
+            if -bottom >= cfg.success_depth && (c[0] - sx).abs() <= SLOT_HALF && (c[2] - sz).abs() <= SLOT_HALF {
+                outcome = Outcome::Inserted;
+                break 'outer;
+            }
+            if k + 1 >= n_wp && (k == n_wp || s >= ramp_steps) {
+                let v = v3(world.bodies[body].linvel());
+                if (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() < cfg.jam_speed {
+                    slow_steps += 1;
+                    if slow_steps >= jam_steps {
+                        outcome = Outcome::Jammed;
+                        break 'outer;
+                    }
+                } else {
+                    slow_steps = 0;
+                }
+            }
+        }
+    }
+    let c = v3(world.bodies[body].translation());
+    if let Some(t) = traj.as_mut() {
+        t.push(ee_state(&world).0);
+    }
+    Rollout {
+        success: outcome == Outcome::Inserted,
+        outcome,
+        steps,
+        slot: [sx, sz],
+        estimate: est,
+        depth: -(c[1] - half_len),
+        final_offset: ((c[0] - sx).powi(2) + (c[2] - sz).powi(2)).sqrt(),
+        waypoint_ends: ends,
+        targets,
+        trajectory: traj,
+    }
+}

@@ -1,0 +1,250 @@
+//! Scenes: a 20 cm x 20 cm board with one slot location per grid cell and walls, parsed from TOML.
+//!
+//! Coordinates (SI, metres): rapier's `y` axis points up; the board top surface is the plane
+//! `y = 0`; the board spans `x, z` in `[-size/2, size/2]`. Grid cell `(i, j)` has its centre at
+//! `x = -size/2 + cell * (i + 0.5)`, `z = -size/2 + cell * (j + 0.5)`. Slots sit at cell centres.
+
+use parry3d::math::{Pose, Vector};
+use parry3d::query::{Ray, RayCast};
+use parry3d::shape::Cuboid;
+use serde::{Deserialize, Serialize};
+
+/// Errors when parsing or validating a scene file. Messages name the scene and the field.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The text is not valid TOML or does not match the schema (unknown or missing field, ...).
+    #[error("scene {name}: malformed TOML: {message}")]
+    Malformed {
+        /// Scene name.
+        name: String,
+        /// Parser message (one line).
+        message: String,
+    },
+    /// A field has an invalid value.
+    #[error("scene {name}: field {field}: {message}")]
+    Invalid {
+        /// Scene name.
+        name: String,
+        /// The offending field, e.g. `walls[2].size`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The on-disk scene description (`scenes/*.toml`). Unknown fields are rejected.
+///
+/// ```toml
+/// description = "two walls"
+/// board_size = 0.2        # m, side of the square board (default 0.2)
+/// cells = 4               # grid cells per side (default 4); cell side = board_size / cells
+/// slots = [[0, 1], [2, 3]] # optional: cells that hold task slots (default: every cell)
+/// [[walls]]
+/// center = [0.0, -0.075]  # m, (x, z) of the wall centre on the board
+/// size = [0.004, 0.05]    # m, (x, z) extent of the wall footprint
+/// height = 0.03           # m, height above the board top (default 0.03)
+/// ```
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Free text shown in reports (optional).
+    #[serde(default)]
+    pub description: String,
+    /// Side length of the square board in metres (default 0.2 = 20 cm).
+    #[serde(default = "default_board_size")]
+    pub board_size: f64,
+    /// Number of grid cells per side (default 4, i.e. 5 cm cells on a 20 cm board).
+    #[serde(default = "default_cells")]
+    pub cells: u32,
+    /// Grid cells `[i, j]` that hold a slot location of the task distribution; empty or absent
+    /// means every cell.
+    #[serde(default)]
+    pub slots: Vec<[u32; 2]>,
+    /// The walls: axis-aligned boxes standing on the board.
+    #[serde(default)]
+    pub walls: Vec<WallSpec>,
+}
+
+/// One wall: an axis-aligned box standing on the board top.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// `(x, z)` of the wall centre, metres, board frame (board centre at the origin).
+    pub center: [f64; 2],
+    /// `(x, z)` extent of the footprint, metres; both positive.
+    pub size: [f64; 2],
+    /// Height above the board top surface, metres (default 0.03 = 3 cm).
+    #[serde(default = "default_wall_height")]
+    pub height: f64,
+}
+
+fn default_board_size() -> f64 {
+    0.2
+}
+fn default_cells() -> u32 {
+    4
+}
+fn default_wall_height() -> f64 {
+    0.03
+}
+
+/// A validated scene (one environment).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Scene {
+    /// Scene name (the file stem, e.g. `env2`); prefix of task ids.
+    pub name: String,
+    /// The parsed description.
+    pub spec: SceneFile,
+}
+
+impl Scene {
+    /// Parse and validate a scene from TOML text; `name` is used in ids and error messages.
+    pub fn from_toml_str(name: &str, text: &str) -> Result<Scene, SceneError> {
+        let spec: SceneFile = toml::from_str(text).map_err(|e| SceneError::Malformed {
+            name: name.to_string(),
+            message: e.message().lines().next().unwrap_or("").trim_end_matches('.').to_string()
+                + &e.span().map(|s| format!(" (at byte {})", s.start)).unwrap_or_default(),
+        })?;
+        Scene::new(name, spec)
+    }
+
+    /// Validate a parsed description.
+    pub fn new(name: &str, spec: SceneFile) -> Result<Scene, SceneError> {
+        let bad = |field: String, message: &str| SceneError::Invalid {
+            name: name.to_string(),
+            field,
+            message: message.to_string(),
+        };
+        if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(bad("name".into(), "scene names must be non-empty ASCII letters, digits or _"));
+        }
+        if !(spec.board_size.is_finite() && spec.board_size > 0.05 && spec.board_size <= 2.0) {
+            return Err(bad("board_size".into(), "must be between 0.05 and 2 m"));
+        }
+        if spec.cells == 0 || spec.cells > 64 {
+            return Err(bad("cells".into(), "must be between 1 and 64"));
+        }
+        if spec.board_size / f64::from(spec.cells) < 0.02 {
+            return Err(bad("cells".into(), "cells must be at least 2 cm wide"));
+        }
+        for (k, s) in spec.slots.iter().enumerate() {
+            if s[0] >= spec.cells || s[1] >= spec.cells {
+                return Err(bad(format!("slots[{k}]"), "cell index outside the grid"));
+            }
+            if spec.slots[..k].contains(s) {
+                return Err(bad(format!("slots[{k}]"), "duplicate cell"));
+            }
+        }
+        let half = spec.board_size / 2.0;
+        for (k, w) in spec.walls.iter().enumerate() {
+            if !(w.size.iter().all(|v| v.is_finite() && *v > 0.0)) {
+                return Err(bad(format!("walls[{k}].size"), "sizes must be positive"));
+            }
+            if !(w.height.is_finite() && w.height > 0.0) {
+                return Err(bad(format!("walls[{k}].height"), "must be positive"));
+            }
+            if !w.center.iter().all(|v| v.is_finite()) {
+                return Err(bad(format!("walls[{k}].center"), "must be finite"));
+            }
+            for a in 0..2 {
+                let (lo, hi) = (w.center[a] - w.size[a] / 2.0, w.center[a] + w.size[a] / 2.0);
+                if lo < -half - 1e-9 || hi > half + 1e-9 {
+                    return Err(bad(format!("walls[{k}].center"), "wall extends beyond the board"));
+                }
+            }
+        }
+        let scene = Scene { name: name.to_string(), spec };
+        for (i, j) in scene.slot_cells() {
+            let (x, z) = scene.cell_center(i, j);
+            for (k, w) in scene.spec.walls.iter().enumerate() {
+                let clear = SLOT_HALF + 0.001;
+                if (x - w.center[0]).abs() < w.size[0] / 2.0 + clear
+                    && (z - w.center[1]).abs() < w.size[1] / 2.0 + clear
+                {
+                    return Err(bad(format!("walls[{k}]"), &format!("wall covers the slot of cell ({i}, {j})")));
+                }
+            }
+        }
+        Ok(scene)
+    }
+
+    /// Side of one grid cell, metres.
+    pub fn cell_size(&self) -> f64 {
+        self.spec.board_size / f64::from(self.spec.cells)
+    }
+
+    /// Centre `(x, z)` of grid cell `(i, j)`, metres.
+    pub fn cell_center(&self, i: u32, j: u32) -> (f64, f64) {
+        let c = self.cell_size();
+        let h = self.spec.board_size / 2.0;
+        (-h + c * (f64::from(i) + 0.5), -h + c * (f64::from(j) + 0.5))
+    }
+
+    /// The cells that hold slots, in a stable order (file order, or row-major when absent).
+    pub fn slot_cells(&self) -> Vec<(u32, u32)> {
+        if self.spec.slots.is_empty() {
+            (0..self.spec.cells).flat_map(|i| (0..self.spec.cells).map(move |j| (i, j))).collect()
+        } else {
+            self.spec.slots.iter().map(|s| (s[0], s[1])).collect()
+        }
+    }
+
+    /// Distance from `(x, z)` (at half the wall height range, 5 mm above the board) to the nearest
+    /// wall face along each of `+x, -x, +z, -z`, by parry ray casts, capped at `cap` metres.
+    pub fn wall_distances(&self, x: f64, z: f64, cap: f64) -> [f64; 4] {
+        let dirs = [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)];
+        let mut out = [cap; 4];
+        for (d, (dx, dz)) in dirs.iter().enumerate() {
+            let ray = Ray::new(Vector::new(x as f32, 0.005, z as f32), Vector::new(*dx, 0.0, *dz));
+            for w in &self.spec.walls {
+                let cub = Cuboid::new(Vector::new(w.size[0] as f32 / 2.0, w.height as f32 / 2.0, w.size[1] as f32 / 2.0));
+                let pose = Pose::from_translation(Vector::new(w.center[0] as f32, w.height as f32 / 2.0, w.center[1] as f32));
+                if let Some(t) = cub.cast_ray(&pose, &ray, cap as f32, true) {
+                    out[d] = out[d].min(f64::from(t));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Half side of the square slot opening, metres (1.2 cm slot).
+pub const SLOT_HALF: f64 = 0.006;
+/// Slot depth, metres (2 cm).
+pub const SLOT_DEPTH: f64 = 0.02;
+/// Half side of the block's square cross-section, metres (1 cm block).
+pub const BLOCK_HALF: f64 = 0.005;
+/// Block length, metres (6 cm).
+pub const BLOCK_LENGTH: f64 = 0.06;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_valid_scene_and_casts_rays() {
+        let s = Scene::from_toml_str("t", "[[walls]]\ncenter = [0.0, -0.075]\nsize = [0.004, 0.05]\n").unwrap();
+        assert_eq!(s.slot_cells().len(), 16);
+        let (x, z) = s.cell_center(1, 0);
+        assert!((x + 0.025).abs() < 1e-12 && (z + 0.075).abs() < 1e-12);
+        let d = s.wall_distances(x, z, 0.1);
+        assert!((d[0] - 0.023).abs() < 1e-5, "{d:?}");
+        assert_eq!(d[1], 0.1);
+    }
+
+    #[test]
+    fn malformed_scenes_are_clear_errors() {
+        let e = Scene::from_toml_str("t", "walls = 3").unwrap_err().to_string();
+        assert!(e.starts_with("scene t: malformed TOML"), "{e}");
+        let e = Scene::from_toml_str("t", "colour = 1").unwrap_err().to_string();
+        assert!(e.contains("unknown field"), "{e}");
+        let e = Scene::from_toml_str("t", "[[walls]]\ncenter = [0.0, 0.0]\nsize = [0.0, 0.05]\n").unwrap_err();
+        assert_eq!(e.to_string(), "scene t: field walls[0].size: sizes must be positive");
+        let e = Scene::from_toml_str("t", "[[walls]]\ncenter = [0.099, 0.0]\nsize = [0.004, 0.05]\n").unwrap_err();
+        assert!(e.to_string().contains("walls[0].center"), "{e}");
+        let e = Scene::from_toml_str("t", "[[walls]]\ncenter = [0.025, 0.025]\nsize = [0.004, 0.05]\n").unwrap_err();
+        assert!(e.to_string().contains("covers the slot"), "{e}");
+        let e = Scene::from_toml_str("t", "slots = [[4, 0]]").unwrap_err();
+        assert!(e.to_string().contains("slots[0]"), "{e}");
+    }
+}

@@ -1,0 +1,79 @@
+//! Waypoint skills: four relative pose targets, each with the stiffness used to track it.
+
+use serde::{Deserialize, Serialize};
+
+/// One waypoint of a skill.
+///
+/// The target is relative to the end-effector pose reached at the end of the previous waypoint
+/// (the actual pose, not the previous target), expressed in that end-effector frame. With the
+/// default rotation lock the end-effector frame is the world frame: `x` and `z` horizontal,
+/// `y` up.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Translation `[dx, dy, dz]` of the target, metres, end-effector frame.
+    pub translation: [f64; 3],
+    /// Rotation of the target as a rotation vector (axis times angle), radians.
+    #[serde(default)]
+    pub rotation: [f64; 3],
+    /// Translational stiffness per end-effector axis while tracking this waypoint, N/m.
+    pub stiffness: [f64; 3],
+    /// Rotational stiffness (all axes), N m/rad (default 2).
+    #[serde(default = "default_rot_stiffness")]
+    pub rot_stiffness: f64,
+    /// Time spent tracking this waypoint, seconds (default 0.35; clamped to `[0.05, 2]`).
+    #[serde(default = "default_duration")]
+    pub duration: f64,
+}
+
+fn default_rot_stiffness() -> f64 {
+    2.0
+}
+fn default_duration() -> f64 {
+    0.35
+}
+
+/// A skill: a sequence of (normally 4) waypoints executed open-loop.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Skill {
+    /// Stable id, e.g. `skill-env2-c3-1` for the skill learned on task `env2-c3-1`, or `naive`.
+    pub id: String,
+    /// The waypoints, executed in order.
+    pub waypoints: Vec<Waypoint>,
+}
+
+/// Number of waypoints of every skill.
+pub const NUM_WAYPOINTS: usize = 4;
+
+/// Stiffness used for stiff (position-like) tracking, N/m.
+pub const STIFF: f64 = 600.0;
+/// Stiffness used for compliant motion (pushing into walls, descending), N/m.
+pub const SOFT: f64 = 60.0;
+
+impl Waypoint {
+    /// A waypoint with no rotation and the default rotational stiffness and duration.
+    pub fn new(translation: [f64; 3], stiffness: [f64; 3]) -> Waypoint {
+        Waypoint {
+            translation,
+            rotation: [0.0; 3],
+            stiffness,
+            rot_stiffness: default_rot_stiffness(),
+            duration: default_duration(),
+        }
+    }
+}
+
+/// The naive skill: straight down at the estimated slot position (stiff horizontally, compliant
+/// vertically), pressing 3.5 cm below the start.
+pub fn naive_skill() -> Skill {
+    Skill {
+        id: "naive".to_string(),
+        waypoints: vec![
+            Waypoint::new([0.0, -0.02, 0.0], [STIFF, SOFT, STIFF]),
+            Waypoint::new([0.0, -0.015, 0.0], [STIFF, SOFT, STIFF]),
+            Waypoint::new([0.0, -0.01, 0.0], [STIFF, SOFT, STIFF]),
+            Waypoint::new([0.0, -0.01, 0.0], [STIFF, SOFT, STIFF]),
+        ],
+    }
+}
