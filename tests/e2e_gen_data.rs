@@ -1,0 +1,107 @@
+//! End-to-end tests of `adl gen-data` on the block-insertion simulator: a run killed part-way
+//! and rerun gives the same files as an uninterrupted run; bad flags are one-line errors.
+//!
+//! Like `e2e_plan.rs`, each test runs the binary through `$CARGO run -p adl-cli`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn adl_command(args: &[&str]) -> Command {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    let mut command = Command::new(cargo);
+    command.args(["run", "--quiet", "-p", "adl-cli", "--bin", "adl", "--"]).args(args).current_dir(workspace());
+    command
+}
+
+fn adl(args: &[&str]) -> Output {
+    adl_command(args).output().expect("cannot run cargo")
+}
+
+/// The files that make up a data set's identity: everything but the manifest's `run` timings.
+fn identity(dir: &Path) -> Vec<Vec<u8>> {
+    let mut manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).expect("manifest.json")).unwrap();
+    manifest.as_object_mut().unwrap().remove("run");
+    let mut files: Vec<Vec<u8>> =
+        ["pairs.csv", "tasks.json", "skills.json"].iter().map(|f| std::fs::read(dir.join(f)).unwrap()).collect();
+    files.push(serde_json::to_vec(&manifest).unwrap());
+    files
+}
+
+const SMALL: [&str; 8] = ["--m", "4", "--n", "4", "--trials", "2", "--seed", "7"];
+
+fn gen_data(out: &Path, extra: &[&str]) -> Output {
+    let out = out.display().to_string();
+    let mut args = vec!["gen-data"];
+    args.extend(SMALL);
+    args.extend(["--out", out.as_str()]);
+    args.extend(extra);
+    adl(&args)
+}
+
+#[test]
+fn killed_run_resumes_to_the_same_data_set() {
+    let tmp = tempfile::tempdir().unwrap();
+    let full = tmp.path().join("full");
+    let o = gen_data(&full, &["--threads", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    // Start the same run elsewhere on one thread and kill it once the first skill is on disk.
+    let part = tmp.path().join("part");
+    let part_s = part.display().to_string();
+    let mut args = vec!["gen-data"];
+    args.extend(SMALL);
+    args.extend(["--out", part_s.as_str(), "--threads", "1"]);
+    let mut child = adl_command(&args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let started = Instant::now();
+    let mut killed_early = false;
+    while started.elapsed() < Duration::from_secs(300) {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        let finished = std::fs::read_dir(part.join("progress"))
+            .map(|d| d.flatten().filter(|e| e.file_name().to_string_lossy().starts_with("iter-")).count())
+            .unwrap_or(0);
+        if finished >= 1 {
+            child.kill().unwrap();
+            killed_early = true;
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait().unwrap();
+    assert!(killed_early, "the run finished before it could be interrupted");
+    assert!(!part.join("manifest.json").exists(), "an interrupted run must not look complete");
+
+    let o = gen_data(&part, &["--threads", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(log.contains("resum"), "the rerun should report resuming: {log}");
+    assert_eq!(identity(&full), identity(&part));
+}
+
+#[test]
+fn bad_flags_are_one_line_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("x").display().to_string();
+    for (flags, needle) in [
+        (vec!["--n", "0"], "--n"),
+        (vec!["--m", "0"], "--m"),
+        (vec!["--trials", "0"], "--trials"),
+        (vec!["--shard", "3/3"], "out of range"),
+        (vec!["--scenes", "/nonexistent/scenes"], "/nonexistent/scenes"),
+    ] {
+        let mut args = vec!["gen-data", "--out", out.as_str()];
+        args.extend(flags.iter().copied());
+        let o = adl(&args);
+        assert!(!o.status.success(), "{flags:?} should fail");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{flags:?}: not one line: {err}");
+        assert!(err.contains(needle), "{flags:?}: {err}");
+    }
+}
