@@ -1,1 +1,38 @@
-//! adl-precond: placeholder, filled in below.
+//! adl-precond: the precondition prediction model of "Act, Delegate or Learn".
+//!
+//! Given a training task tau and a test task tau' (each described by a feature vector of length
+//! k), the model predicts the probability that a skill learned on tau succeeds on tau'.
+//!
+//! - [`PrecondConfig`]: model shape and training settings, saved beside the weights.
+//! - [`PrecondMlp`]: the burn module, a 2-layer MLP (one hidden ReLU layer, sigmoid output).
+//!   Its input is built by [`InputEncoder`]: the two feature vectors normalised by the feature
+//!   ranges to [-1, 1], concatenated with their absolute difference (`[a, b, |a - b|]`, width 3k).
+//! - [`train`]: seeded Adam training on CPU (burn's NdArray backend) against the pairs' success
+//!   rates with binary cross-entropy, a validation split by training task and early stopping.
+//! - [`Predictor`]: a trained model on the NdArray backend with a batched inference API, and its
+//!   (de)serialization to bytes ([`Predictor::to_bytes`], [`Predictor::from_bytes`]).
+//! - [`metrics`] (ROC AUC, accuracy, Brier, ECE, calibration bins) and [`baselines`] (logistic
+//!   regression and nearest neighbour on the same split).
+//!
+//! The crate is pure: it does no file IO. `adl-pipeline` reads data sets and writes model
+//! directories.
+
+pub mod baselines;
+mod config;
+mod error;
+pub mod metrics;
+mod model;
+mod predictor;
+mod training;
+
+pub use config::{InputLayout, PrecondConfig};
+pub use error::PrecondError;
+pub use model::{InputEncoder, PrecondMlp};
+pub use predictor::{MODEL_FORMAT_VERSION, ModelInfo, Predictor};
+pub use training::{
+    CalibrationCurves, Comparison, EpochReport, Sample, Split, Trained, TrainingSet, compare_on_validation, split_by_group,
+    train,
+};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,99 @@
+//! [`PrecondConfig`]: model shape and training settings, saved in `config.json` beside the weights.
+
+use serde::{Deserialize, Serialize};
+
+use crate::PrecondError;
+
+/// How the two tasks' feature vectors a (training task) and b (test task), each of length k and
+/// normalised to [-1, 1] by the feature ranges, are turned into the MLP input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InputLayout {
+    /// `[a, b]`, width 2k.
+    Concat,
+    /// `[a, b, |a - b|]`, width 3k: the element-wise absolute difference makes "how similar are
+    /// the tasks" directly available to the first layer. The default.
+    ConcatAbsDiff,
+}
+
+impl InputLayout {
+    /// Input width of the MLP for k features per task.
+    pub fn width(self, k: usize) -> usize {
+        match self {
+            InputLayout::Concat => 2 * k,
+            InputLayout::ConcatAbsDiff => 3 * k,
+        }
+    }
+}
+
+/// Model shape and training settings. Serialized as part of a model's `config.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrecondConfig {
+    /// Number of features k per task (the domain's feature vector length).
+    pub features: usize,
+    /// How the input is built from the two feature vectors.
+    pub input_layout: InputLayout,
+    /// Width of the hidden layer (activation: ReLU).
+    pub hidden: usize,
+    /// Adam learning rate.
+    pub learning_rate: f64,
+    /// Mini-batch size.
+    pub batch_size: usize,
+    /// Maximum number of epochs.
+    pub max_epochs: usize,
+    /// Early stopping: stop after this many epochs without a lower validation loss; the weights
+    /// of the best epoch are kept.
+    pub patience: usize,
+    /// Fraction of the training tasks (skills) whose pairs form the validation split.
+    pub validation_fraction: f64,
+    /// Seed of weight initialisation, the split and the batch order.
+    pub seed: u64,
+}
+
+impl PrecondConfig {
+    /// Defaults for k features per task: hidden 64, lr 3e-3, batch 128, up to 300 epochs,
+    /// patience 25, 20 % of the skills held out, seed 0.
+    pub fn new(features: usize) -> Self {
+        Self {
+            features,
+            input_layout: InputLayout::ConcatAbsDiff,
+            hidden: 64,
+            learning_rate: 3e-3,
+            batch_size: 128,
+            max_epochs: 300,
+            patience: 25,
+            validation_fraction: 0.2,
+            seed: 0,
+        }
+    }
+
+    /// Input width of the MLP.
+    pub fn input_width(&self) -> usize {
+        self.input_layout.width(self.features)
+    }
+
+    /// Check that the settings are usable.
+    pub fn validate(&self) -> Result<(), PrecondError> {
+        let bad = |m: String| Err(PrecondError::InvalidConfig(m));
+        if self.features == 0 {
+            return bad("features must be at least 1".into());
+        }
+        if self.hidden == 0 {
+            return bad("hidden must be at least 1".into());
+        }
+        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
+            return bad(format!("learning_rate {} must be positive", self.learning_rate));
+        }
+        if self.batch_size == 0 {
+            return bad("batch_size must be at least 1".into());
+        }
+        if self.max_epochs == 0 {
+            return bad("max_epochs must be at least 1".into());
+        }
+        if !(self.validation_fraction > 0.0 && self.validation_fraction < 1.0) {
+            return bad(format!("validation_fraction {} must be in (0, 1)", self.validation_fraction));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,145 @@
+//! The burn module [`PrecondMlp`] and the input encoding [`InputEncoder`].
+
+use burn::module::{Module, Param, ParamId};
+use burn::nn::Linear;
+use burn::tensor::activation::{relu, sigmoid};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::{InputLayout, PrecondError};
+
+/// The precondition prediction network: two fully connected layers with a ReLU between them and
+/// a sigmoid on the single output.
+///
+/// # Shapes
+///
+/// - input: `[batch, input_width]` (`3k` for [`InputLayout::ConcatAbsDiff`], see [`InputEncoder`])
+/// - hidden: `[batch, hidden]`
+/// - output: `[batch, 1]`, the predicted success probability (the logit from
+///   [`forward_logits`](Self::forward_logits))
+#[derive(Module, Debug)]
+pub struct PrecondMlp {
+    hidden: Linear,
+    output: Linear,
+}
+
+fn uniform_linear(d_in: usize, d_out: usize, rng: &mut ChaCha8Rng, device: &Device) -> Linear {
+    // PyTorch's default: U(-1/sqrt(fan_in), 1/sqrt(fan_in)) for weights and biases.
+    let bound = 1.0 / (d_in as f32).sqrt();
+    let weight: Vec<f32> = (0..d_in * d_out).map(|_| rng.random_range(-bound..bound)).collect();
+    let bias: Vec<f32> = (0..d_out).map(|_| rng.random_range(-bound..bound)).collect();
+    Linear {
+        weight: Param::from_tensor(Tensor::from_data(TensorData::new(weight, [d_in, d_out]), device)),
+        bias: Some(Param::from_tensor(Tensor::from_data(TensorData::new(bias, [d_out]), device))),
+    }
+}
+
+impl PrecondMlp {
+    /// A freshly initialised network. The weights depend only on `seed` (drawn with ChaCha8, not
+    /// with the backend's global generator), so the same seed gives the same network.
+    pub fn new(input_width: usize, hidden: usize, seed: u64, device: &Device) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f_1a7e_0001);
+        let hidden_layer = uniform_linear(input_width, hidden, &mut rng, device);
+        let output = uniform_linear(hidden, 1, &mut rng, device);
+        Self { hidden: hidden_layer, output }
+    }
+
+    /// The same network with fixed parameter ids (1 to 4), so that the serialized weights depend
+    /// only on the weight values (burn records store each parameter's id).
+    pub fn with_fixed_ids(mut self) -> Self {
+        let mut next = 1u64;
+        for layer in [&mut self.hidden, &mut self.output] {
+            layer.weight.id = ParamId::from(next);
+            if let Some(bias) = layer.bias.as_mut() {
+                bias.id = ParamId::from(next + 1);
+            }
+            next += 2;
+        }
+        self
+    }
+
+    /// Input width the network expects.
+    pub fn input_width(&self) -> usize {
+        self.hidden.weight.val().dims()[0]
+    }
+
+    /// Hidden layer width.
+    pub fn hidden_width(&self) -> usize {
+        self.hidden.weight.val().dims()[1]
+    }
+
+    /// Logits, `[batch, input_width] -> [batch, 1]`.
+    pub fn forward_logits(&self, input: Tensor<2>) -> Tensor<2> {
+        self.output.forward(relu(self.hidden.forward(input)))
+    }
+
+    /// Success probabilities, `[batch, input_width] -> [batch, 1]`.
+    pub fn forward(&self, input: Tensor<2>) -> Tensor<2> {
+        sigmoid(self.forward_logits(input))
+    }
+}
+
+/// Builds the MLP input from two feature vectors: each feature x with documented range
+/// [lo, hi] is normalised to `2 (x - lo) / (hi - lo) - 1` (so the range maps to [-1, 1]; values
+/// outside are not clamped; a degenerate range gives `x - lo`), then the layout is applied:
+/// `[a, b]` or `[a, b, |a - b|]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InputEncoder {
+    ranges: Vec<(f64, f64)>,
+    layout: InputLayout,
+}
+
+impl InputEncoder {
+    /// An encoder for features with these ranges.
+    pub fn new(ranges: Vec<(f64, f64)>, layout: InputLayout) -> Self {
+        Self { ranges, layout }
+    }
+
+    /// Number of features per task.
+    pub fn features(&self) -> usize {
+        self.ranges.len()
+    }
+
+    /// Width of one encoded row.
+    pub fn width(&self) -> usize {
+        self.layout.width(self.ranges.len())
+    }
+
+    /// Normalise one feature vector.
+    pub fn normalise(&self, x: &[f64]) -> Vec<f64> {
+        x.iter()
+            .zip(&self.ranges)
+            .map(|(&v, &(lo, hi))| if hi > lo { 2.0 * (v - lo) / (hi - lo) - 1.0 } else { v - lo })
+            .collect()
+    }
+
+    /// Encode one pair as a row of `f64` (used by the baselines).
+    pub fn encode(&self, a: &[f64], b: &[f64]) -> Result<Vec<f64>, PrecondError> {
+        let k = self.features();
+        if a.len() != k || b.len() != k {
+            return Err(PrecondError::InputWidth(format!(
+                "pair has {} and {} features, the model expects {k} per task",
+                a.len(),
+                b.len()
+            )));
+        }
+        let (na, nb) = (self.normalise(a), self.normalise(b));
+        let mut row = Vec::with_capacity(self.width());
+        row.extend_from_slice(&na);
+        row.extend_from_slice(&nb);
+        if self.layout == InputLayout::ConcatAbsDiff {
+            row.extend(na.iter().zip(&nb).map(|(x, y)| (x - y).abs()));
+        }
+        Ok(row)
+    }
+
+    /// Encode many pairs as one row-major `f32` matrix `[pairs.len(), width]`.
+    pub fn encode_batch(&self, pairs: &[(&[f64], &[f64])]) -> Result<Vec<f32>, PrecondError> {
+        let mut out = Vec::with_capacity(pairs.len() * self.width());
+        for (a, b) in pairs {
+            out.extend(self.encode(a, b)?.into_iter().map(|v| v as f32));
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,209 @@
+//! [`Predictor`]: a trained model on the NdArray (CPU) backend, with batched inference and
+//! (de)serialization to bytes.
+
+use burn::module::Module;
+use burn::store::ModuleRecord;
+use burn::tensor::{Bytes, Device, Tensor, TensorData};
+use serde::{Deserialize, Serialize};
+
+use crate::{InputEncoder, PrecondConfig, PrecondError, PrecondMlp};
+
+/// Version of the model directory layout (`config.json` + weights); bumped on incompatible
+/// changes.
+pub const MODEL_FORMAT_VERSION: u32 = 1;
+
+/// Rows per forward pass in [`Predictor::predict`]; bounds memory for very large batches.
+const CHUNK_ROWS: usize = 16_384;
+
+/// Everything needed to rebuild and interpret a model besides its weights: the content of
+/// `config.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelInfo {
+    /// Layout version ([`MODEL_FORMAT_VERSION`]).
+    pub format_version: u32,
+    /// Model shape and training settings.
+    pub config: PrecondConfig,
+    /// Domain the model was trained for (`Domain::name`).
+    pub domain: String,
+    /// Feature names, in input order (k of them).
+    pub feature_names: Vec<String>,
+    /// `(min, max)` range of each feature, used to normalise inputs.
+    pub feature_ranges: Vec<(f64, f64)>,
+    /// Hash of the data set the model was trained on (`Dataset::hash` in adl-pipeline).
+    pub dataset_hash: String,
+}
+
+impl ModelInfo {
+    fn validate(&self) -> Result<(), PrecondError> {
+        if self.format_version != MODEL_FORMAT_VERSION {
+            return Err(PrecondError::CorruptConfig(format!(
+                "model format {} is not supported (expected {MODEL_FORMAT_VERSION})",
+                self.format_version
+            )));
+        }
+        self.config.validate().map_err(|e| PrecondError::CorruptConfig(e.to_string()))?;
+        let k = self.config.features;
+        if self.feature_names.len() != k || self.feature_ranges.len() != k {
+            return Err(PrecondError::CorruptConfig(format!(
+                "config has {k} features but {} feature names and {} ranges",
+                self.feature_names.len(),
+                self.feature_ranges.len()
+            )));
+        }
+        if self.feature_ranges.iter().any(|(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo <= hi)) {
+            return Err(PrecondError::CorruptConfig("feature ranges must be finite with min <= max".into()));
+        }
+        Ok(())
+    }
+}
+
+/// A trained precondition model ready for inference (CPU, NdArray backend).
+#[derive(Debug)]
+pub struct Predictor {
+    info: ModelInfo,
+    encoder: InputEncoder,
+    model: PrecondMlp,
+    device: Device,
+}
+
+/// The plain (no autodiff) CPU device the predictor runs on.
+#[allow(deprecated)] // burn 0.22 deprecates NdArray in favour of Flex; NdArray is the enabled CPU backend
+pub(crate) fn cpu_device() -> Device {
+    Device::ndarray()
+}
+
+impl Predictor {
+    /// Build a predictor from its description and a network (moved to the CPU device).
+    pub(crate) fn new(info: ModelInfo, model: PrecondMlp) -> Result<Self, PrecondError> {
+        info.validate()?;
+        let device = cpu_device();
+        let record = model.into_record();
+        let model = PrecondMlp::new(info.config.input_width(), info.config.hidden, 0, &device)
+            .try_load_record(record)
+            .map_err(|e| PrecondError::CorruptWeights(e.to_string()))?
+            .with_fixed_ids();
+        let encoder = InputEncoder::new(info.feature_ranges.clone(), info.config.input_layout);
+        Ok(Self { info, encoder, model, device })
+    }
+
+    /// The model's description (`config.json`).
+    pub fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+
+    /// The network.
+    pub fn model(&self) -> &PrecondMlp {
+        &self.model
+    }
+
+    /// The input encoder (normalisation and layout).
+    pub fn encoder(&self) -> &InputEncoder {
+        &self.encoder
+    }
+
+    /// Number of features per task the model expects.
+    pub fn features(&self) -> usize {
+        self.info.config.features
+    }
+
+    /// Check that the model was trained on exactly these features (names and order), e.g. the
+    /// ones of the domain it is about to be used for.
+    pub fn check_features(&self, feature_names: &[String]) -> Result<(), PrecondError> {
+        if feature_names.len() != self.features() {
+            return Err(PrecondError::FeatureMismatch(format!(
+                "the model takes {} features per task {:?}, the domain has {} {:?}",
+                self.features(),
+                self.info.feature_names,
+                feature_names.len(),
+                feature_names
+            )));
+        }
+        if feature_names != self.info.feature_names.as_slice() {
+            return Err(PrecondError::FeatureMismatch(format!(
+                "the model was trained on {:?}, the domain has {:?}",
+                self.info.feature_names, feature_names
+            )));
+        }
+        Ok(())
+    }
+
+    /// Predicted success probability of a skill learned on task `a` when run on task `b`, for
+    /// many pairs `(features of a, features of b)` at once (batched forward passes).
+    pub fn predict(&self, pairs: &[(&[f64], &[f64])]) -> Result<Vec<f64>, PrecondError> {
+        let width = self.encoder.width();
+        let mut out = Vec::with_capacity(pairs.len());
+        for chunk in pairs.chunks(CHUNK_ROWS) {
+            let rows = self.encoder.encode_batch(chunk)?;
+            out.extend(self.forward_rows(rows, chunk.len(), width));
+        }
+        Ok(out)
+    }
+
+    /// Predicted success probability for one pair.
+    pub fn predict_one(&self, a: &[f64], b: &[f64]) -> Result<f64, PrecondError> {
+        Ok(self.predict(&[(a, b)])?[0])
+    }
+
+    /// Forward already-encoded rows (row-major `[n, width]`).
+    pub(crate) fn forward_rows(&self, rows: Vec<f32>, n: usize, width: usize) -> Vec<f64> {
+        if n == 0 {
+            return Vec::new();
+        }
+        let input = Tensor::<2>::from_data(TensorData::new(rows, [n, width]), &self.device);
+        let probs = self.model.forward(input).into_data();
+        probs.iter::<f32>().map(|p| p as f64).collect()
+    }
+
+    /// Serialize: `config.json` text (pretty JSON, trailing newline) and the weights (a burn
+    /// burnpack record, f32).
+    pub fn to_bytes(&self) -> Result<(String, Vec<u8>), PrecondError> {
+        let mut json = serde_json::to_string_pretty(&self.info)
+            .map_err(|e| PrecondError::CorruptConfig(format!("cannot serialize: {e}")))?;
+        json.push('\n');
+        let weights = self
+            .model
+            .clone()
+            .into_record()
+            .into_bytes()
+            .map_err(|e| PrecondError::CorruptWeights(format!("cannot serialize: {e}")))?;
+        Ok((json, weights.to_vec()))
+    }
+
+    /// Rebuild a predictor from [`to_bytes`](Self::to_bytes) output. A malformed config, weights
+    /// that cannot be decoded or whose shapes do not fit the config (e.g. another input width)
+    /// are errors.
+    pub fn from_bytes(config_json: &str, weights: &[u8]) -> Result<Self, PrecondError> {
+        let info: ModelInfo =
+            serde_json::from_str(config_json).map_err(|e| PrecondError::CorruptConfig(e.to_string()))?;
+        info.validate()?;
+        let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(weights.to_vec()))
+            .map_err(|e| PrecondError::CorruptWeights(one_line(&e.to_string())))?;
+        let device = cpu_device();
+        let fresh = PrecondMlp::new(info.config.input_width(), info.config.hidden, 0, &device);
+        let model = fresh.try_load_record(record).map_err(|e| {
+            PrecondError::CorruptWeights(format!(
+                "weights do not fit input width {} and hidden width {}: {}",
+                info.config.input_width(),
+                info.config.hidden,
+                one_line(&e.to_string())
+            ))
+        })?;
+        // Shapes are validated by the record, but check explicitly: a wrong width must never load.
+        if model.input_width() != info.config.input_width() || model.hidden_width() != info.config.hidden {
+            return Err(PrecondError::CorruptWeights(format!(
+                "weights have input width {} and hidden width {}, config says {} and {}",
+                model.input_width(),
+                model.hidden_width(),
+                info.config.input_width(),
+                info.config.hidden
+            )));
+        }
+        let encoder = InputEncoder::new(info.feature_ranges.clone(), info.config.input_layout);
+        Ok(Self { info, encoder, model: model.with_fixed_ids(), device })
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}

@@ -1,0 +1,150 @@
+//! Tests on synthetic data with a known rule.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::*;
+
+const K: usize = 4;
+
+/// Tasks in 6 families (centres in [0, 0.1]^4 plus small noise). A skill learned on a succeeds
+/// on b with probability sigmoid(300 (t - |a0 - b0| - |a1 - b1|)) where the tolerance t is 0.04
+/// for skills learned on tasks with a2 > 0.05 and 0.015 otherwise (an interaction a linear model
+/// cannot express); feature 3 is irrelevant. Labels are success rates over 10 trials.
+pub(crate) fn synthetic_set(n_train: usize, n_test: usize, seed: u64) -> TrainingSet {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let centres: Vec<[f64; K]> = (0..6).map(|_| std::array::from_fn(|_| rng.random_range(0.0..0.1))).collect();
+    let task = |rng: &mut ChaCha8Rng| -> Vec<f64> {
+        let c = centres[rng.random_range(0..centres.len())];
+        c.iter().map(|&v| (v + rng.random_range(-0.01..0.01f64)).clamp(0.0, 0.1)).collect()
+    };
+    let test_tasks: Vec<Vec<f64>> = (0..n_test).map(|_| task(&mut rng)).collect();
+    let mut samples = Vec::new();
+    for g in 0..n_train {
+        let a = task(&mut rng);
+        for b in &test_tasks {
+            let d = (a[0] - b[0]).abs() + (a[1] - b[1]).abs();
+            let tolerance = if a[2] > 0.05 { 0.04 } else { 0.015 };
+            let p = 1.0 / (1.0 + (-300.0 * (tolerance - d)).exp());
+            let successes = (0..10).filter(|_| rng.random_bool(p)).count();
+            samples.push(Sample { a: a.clone(), b: b.clone(), target: successes as f64 / 10.0, group: g });
+        }
+    }
+    TrainingSet {
+        domain: "synthetic".into(),
+        dataset_hash: "0123".into(),
+        feature_names: (0..K).map(|i| format!("f{i}_m")).collect(),
+        feature_ranges: vec![(0.0, 0.1); K],
+        samples,
+    }
+}
+
+fn quick_config() -> PrecondConfig {
+    PrecondConfig { max_epochs: 40, patience: 10, ..PrecondConfig::new(K) }
+}
+
+fn queries(set: &TrainingSet) -> Vec<(&[f64], &[f64])> {
+    set.samples.iter().take(200).map(|s| (s.a.as_slice(), s.b.as_slice())).collect()
+}
+
+#[test]
+fn training_on_a_known_rule_reaches_high_auc_and_beats_baselines() {
+    let set = synthetic_set(40, 40, 1);
+    let config = PrecondConfig { max_epochs: 200, patience: 20, ..quick_config() };
+    let mut epochs = 0;
+    let trained = train(&config, &set, &mut |r| epochs = r.epoch).unwrap();
+    assert_eq!(epochs, trained.history.len());
+    let cmp = compare_on_validation(&trained, &set).unwrap();
+    eprintln!(
+        "epochs {} best {} seconds {:.2}\nmlp {:?}\nlogistic {:?}\nnn {:?}",
+        trained.history.len(),
+        trained.best_epoch,
+        trained.seconds,
+        cmp.mlp,
+        cmp.logistic,
+        cmp.nearest_neighbour
+    );
+    assert!(cmp.mlp.roc_auc > 0.9, "{:?}", cmp.mlp);
+    assert!(cmp.mlp.roc_auc > cmp.logistic.roc_auc && cmp.mlp.brier < cmp.logistic.brier);
+    assert!(cmp.mlp.roc_auc > cmp.nearest_neighbour.roc_auc && cmp.mlp.brier < cmp.nearest_neighbour.brier);
+    assert_eq!(cmp.validation_skills, 8);
+    assert_eq!(cmp.validation_pairs, 8 * 40);
+}
+
+#[test]
+fn validation_split_separates_training_tasks() {
+    let groups: Vec<usize> = (0..50).flat_map(|g| [g; 3]).collect();
+    let split = split_by_group(&groups, 0.2, 7).unwrap();
+    assert_eq!(split.validation_groups.len(), 10);
+    assert_eq!(split.train_groups, 40);
+    assert_eq!(split.train.len() + split.validation.len(), groups.len());
+    for &i in &split.train {
+        assert!(!split.validation_groups.contains(&groups[i]));
+    }
+    assert_eq!(split, split_by_group(&groups, 0.2, 7).unwrap());
+    assert!(split_by_group(&[3, 3, 3], 0.2, 0).is_err());
+}
+
+#[test]
+fn same_seed_gives_identical_weights_and_save_load_round_trips() {
+    let set = synthetic_set(10, 12, 2);
+    let config = PrecondConfig { max_epochs: 8, ..quick_config() };
+    let first = train(&config, &set, &mut |_| {}).unwrap();
+    let second = train(&config, &set, &mut |_| {}).unwrap();
+    let (json, weights) = first.predictor.to_bytes().unwrap();
+    assert_eq!((json.clone(), weights.clone()), second.predictor.to_bytes().unwrap());
+    let other_seed = train(&PrecondConfig { seed: 1, ..config }, &set, &mut |_| {}).unwrap();
+    assert_ne!(weights, other_seed.predictor.to_bytes().unwrap().1);
+
+    let loaded = Predictor::from_bytes(&json, &weights).unwrap();
+    assert_eq!(loaded.info(), first.predictor.info());
+    let q = queries(&set);
+    let before = first.predictor.predict(&q).unwrap();
+    assert_eq!(before, loaded.predict(&q).unwrap());
+    assert!(before.iter().all(|p| (0.0..=1.0).contains(p)));
+    // Batched and one-at-a-time inference agree.
+    assert_eq!(before[3], loaded.predict_one(q[3].0, q[3].1).unwrap());
+    assert_eq!(loaded.to_bytes().unwrap().1, weights);
+}
+
+#[test]
+fn mismatched_input_width_features_or_corrupt_bytes_are_errors() {
+    let set = synthetic_set(4, 5, 3);
+    let config = PrecondConfig { max_epochs: 2, ..quick_config() };
+    let trained = train(&config, &set, &mut |_| {}).unwrap();
+    let (json, weights) = trained.predictor.to_bytes().unwrap();
+
+    // A config claiming 3 features per task (input width 9) cannot load 4-feature weights.
+    let mut info = trained.predictor.info().clone();
+    info.config.features = 3;
+    info.feature_names.pop();
+    info.feature_ranges.pop();
+    let narrow = serde_json::to_string(&info).unwrap();
+    let err = Predictor::from_bytes(&narrow, &weights).unwrap_err();
+    assert!(matches!(err, PrecondError::CorruptWeights(_)), "{err}");
+    assert!(!err.to_string().contains('\n'), "{err}");
+
+    // Queries of the wrong width.
+    let short = [0.0; 3];
+    let err = trained.predictor.predict(&[(&short[..], &short[..])]).unwrap_err();
+    assert!(matches!(err, PrecondError::InputWidth(_)), "{err}");
+
+    // Feature names of another domain.
+    let p = &trained.predictor;
+    p.check_features(&set.feature_names).unwrap();
+    let mut names = set.feature_names.clone();
+    names.swap(0, 1);
+    assert!(matches!(p.check_features(&names), Err(PrecondError::FeatureMismatch(_))));
+    assert!(matches!(p.check_features(&names[..3]), Err(PrecondError::FeatureMismatch(_))));
+
+    // Corrupt files.
+    assert!(matches!(Predictor::from_bytes("{", &weights), Err(PrecondError::CorruptConfig(_))));
+    let inconsistent = json.replace("\"features\": 4", "\"features\": 5");
+    assert!(matches!(Predictor::from_bytes(&inconsistent, &weights), Err(PrecondError::CorruptConfig(_))));
+    let err = Predictor::from_bytes(&json, &weights[..weights.len() / 2]).unwrap_err();
+    assert!(matches!(err, PrecondError::CorruptWeights(_)), "{err}");
+    assert!(Predictor::from_bytes(&json, b"garbage").is_err());
+
+    // Training set inconsistent with the config.
+    assert!(train(&PrecondConfig::new(3), &set, &mut |_| {}).is_err());
+}

@@ -1,0 +1,311 @@
+//! Training: the [`TrainingSet`], the validation [`Split`] by training task, seeded Adam
+//! training with early stopping ([`train`]) and the comparison with the baselines
+//! ([`compare_on_validation`]).
+
+use std::collections::BTreeSet;
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::activation::log_sigmoid;
+use burn::tensor::{Tensor, TensorData};
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::baselines::{LogisticRegression, NearestNeighbour};
+use crate::metrics::{CALIBRATION_BINS, CalibrationBin, Metrics, calibration_bins};
+use crate::predictor::cpu_device;
+use crate::{InputEncoder, MODEL_FORMAT_VERSION, ModelInfo, PrecondConfig, PrecondError, PrecondMlp, Predictor};
+
+/// One labelled pair: a skill learned on a task with features `a`, run on a task with features
+/// `b`, succeeded with rate `target`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Features of the training task (the skill's task).
+    pub a: Vec<f64>,
+    /// Features of the test task.
+    pub b: Vec<f64>,
+    /// Observed success rate in [0, 1].
+    pub target: f64,
+    /// Group id: the training task (skill) index. The validation split never separates a group.
+    pub group: usize,
+}
+
+/// Everything [`train`] needs, as plain vectors (no dependency on the data set format).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainingSet {
+    /// Domain name, recorded in the model.
+    pub domain: String,
+    /// Hash of the data set, recorded in the model.
+    pub dataset_hash: String,
+    /// Feature names (k), in vector order.
+    pub feature_names: Vec<String>,
+    /// `(min, max)` of each feature, used for input normalisation.
+    pub feature_ranges: Vec<(f64, f64)>,
+    /// The pairs.
+    pub samples: Vec<Sample>,
+}
+
+impl TrainingSet {
+    fn validate(&self, config: &PrecondConfig) -> Result<(), PrecondError> {
+        let bad = |m: String| Err(PrecondError::InvalidTrainingSet(m));
+        let k = self.feature_names.len();
+        if self.feature_ranges.len() != k {
+            return bad(format!("{k} feature names but {} ranges", self.feature_ranges.len()));
+        }
+        if config.features != k {
+            return bad(format!("config expects {} features, the set has {k}", config.features));
+        }
+        if self.samples.is_empty() {
+            return bad("no samples".into());
+        }
+        for (i, s) in self.samples.iter().enumerate() {
+            if s.a.len() != k || s.b.len() != k {
+                return bad(format!("sample {i} has {} and {} features, expected {k}", s.a.len(), s.b.len()));
+            }
+            if !(0.0..=1.0).contains(&s.target) {
+                return bad(format!("sample {i} has target {} outside [0, 1]", s.target));
+            }
+            if s.a.iter().chain(&s.b).any(|v| !v.is_finite()) {
+                return bad(format!("sample {i} has a non-finite feature"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A split of the samples by group (training task).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Split {
+    /// Indices of the training samples.
+    pub train: Vec<usize>,
+    /// Indices of the validation samples.
+    pub validation: Vec<usize>,
+    /// Groups (skills) whose samples are in the validation split, sorted.
+    pub validation_groups: Vec<usize>,
+    /// Number of groups in the training split.
+    pub train_groups: usize,
+}
+
+/// Hold out `round(fraction * groups)` groups (at least one, and at least one left for
+/// training), chosen by a seeded shuffle: validation pairs come from skills never trained on.
+pub fn split_by_group(groups: &[usize], fraction: f64, seed: u64) -> Result<Split, PrecondError> {
+    let mut unique: Vec<usize> = groups.iter().copied().collect::<BTreeSet<_>>().into_iter().collect();
+    if unique.len() < 2 {
+        return Err(PrecondError::InvalidTrainingSet(format!(
+            "a validation split by training task needs at least 2 training tasks, found {}",
+            unique.len()
+        )));
+    }
+    let n_val = ((fraction * unique.len() as f64).round() as usize).clamp(1, unique.len() - 1);
+    unique.shuffle(&mut ChaCha8Rng::seed_from_u64(seed ^ 0x5b11_7000));
+    let val: BTreeSet<usize> = unique[..n_val].iter().copied().collect();
+    let (validation, train): (Vec<usize>, Vec<usize>) = (0..groups.len()).partition(|&i| val.contains(&groups[i]));
+    Ok(Split { train, validation, validation_groups: val.into_iter().collect(), train_groups: unique.len() - n_val })
+}
+
+/// Progress of one epoch, reported to the callback of [`train`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpochReport {
+    /// Epoch number, from 1.
+    pub epoch: usize,
+    /// Configured maximum number of epochs.
+    pub max_epochs: usize,
+    /// Mean binary cross-entropy over the epoch's training batches.
+    pub train_loss: f64,
+    /// Binary cross-entropy on the validation split after the epoch.
+    pub val_loss: f64,
+    /// Epoch with the lowest validation loss so far.
+    pub best_epoch: usize,
+    /// The lowest validation loss so far.
+    pub best_val_loss: f64,
+}
+
+/// The result of [`train`].
+#[derive(Debug)]
+pub struct Trained {
+    /// The model with the weights of the best epoch.
+    pub predictor: Predictor,
+    /// The split that was used.
+    pub split: Split,
+    /// One report per epoch run.
+    pub history: Vec<EpochReport>,
+    /// Epoch whose weights were kept (lowest validation loss).
+    pub best_epoch: usize,
+    /// Whether training stopped before `max_epochs` because of the patience.
+    pub stopped_early: bool,
+    /// Wall-clock seconds of the training loop.
+    pub seconds: f64,
+}
+
+/// Binary cross-entropy of logits against soft targets, as f64: softplus(z) - t z.
+fn bce_from_logit(z: f64, t: f64) -> f64 {
+    z.max(0.0) + (-z.abs()).exp().ln_1p() - t * z
+}
+
+/// Train the MLP on `set` with `config`: inputs encoded by [`InputEncoder`], binary
+/// cross-entropy against the success rates, Adam, mini-batches in a seeded order, a validation
+/// split by training task ([`split_by_group`]) and early stopping on the validation loss (the
+/// best epoch's weights are returned). Runs on burn's NdArray CPU backend with autodiff.
+/// `progress` is called after every epoch. The same config and set give the same weights.
+pub fn train(
+    config: &PrecondConfig,
+    set: &TrainingSet,
+    progress: &mut dyn FnMut(&EpochReport),
+) -> Result<Trained, PrecondError> {
+    config.validate()?;
+    set.validate(config)?;
+    let start = Instant::now();
+    let encoder = InputEncoder::new(set.feature_ranges.clone(), config.input_layout);
+    let width = encoder.width();
+    let mut rows = Vec::with_capacity(set.samples.len() * width);
+    for s in &set.samples {
+        rows.extend(encoder.encode(&s.a, &s.b)?.into_iter().map(|v| v as f32));
+    }
+    let targets: Vec<f32> = set.samples.iter().map(|s| s.target as f32).collect();
+    let groups: Vec<usize> = set.samples.iter().map(|s| s.group).collect();
+    let split = split_by_group(&groups, config.validation_fraction, config.seed)?;
+
+    let plain = cpu_device();
+    let device = plain.clone().autodiff();
+    let gather = |idx: &[usize]| -> (Vec<f32>, Vec<f32>) {
+        let mut x = Vec::with_capacity(idx.len() * width);
+        let mut y = Vec::with_capacity(idx.len());
+        for &i in idx {
+            x.extend_from_slice(&rows[i * width..(i + 1) * width]);
+            y.push(targets[i]);
+        }
+        (x, y)
+    };
+    let (val_x, val_y) = gather(&split.validation);
+    let val_input = Tensor::<2>::from_data(TensorData::new(val_x, [split.validation.len(), width]), &plain);
+
+    let mut model = PrecondMlp::new(width, config.hidden, config.seed, &device);
+    let mut optim = AdamConfig::new().init();
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed.wrapping_add(0xba7c_0000));
+    let mut order = split.train.clone();
+    let mut history = Vec::new();
+    let (mut best_epoch, mut best_val, mut best_model) = (0, f64::INFINITY, model.valid());
+    let mut stopped_early = false;
+    for epoch in 1..=config.max_epochs {
+        order.shuffle(&mut rng);
+        let mut loss_sum = 0.0;
+        for batch in order.chunks(config.batch_size) {
+            let (x, y) = gather(batch);
+            let n = batch.len();
+            let x = Tensor::<2>::from_data(TensorData::new(x, [n, width]), &device);
+            let y = Tensor::<2>::from_data(TensorData::new(y, [n, 1]), &device);
+            let z = model.forward_logits(x);
+            let one_minus_y = y.clone().neg().add_scalar(1.0);
+            let loss = (y * log_sigmoid(z.clone()) + one_minus_y * log_sigmoid(z.neg())).neg().mean();
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            loss_sum += loss.into_scalar::<f32>() as f64 * n as f64;
+            model = optim.step(config.learning_rate, model, grads);
+        }
+        let train_loss = loss_sum / split.train.len() as f64;
+        let snapshot = model.valid();
+        let logits = snapshot.forward_logits(val_input.clone()).into_data();
+        let val_loss = logits.iter::<f32>().zip(&val_y).map(|(z, &t)| bce_from_logit(z as f64, t as f64)).sum::<f64>()
+            / split.validation.len() as f64;
+        if !val_loss.is_finite() || !train_loss.is_finite() {
+            return Err(PrecondError::InvalidConfig(format!(
+                "training diverged at epoch {epoch} (loss {train_loss}, validation loss {val_loss}); lower the learning rate"
+            )));
+        }
+        if val_loss < best_val - 1e-7 {
+            (best_epoch, best_val, best_model) = (epoch, val_loss, snapshot);
+        }
+        let report = EpochReport { epoch, max_epochs: config.max_epochs, train_loss, val_loss, best_epoch, best_val_loss: best_val };
+        progress(&report);
+        history.push(report);
+        if epoch - best_epoch >= config.patience && epoch < config.max_epochs {
+            stopped_early = true;
+            break;
+        }
+    }
+    let info = ModelInfo {
+        format_version: MODEL_FORMAT_VERSION,
+        config: config.clone(),
+        domain: set.domain.clone(),
+        feature_names: set.feature_names.clone(),
+        feature_ranges: set.feature_ranges.clone(),
+        dataset_hash: set.dataset_hash.clone(),
+    };
+    let predictor = Predictor::new(info, best_model)?;
+    Ok(Trained { predictor, split, history, best_epoch, stopped_early, seconds: start.elapsed().as_secs_f64() })
+}
+
+/// Reliability bins of the three predictors on the validation split.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationCurves {
+    /// The MLP.
+    pub mlp: Vec<CalibrationBin>,
+    /// Logistic regression.
+    pub logistic: Vec<CalibrationBin>,
+    /// Nearest neighbour.
+    pub nearest_neighbour: Vec<CalibrationBin>,
+}
+
+/// Validation metrics of the MLP and the two baselines, fitted on the same training split.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Comparison {
+    /// Training pairs.
+    pub train_pairs: usize,
+    /// Validation pairs.
+    pub validation_pairs: usize,
+    /// Training tasks (skills) in the training split.
+    pub train_skills: usize,
+    /// Training tasks (skills) in the validation split.
+    pub validation_skills: usize,
+    /// The MLP.
+    pub mlp: Metrics,
+    /// Logistic regression on the same inputs ([`LogisticRegression`]).
+    pub logistic: Metrics,
+    /// Nearest neighbour ([`NearestNeighbour`]).
+    pub nearest_neighbour: Metrics,
+    /// Reliability bins (10, equal width) of each predictor.
+    pub calibration: CalibrationCurves,
+}
+
+/// Evaluate the trained MLP and fit and evaluate the baselines on the same split of `set`.
+pub fn compare_on_validation(trained: &Trained, set: &TrainingSet) -> Result<Comparison, PrecondError> {
+    let split = &trained.split;
+    let encoder = trained.predictor.encoder();
+    let pick = |idx: &[usize]| -> Vec<&Sample> { idx.iter().map(|&i| &set.samples[i]).collect() };
+    let (train, val) = (pick(&split.train), pick(&split.validation));
+    let rates: Vec<f64> = val.iter().map(|s| s.target).collect();
+
+    let pairs: Vec<(&[f64], &[f64])> = val.iter().map(|s| (s.a.as_slice(), s.b.as_slice())).collect();
+    let mlp = trained.predictor.predict(&pairs)?;
+
+    let encode = |ss: &[&Sample]| -> Result<Vec<Vec<f64>>, PrecondError> {
+        ss.iter().map(|s| encoder.encode(&s.a, &s.b)).collect()
+    };
+    let logistic_model = LogisticRegression::fit(&encode(&train)?, &train.iter().map(|s| s.target).collect::<Vec<_>>());
+    let logistic = logistic_model.predict(&encode(&val)?);
+
+    let nn = NearestNeighbour::fit(
+        train.iter().map(|s| encoder.normalise(&s.a)).collect(),
+        train.iter().map(|s| encoder.normalise(&s.b)).collect(),
+        train.iter().map(|s| s.target).collect(),
+    );
+    let queries: Vec<(Vec<f64>, Vec<f64>)> = val.iter().map(|s| (encoder.normalise(&s.a), encoder.normalise(&s.b))).collect();
+    let nearest = nn.predict(&queries);
+
+    Ok(Comparison {
+        train_pairs: train.len(),
+        validation_pairs: val.len(),
+        train_skills: split.train_groups,
+        validation_skills: split.validation_groups.len(),
+        mlp: Metrics::compute(&mlp, &rates),
+        logistic: Metrics::compute(&logistic, &rates),
+        nearest_neighbour: Metrics::compute(&nearest, &rates),
+        calibration: CalibrationCurves {
+            mlp: calibration_bins(&mlp, &rates, CALIBRATION_BINS),
+            logistic: calibration_bins(&logistic, &rates, CALIBRATION_BINS),
+            nearest_neighbour: calibration_bins(&nearest, &rates, CALIBRATION_BINS),
+        },
+    })
+}
