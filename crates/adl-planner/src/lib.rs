@@ -1,1 +1,283 @@
-//! adl-planner: placeholder, filled in below.
+//! adl-planner: plans which tasks a robot should act on, delegate to a human, or learn from a
+//! demonstration ("Act, Delegate or Learn"), from probability tables.
+//!
+//! * [`Problem`]: costs (user's cost unit), pretrained success probabilities rho_pre(i) and the
+//!   transfer table T\[j\]\[i\] (probabilities in [0, 1]); serde, validated by
+//!   [`Problem::validate`] with errors naming the field.
+//! * [`plan`]: runs a [`Policy`]: the ADL MIP (HiGHS, [`mip::solve_adl`]), the paper's baselines
+//!   ([`baselines`]), always-delegate, or the exact reference search ([`exact::exact_search`]).
+//! * [`evaluate()`]: the expected cost of any action sequence; every policy's cost is computed
+//!   by it.
+//!
+//! The crate does no file IO; [`generate`] makes seeded random instances for tests and
+//! benchmarks.
+
+use std::fmt;
+use std::str::FromStr;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+pub mod baselines;
+pub mod evaluate;
+pub mod exact;
+pub mod generate;
+pub mod mip;
+pub mod problem;
+
+pub use evaluate::{Action, Decision, Evaluation, evaluate};
+pub use exact::{EXACT_MAX_TASKS, ExactResult, exact_search};
+pub use mip::{MipResult, solve_adl};
+pub use problem::{CostOverrides, Costs, PRETRAINED, Problem, Task};
+
+/// Errors of the planner; every message is one line naming the offending field or step.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// A field of the problem (or of the planner's input) is invalid.
+    #[error("{field}: {message}")]
+    Invalid {
+        /// The field, e.g. `tasks[3].rho_pre`.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The problem JSON could not be parsed.
+    #[error("invalid problem JSON: {0}")]
+    Parse(String),
+    /// The exact search was asked for too many tasks.
+    #[error("exact search supports at most {max} tasks, the problem has {n}")]
+    TooLarge {
+        /// Number of tasks in the problem.
+        n: usize,
+        /// The limit, [`EXACT_MAX_TASKS`].
+        max: usize,
+    },
+    /// HiGHS failed or reported something unexpected.
+    #[error("solver: {0}")]
+    Solver(String),
+}
+
+impl PlanError {
+    pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> PlanError {
+        PlanError::Invalid {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// A planning policy; parsed from `adl`, `ad`, `cba:THETA`, `alm`, `delegate`, `exact`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Policy {
+    /// The ADL mixed-integer program, solved by HiGHS.
+    Adl,
+    /// Act-Delegate: never learn; act when `c_rob + (1 - rho_pre) c_fail <= c_hum`.
+    ActDelegate,
+    /// Confidence-Based Autonomy: act when the best success probability is `> theta`, else
+    /// learn (`theta` in [0, 1]).
+    Cba {
+        /// The confidence threshold, a probability in [0, 1].
+        theta: f64,
+    },
+    /// Act-Learn Myopic: act when `c_rob + (1 - p) c_fail <= c_demo`, else learn.
+    Alm,
+    /// Delegate every task.
+    Delegate,
+    /// The exact reference search (n <= [`EXACT_MAX_TASKS`]).
+    Exact,
+}
+
+impl Policy {
+    /// The policies compared by `all`: ADL, AD, CBA(0.5), CBA(0.2) (the paper's two
+    /// thresholds), ALM, always-delegate, and the exact search when `n <=`
+    /// [`EXACT_MAX_TASKS`].
+    pub fn all(n: usize) -> Vec<Policy> {
+        let mut all = vec![
+            Policy::Adl,
+            Policy::ActDelegate,
+            Policy::Cba { theta: 0.5 },
+            Policy::Cba { theta: 0.2 },
+            Policy::Alm,
+            Policy::Delegate,
+        ];
+        if n <= EXACT_MAX_TASKS {
+            all.push(Policy::Exact);
+        }
+        all
+    }
+}
+
+impl fmt::Display for Policy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Policy::Adl => write!(f, "adl"),
+            Policy::ActDelegate => write!(f, "ad"),
+            Policy::Cba { theta } => write!(f, "cba:{theta}"),
+            Policy::Alm => write!(f, "alm"),
+            Policy::Delegate => write!(f, "delegate"),
+            Policy::Exact => write!(f, "exact"),
+        }
+    }
+}
+
+impl FromStr for Policy {
+    type Err = PlanError;
+
+    fn from_str(s: &str) -> Result<Policy, PlanError> {
+        let bad = |message: String| PlanError::invalid("policy", message);
+        match s {
+            "adl" => Ok(Policy::Adl),
+            "ad" => Ok(Policy::ActDelegate),
+            "alm" => Ok(Policy::Alm),
+            "delegate" => Ok(Policy::Delegate),
+            "exact" => Ok(Policy::Exact),
+            "cba" => Err(bad("cba needs a threshold, e.g. cba:0.2".into())),
+            _ => match s.strip_prefix("cba:") {
+                Some(t) => match t.parse::<f64>() {
+                    Ok(theta) if (0.0..=1.0).contains(&theta) => Ok(Policy::Cba { theta }),
+                    _ => Err(bad(format!(
+                        "cba threshold `{t}` is not a probability in [0, 1]"
+                    ))),
+                },
+                None => Err(bad(format!(
+                    "unknown policy `{s}` (expected adl, ad, cba:THETA, alm, delegate or exact)"
+                ))),
+            },
+        }
+    }
+}
+
+/// Options of the MIP solve (ignored by the other policies).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SolverOptions {
+    /// Wall-clock limit for HiGHS, in seconds; `None` for no limit.
+    pub time_limit_s: Option<f64>,
+    /// Relative gap at which HiGHS may stop (`mip_rel_gap`); 0 (the default) asks for a proved
+    /// optimum. A solve that stops at a positive gap is reported as `gap_limit`, not optimal.
+    pub mip_rel_gap: f64,
+    /// HiGHS threads (default 1, for determinism).
+    pub threads: u32,
+    /// HiGHS random seed (default 0).
+    pub seed: i32,
+}
+
+impl Default for SolverOptions {
+    fn default() -> SolverOptions {
+        SolverOptions {
+            time_limit_s: None,
+            mip_rel_gap: 0.0,
+            threads: 1,
+            seed: 0,
+        }
+    }
+}
+
+/// How a plan was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveStatus {
+    /// Proved optimal (by HiGHS within `mip_abs_gap = 1e-6`, or by the exact search).
+    Optimal,
+    /// HiGHS stopped at the requested relative gap; the plan may not be optimal.
+    GapLimit,
+    /// HiGHS hit the time limit; the plan is its best incumbent.
+    TimeLimit,
+    /// HiGHS stopped for another limit (iterations, solutions, interrupt, objective).
+    Stopped,
+    /// A fixed rule (baseline); no optimality claim.
+    Rule,
+}
+
+impl SolveStatus {
+    /// `"optimal"`, `"gap_limit"`, `"time_limit"`, `"stopped"` or `"rule"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SolveStatus::Optimal => "optimal",
+            SolveStatus::GapLimit => "gap_limit",
+            SolveStatus::TimeLimit => "time_limit",
+            SolveStatus::Stopped => "stopped",
+            SolveStatus::Rule => "rule",
+        }
+    }
+}
+
+/// A plan: one decision per task, the total expected cost, and how it was obtained.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// The policy's name (`adl`, `ad`, `cba:0.2`, `alm`, `delegate`, `exact`).
+    pub policy: String,
+    /// Total expected cost, in the user's cost unit, computed by [`evaluate()`].
+    pub expected_cost: f64,
+    /// How the plan was obtained.
+    pub status: SolveStatus,
+    /// Lower bound on the optimal expected cost (HiGHS's dual bound; the cost itself for the
+    /// exact search; `None` for rules).
+    pub bound: Option<f64>,
+    /// Relative gap reported by HiGHS (0 for the exact search; `None` for rules).
+    pub gap: Option<f64>,
+    /// Wall-clock planning time, in milliseconds.
+    pub solve_ms: f64,
+    /// One decision per task, in task order.
+    pub decisions: Vec<Decision>,
+}
+
+/// Validate `problem` and plan it with `policy`.
+pub fn plan(
+    problem: &Problem,
+    policy: &Policy,
+    options: &SolverOptions,
+) -> Result<Plan, PlanError> {
+    problem.validate()?;
+    let start = Instant::now();
+    let (actions, status, bound, gap) = match *policy {
+        Policy::Adl if problem.n() == 0 => (Vec::new(), SolveStatus::Optimal, Some(0.0), Some(0.0)),
+        Policy::Adl => {
+            let r = solve_adl(problem, options)?;
+            (r.actions, r.status, Some(r.bound), Some(r.gap))
+        }
+        Policy::Exact => {
+            let r = exact_search(problem)?;
+            (
+                r.actions,
+                SolveStatus::Optimal,
+                Some(r.expected_cost),
+                Some(0.0),
+            )
+        }
+        Policy::ActDelegate => (
+            baselines::act_delegate(problem),
+            SolveStatus::Rule,
+            None,
+            None,
+        ),
+        Policy::Cba { theta } => (
+            baselines::confidence_based(problem, theta),
+            SolveStatus::Rule,
+            None,
+            None,
+        ),
+        Policy::Alm => (
+            baselines::act_learn_myopic(problem),
+            SolveStatus::Rule,
+            None,
+            None,
+        ),
+        Policy::Delegate => (
+            baselines::always_delegate(problem),
+            SolveStatus::Rule,
+            None,
+            None,
+        ),
+    };
+    let solve_ms = start.elapsed().as_secs_f64() * 1e3;
+    let evaluation = evaluate(problem, &actions)?;
+    Ok(Plan {
+        policy: policy.to_string(),
+        expected_cost: evaluation.expected_cost,
+        status,
+        bound,
+        gap,
+        solve_ms,
+        decisions: evaluation.decisions,
+    })
+}

@@ -1,0 +1,253 @@
+//! The planning problem: costs, pretrained success probabilities and the transfer table, with
+//! validation that names the offending field.
+//!
+//! Units: every cost is in the user's cost unit (any unit, as long as it is the same for all
+//! costs); every probability is a success probability in [0, 1].
+//!
+//! # File format (JSON)
+//!
+//! ```json
+//! {
+//!   "costs": {"rob": 10, "hum": 100, "fail": 100, "demo": 200},
+//!   "tasks": [
+//!     {"id": "t1", "rho_pre": 0.2, "costs": {"hum": 80}},
+//!     {"id": "t2", "rho_pre": 0.0}
+//!   ],
+//!   "transfer": [[0.0, 0.9], [0.0, 0.0]]
+//! }
+//! ```
+//!
+//! * `costs`: the default costs of every task: `rob` (one robot attempt), `hum` (a human does the
+//!   task), `fail` (a human repairs a failed robot attempt and completes the task), `demo` (a
+//!   human demonstrates the task, which completes it and adds a skill to the library).
+//! * `tasks`: in their fixed order. `id` is unique and not `"pretrained"`; `rho_pre` (default 0)
+//!   is the success probability on this task of the best skill already in the library (0 for an
+//!   empty library); `costs` (optional) overrides the default costs field by field.
+//! * `transfer`: n x n, `transfer[j][i]` is T\[j\]\[i\], the success probability on task i of the
+//!   skill learned from a demonstration on task j. Only entries with j < i are used; the others
+//!   are ignored but must still be probabilities. May be omitted only when there are no tasks.
+//!
+//! Unknown fields are rejected, so that a misspelt field is not silently ignored.
+
+use std::collections::HashMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::PlanError;
+
+/// The four costs of one task, in the user's cost unit; all finite and non-negative.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Costs {
+    /// Cost of one robot attempt (`c_rob`).
+    pub rob: f64,
+    /// Cost of delegating the task to a human (`c_hum`).
+    pub hum: f64,
+    /// Extra cost when a robot attempt fails: a human repairs and completes the task (`c_fail`).
+    pub fail: f64,
+    /// Cost of a demonstration, which completes the task and adds its skill (`c_demo`).
+    pub demo: f64,
+}
+
+impl Costs {
+    /// The paper's block-insertion and Lego costs: rob 10, hum 100, fail 100, demo 200.
+    pub const PAPER: Costs = Costs {
+        rob: 10.0,
+        hum: 100.0,
+        fail: 100.0,
+        demo: 200.0,
+    };
+
+    /// Expected cost of acting with a skill of success probability `p`:
+    /// `c_rob + (1 - p) c_fail`.
+    pub fn act(&self, p: f64) -> f64 {
+        self.rob + (1.0 - p) * self.fail
+    }
+}
+
+/// Per-task overrides of the default [`Costs`], field by field (`None` keeps the default).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CostOverrides {
+    /// Overrides `costs.rob`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rob: Option<f64>,
+    /// Overrides `costs.hum`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hum: Option<f64>,
+    /// Overrides `costs.fail`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fail: Option<f64>,
+    /// Overrides `costs.demo`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub demo: Option<f64>,
+}
+
+impl CostOverrides {
+    /// True when nothing is overridden.
+    pub fn is_empty(&self) -> bool {
+        *self == CostOverrides::default()
+    }
+
+    /// The defaults with these overrides applied.
+    pub fn apply(&self, defaults: &Costs) -> Costs {
+        Costs {
+            rob: self.rob.unwrap_or(defaults.rob),
+            hum: self.hum.unwrap_or(defaults.hum),
+            fail: self.fail.unwrap_or(defaults.fail),
+            demo: self.demo.unwrap_or(defaults.demo),
+        }
+    }
+}
+
+/// One task of the sequence.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    /// Unique name of the task (not `"pretrained"`, which names the pretrained library).
+    pub id: String,
+    /// Success probability on this task of the best pretrained skill, in [0, 1] (0 when the
+    /// library starts empty).
+    #[serde(default)]
+    pub rho_pre: f64,
+    /// Per-task cost overrides.
+    #[serde(default, skip_serializing_if = "CostOverrides::is_empty")]
+    pub costs: CostOverrides,
+}
+
+/// A planning problem: tasks in a fixed order, their costs and the probability tables.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Problem {
+    /// Default costs of every task.
+    pub costs: Costs,
+    /// The tasks, in the order they arrive.
+    pub tasks: Vec<Task>,
+    /// `transfer[j][i]` = T\[j\]\[i\]: success probability on task i of the skill learned on task
+    /// j (n x n, only j < i used).
+    #[serde(default)]
+    pub transfer: Vec<Vec<f64>>,
+}
+
+/// The name used for the pretrained library in decisions (`skill: "pretrained"`).
+pub const PRETRAINED: &str = "pretrained";
+
+fn check_cost(field: impl FnOnce() -> String, value: f64) -> Result<(), PlanError> {
+    if !value.is_finite() {
+        Err(PlanError::invalid(
+            field(),
+            format!("{value} is not a finite number"),
+        ))
+    } else if value < 0.0 {
+        Err(PlanError::invalid(field(), format!("{value} is negative")))
+    } else {
+        Ok(())
+    }
+}
+
+fn check_probability(field: impl FnOnce() -> String, value: f64) -> Result<(), PlanError> {
+    if value.is_nan() || !(0.0..=1.0).contains(&value) {
+        Err(PlanError::invalid(
+            field(),
+            format!("{value} is outside [0, 1]"),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+fn check_costs(prefix: &str, c: &Costs) -> Result<(), PlanError> {
+    check_cost(|| format!("{prefix}.rob"), c.rob)?;
+    check_cost(|| format!("{prefix}.hum"), c.hum)?;
+    check_cost(|| format!("{prefix}.fail"), c.fail)?;
+    check_cost(|| format!("{prefix}.demo"), c.demo)
+}
+
+impl Problem {
+    /// Parse a problem from JSON text (see the module documentation) and validate it.
+    pub fn from_json_str(text: &str) -> Result<Problem, PlanError> {
+        let problem: Problem =
+            serde_json::from_str(text).map_err(|e| PlanError::Parse(e.to_string()))?;
+        problem.validate()?;
+        Ok(problem)
+    }
+
+    /// Number of tasks n.
+    pub fn n(&self) -> usize {
+        self.tasks.len()
+    }
+
+    /// The costs of task `i` (0-based), defaults with the task's overrides applied.
+    pub fn task_costs(&self, i: usize) -> Costs {
+        self.tasks[i].costs.apply(&self.costs)
+    }
+
+    /// rho_pre(i): success probability of the pretrained library on task `i` (0-based).
+    pub fn rho_pre(&self, i: usize) -> f64 {
+        self.tasks[i].rho_pre
+    }
+
+    /// T\[j\]\[i\]: success probability on task `i` of the skill learned on task `j` (0-based);
+    /// 0 when `j >= i` (a skill cannot help a task that came before it).
+    pub fn transfer(&self, j: usize, i: usize) -> f64 {
+        if j < i { self.transfer[j][i] } else { 0.0 }
+    }
+
+    /// Check sizes, probabilities, costs and ids; the error names the first offending field,
+    /// e.g. `tasks[3].rho_pre: 1.2 is outside [0, 1]`.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        check_costs("costs", &self.costs)?;
+        let n = self.n();
+        let mut seen: HashMap<&str, usize> = HashMap::new();
+        for (i, task) in self.tasks.iter().enumerate() {
+            if task.id.is_empty() {
+                return Err(PlanError::invalid(format!("tasks[{i}].id"), "is empty"));
+            }
+            if task.id == PRETRAINED {
+                return Err(PlanError::invalid(
+                    format!("tasks[{i}].id"),
+                    format!("\"{PRETRAINED}\" is reserved for the pretrained library"),
+                ));
+            }
+            if let Some(first) = seen.insert(task.id.as_str(), i) {
+                return Err(PlanError::invalid(
+                    format!("tasks[{i}].id"),
+                    format!("duplicate id \"{}\" (also tasks[{first}].id)", task.id),
+                ));
+            }
+            check_probability(|| format!("tasks[{i}].rho_pre"), task.rho_pre)?;
+            let o = &task.costs;
+            for (name, value) in [
+                ("rob", o.rob),
+                ("hum", o.hum),
+                ("fail", o.fail),
+                ("demo", o.demo),
+            ] {
+                if let Some(v) = value {
+                    check_cost(|| format!("tasks[{i}].costs.{name}"), v)?;
+                }
+            }
+        }
+        if self.transfer.len() != n {
+            return Err(PlanError::invalid(
+                "transfer",
+                format!(
+                    "has {} rows, expected {n} (one per task)",
+                    self.transfer.len()
+                ),
+            ));
+        }
+        for (j, row) in self.transfer.iter().enumerate() {
+            if row.len() != n {
+                return Err(PlanError::invalid(
+                    format!("transfer[{j}]"),
+                    format!("has {} entries, expected {n} (one per task)", row.len()),
+                ));
+            }
+            for (i, &t) in row.iter().enumerate() {
+                check_probability(|| format!("transfer[{j}][{i}]"), t)?;
+            }
+        }
+        Ok(())
+    }
+}

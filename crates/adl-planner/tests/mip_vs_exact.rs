@@ -1,0 +1,129 @@
+//! The MIP's optimum equals the exact search's on hundreds of seeded random instances, and the
+//! exact search equals brute force over all 3^n action sequences for small n.
+
+use adl_planner::generate::{clustered, varied};
+use adl_planner::{
+    Action, Policy, Problem, SolveStatus, SolverOptions, evaluate, exact_search, plan, solve_adl,
+};
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-6 * (1.0 + a.abs().max(b.abs()))
+}
+
+/// Minimum of `evaluate` over all 3^n action sequences.
+fn brute_force(problem: &Problem) -> f64 {
+    let n = problem.n();
+    let mut best = f64::INFINITY;
+    for code in 0..3usize.pow(n as u32) {
+        let mut c = code;
+        let actions: Vec<Action> = (0..n)
+            .map(|_| {
+                let a = [Action::Act, Action::Delegate, Action::Learn][c % 3];
+                c /= 3;
+                a
+            })
+            .collect();
+        best = best.min(evaluate(problem, &actions).unwrap().expected_cost);
+    }
+    best
+}
+
+#[test]
+fn mip_equals_exact_on_250_random_instances() {
+    let options = SolverOptions::default();
+    let mut learned_somewhere = 0;
+    for seed in 0..250u64 {
+        let n = 1 + (seed as usize) % 10;
+        let problem = varied(n, seed);
+        problem.validate().unwrap();
+        let exact = exact_search(&problem).unwrap();
+        let mip = solve_adl(&problem, &options).unwrap();
+        let mip_cost = evaluate(&problem, &mip.actions).unwrap().expected_cost;
+        assert_eq!(mip.status, SolveStatus::Optimal, "seed {seed}");
+        assert!(
+            close(mip_cost, exact.expected_cost),
+            "seed {seed} n {n}: mip {mip_cost} exact {}",
+            exact.expected_cost
+        );
+        assert!(
+            mip.bound <= mip_cost + 1e-6,
+            "seed {seed}: bound above cost"
+        );
+        assert!(
+            close(mip.objective, mip_cost) || mip_cost < mip.objective,
+            "seed {seed}"
+        );
+        if exact.actions.contains(&Action::Learn) {
+            learned_somewhere += 1;
+        }
+        // The optimum is no worse than any baseline.
+        for policy in Policy::all(n) {
+            let p = plan(&problem, &policy, &options).unwrap();
+            assert!(
+                mip_cost <= p.expected_cost + 1e-6,
+                "seed {seed}: {policy} beats adl"
+            );
+        }
+    }
+    // The generator must exercise learning, not only act/delegate.
+    assert!(
+        learned_somewhere >= 50,
+        "only {learned_somewhere} instances learn"
+    );
+}
+
+#[test]
+fn exact_equals_brute_force_for_small_n() {
+    for seed in 1000..1150u64 {
+        let n = 1 + (seed as usize) % 7;
+        let problem = varied(n, seed);
+        let exact = exact_search(&problem).unwrap();
+        let brute = brute_force(&problem);
+        assert!(
+            close(exact.expected_cost, brute),
+            "seed {seed}: exact {} brute {brute}",
+            exact.expected_cost
+        );
+    }
+}
+
+#[test]
+fn mip_equals_exact_on_clustered_instances() {
+    for seed in 0..10u64 {
+        let problem = clustered(16, seed);
+        let exact = exact_search(&problem).unwrap();
+        let adl = plan(&problem, &Policy::Adl, &SolverOptions::default()).unwrap();
+        assert!(close(adl.expected_cost, exact.expected_cost), "seed {seed}");
+    }
+}
+
+#[test]
+fn stopped_solves_are_never_called_optimal() {
+    let problem = clustered(300, 7);
+    for options in [
+        SolverOptions {
+            time_limit_s: Some(0.0),
+            ..SolverOptions::default()
+        },
+        SolverOptions {
+            mip_rel_gap: 0.5,
+            ..SolverOptions::default()
+        },
+    ] {
+        let p = plan(&problem, &Policy::Adl, &options).unwrap();
+        assert_eq!(p.decisions.len(), 300);
+        let bound = p.bound.unwrap();
+        assert!(bound <= p.expected_cost + 1e-6);
+        if p.status == SolveStatus::Optimal {
+            assert!(p.expected_cost - bound <= 1e-5, "optimal with a gap: {p:?}");
+        }
+    }
+}
+
+#[test]
+fn deterministic() {
+    let problem = clustered(100, 3);
+    let a = plan(&problem, &Policy::Adl, &SolverOptions::default()).unwrap();
+    let b = plan(&problem, &Policy::Adl, &SolverOptions::default()).unwrap();
+    assert_eq!(a.decisions, b.decisions);
+}
