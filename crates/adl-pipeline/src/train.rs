@@ -1,1 +1,606 @@
-//! Training the precondition model from a data set directory. Placeholder.
+//! Training the precondition model from a data set directory, writing and loading model
+//! directories, and the training benchmark.
+//!
+//! A model directory (default `models/precond/`) is self-describing:
+//! - `config.json`: [`ModelInfo`]: the [`PrecondConfig`] (model shape and training settings),
+//!   domain name, feature names and ranges, and the hash of the data set it was trained on;
+//! - `weights.bpk`: the network's parameters (burn record, burnpack format, f32);
+//! - `metrics.json`: [`MetricsFile`]: validation metrics of the MLP and both baselines, the
+//!   split, the best epoch and the loss history;
+//! - `calibration.csv` and `calibration.png`: the reliability diagram on the validation split
+//!   (predicted vs observed success; MLP blue, logistic regression orange, nearest neighbour
+//!   green, the diagonal grey; bars along the bottom are the MLP's bin counts).
+//!
+//! The directory is replaced as a whole: files are written into a temporary sibling directory
+//! that is renamed into place.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use adl_precond::metrics::CalibrationBin;
+use adl_precond::{
+    Comparison, EpochReport, PrecondConfig, Predictor, Sample, Trained, TrainingSet, compare_on_validation,
+};
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::dataset::Dataset;
+use crate::fsutil;
+use crate::plot::{Canvas, colors};
+
+/// Default data set directory (`cargo xtask gen-data` output).
+pub const DEFAULT_DATA_DIR: &str = "out/gen-data";
+/// Default model directory, committed to the repository.
+pub const DEFAULT_MODEL_DIR: &str = "models/precond";
+/// Model description inside a model directory.
+pub const CONFIG_FILE: &str = "config.json";
+/// Weights inside a model directory.
+pub const WEIGHTS_FILE: &str = "weights.bpk";
+/// Validation metrics inside a model directory.
+pub const METRICS_FILE: &str = "metrics.json";
+/// Reliability table inside a model directory.
+pub const CALIBRATION_CSV: &str = "calibration.csv";
+/// Reliability diagram inside a model directory.
+pub const CALIBRATION_PNG: &str = "calibration.png";
+
+/// Command-line overrides of the default [`PrecondConfig`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrainOverrides {
+    /// Seed of initialisation, split and batch order.
+    pub seed: Option<u64>,
+    /// Hidden layer width.
+    pub hidden: Option<usize>,
+    /// Maximum number of epochs.
+    pub epochs: Option<usize>,
+    /// Adam learning rate.
+    pub lr: Option<f64>,
+}
+
+impl TrainOverrides {
+    /// The default config for `features` features per task with these overrides applied.
+    pub fn config(&self, features: usize) -> PrecondConfig {
+        let mut c = PrecondConfig::new(features);
+        if let Some(v) = self.seed {
+            c.seed = v;
+        }
+        if let Some(v) = self.hidden {
+            c.hidden = v;
+        }
+        if let Some(v) = self.epochs {
+            c.max_epochs = v;
+        }
+        if let Some(v) = self.lr {
+            c.learning_rate = v;
+        }
+        c
+    }
+}
+
+/// The training set of a data set: one sample per pair, grouped by skill (`train_idx`),
+/// target = success rate.
+pub fn training_set(ds: &Dataset) -> TrainingSet {
+    TrainingSet {
+        domain: ds.manifest.domain.clone(),
+        dataset_hash: ds.hash.clone(),
+        feature_names: ds.manifest.feature_names.clone(),
+        feature_ranges: ds.manifest.feature_ranges.clone(),
+        samples: ds
+            .pairs
+            .iter()
+            .map(|p| Sample {
+                a: p.train_features.clone(),
+                b: p.test_features.clone(),
+                target: p.success_rate(),
+                group: p.train_idx,
+            })
+            .collect(),
+    }
+}
+
+/// Content of `metrics.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MetricsFile {
+    /// Domain name.
+    pub domain: String,
+    /// Hash of the data set.
+    pub dataset_hash: String,
+    /// Data set directory the model was trained from (as given).
+    pub dataset_dir: String,
+    /// Which labels the metrics use.
+    pub label_note: String,
+    /// Epoch whose weights were kept.
+    pub best_epoch: usize,
+    /// Epochs run.
+    pub epochs_run: usize,
+    /// Whether early stopping ended training.
+    pub stopped_early: bool,
+    /// Training wall time in seconds.
+    pub train_seconds: f64,
+    /// Metrics of the MLP and baselines on the validation split.
+    pub validation: Comparison,
+    /// Training and validation loss of every epoch.
+    pub history: Vec<EpochReport>,
+}
+
+/// What [`train_model`] did.
+#[derive(Debug)]
+pub struct TrainOutcome {
+    /// The trained model and its history.
+    pub trained: Trained,
+    /// Content of `metrics.json`.
+    pub metrics: MetricsFile,
+}
+
+/// Reports epochs on stderr: an indicatif bar on a terminal, otherwise a plain line every 10
+/// epochs and at the end.
+struct EpochProgress {
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl EpochProgress {
+    fn new(max_epochs: usize, enabled: bool) -> Self {
+        let bar = (enabled && std::io::stderr().is_terminal()).then(|| {
+            let bar = indicatif::ProgressBar::new(max_epochs as u64);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("train [{bar:30}] epoch {pos}/{len} {msg} ({elapsed})")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                    .progress_chars("=> "),
+            );
+            bar
+        });
+        Self { bar }
+    }
+
+    fn report(&self, enabled: bool, r: &EpochReport) {
+        let msg = format!(
+            "train loss {:.4}, val loss {:.4} (best {:.4} at epoch {})",
+            r.train_loss, r.val_loss, r.best_val_loss, r.best_epoch
+        );
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(r.epoch as u64);
+                bar.set_message(msg);
+            }
+            None if enabled && (r.epoch % 10 == 0 || r.epoch == 1) => eprintln!("train: epoch {}/{}: {msg}", r.epoch, r.max_epochs),
+            None => {}
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish();
+        }
+    }
+}
+
+/// Train on `set` with `config`, evaluate against the baselines, with progress on stderr if
+/// `progress`. Nothing is written.
+pub fn train_set(config: &PrecondConfig, set: &TrainingSet, progress: bool) -> Result<(Trained, Comparison)> {
+    let bar = EpochProgress::new(config.max_epochs, progress);
+    let trained = adl_precond::train(config, set, &mut |r| bar.report(progress, r));
+    bar.finish();
+    let trained = trained.context("training failed")?;
+    if progress {
+        eprintln!(
+            "train: {} epochs in {:.1} s, kept epoch {}{}",
+            trained.history.len(),
+            trained.seconds,
+            trained.best_epoch,
+            if trained.stopped_early { " (early stop)" } else { "" }
+        );
+    }
+    let comparison = compare_on_validation(&trained, set).context("evaluation failed")?;
+    Ok((trained, comparison))
+}
+
+/// Load the data set in `data_dir`, train (default config with `overrides`), evaluate, and
+/// write the model directory `out_dir` (replacing it).
+pub fn train_model(data_dir: &Path, out_dir: &Path, overrides: &TrainOverrides, progress: bool) -> Result<TrainOutcome> {
+    let ds = Dataset::load(data_dir)?;
+    let set = training_set(&ds);
+    let config = overrides.config(set.feature_names.len());
+    if progress {
+        eprintln!(
+            "train: {} pairs from {} skills, {} features ({}), data set {}",
+            set.samples.len(),
+            ds.manifest.n,
+            set.feature_names.len(),
+            set.feature_names.join(", "),
+            &ds.hash[..ds.hash.len().min(12)]
+        );
+    }
+    let (trained, comparison) = train_set(&config, &set, progress)?;
+    let metrics = MetricsFile {
+        domain: set.domain.clone(),
+        dataset_hash: set.dataset_hash.clone(),
+        dataset_dir: data_dir.display().to_string(),
+        label_note: "roc_auc, accuracy (threshold 0.5) and brier use binary labels y = success_rate >= 0.5; \
+                     brier_rate, log_loss and ece (10 equal-width bins) use the success rates"
+            .into(),
+        best_epoch: trained.best_epoch,
+        epochs_run: trained.history.len(),
+        stopped_early: trained.stopped_early,
+        train_seconds: trained.seconds,
+        validation: comparison,
+        history: trained.history.clone(),
+    };
+    write_model_dir(out_dir, &trained.predictor, &metrics)?;
+    Ok(TrainOutcome { trained, metrics })
+}
+
+/// Write a model directory: config, weights, metrics, calibration table and plot, replacing any
+/// existing directory at `out_dir` only once all files are written.
+pub fn write_model_dir(out_dir: &Path, predictor: &Predictor, metrics: &MetricsFile) -> Result<()> {
+    let (config_json, weights) = predictor.to_bytes().context("cannot serialize the model")?;
+    let mut metrics_json = serde_json::to_string_pretty(metrics).context("cannot serialize metrics")?;
+    metrics_json.push('\n');
+    let curves = &metrics.validation.calibration;
+    let series = [("mlp", &curves.mlp), ("logistic", &curves.logistic), ("nearest_neighbour", &curves.nearest_neighbour)];
+    let files: Vec<(&str, Vec<u8>)> = vec![
+        (CONFIG_FILE, config_json.into_bytes()),
+        (WEIGHTS_FILE, weights),
+        (METRICS_FILE, metrics_json.into_bytes()),
+        (CALIBRATION_CSV, calibration_csv(&series).into_bytes()),
+        (CALIBRATION_PNG, calibration_plot(&series).to_png()),
+    ];
+    replace_dir(out_dir, &files)
+}
+
+/// Write `files` into a fresh temporary sibling of `out_dir`, then swap it into place.
+fn replace_dir(out_dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
+    let parent = out_dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).with_context(|| format!("cannot create directory {}", parent.display()))?;
+    let name = out_dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
+    let tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}.new-"))
+        .tempdir_in(parent)
+        .with_context(|| format!("cannot write in directory {}", parent.display()))?;
+    for (file, bytes) in files {
+        fsutil::write_atomic(&tmp.path().join(file), bytes)?;
+    }
+    let old: Option<PathBuf> = if out_dir.exists() {
+        if !out_dir.is_dir() {
+            bail!("{} exists and is not a directory", out_dir.display());
+        }
+        let old = tempfile::Builder::new()
+            .prefix(&format!(".{name}.old-"))
+            .tempdir_in(parent)
+            .with_context(|| format!("cannot write in directory {}", parent.display()))?
+            .keep();
+        let target = old.join(&name);
+        std::fs::rename(out_dir, &target).with_context(|| format!("cannot move away old {}", out_dir.display()))?;
+        Some(old)
+    } else {
+        None
+    };
+    let tmp_path = tmp.keep();
+    std::fs::rename(&tmp_path, out_dir).with_context(|| format!("cannot move new model into {}", out_dir.display()))?;
+    if let Some(old) = old {
+        std::fs::remove_dir_all(&old).with_context(|| format!("cannot remove {}", old.display()))?;
+    }
+    Ok(())
+}
+
+/// Load a model directory without checking its features against a domain.
+pub fn load_model_unchecked(dir: &Path) -> Result<Predictor> {
+    let config_path = dir.join(CONFIG_FILE);
+    let weights_path = dir.join(WEIGHTS_FILE);
+    if !config_path.is_file() {
+        bail!("{} is not a model directory (no {CONFIG_FILE}; run `cargo xtask train` first)", dir.display());
+    }
+    let config = fsutil::read_to_string(&config_path)?;
+    let weights = std::fs::read(&weights_path).with_context(|| format!("cannot read {}", weights_path.display()))?;
+    Predictor::from_bytes(&config, &weights).with_context(|| format!("cannot load the model in {}", dir.display()))
+}
+
+/// Load a model directory for a domain with these feature names: the model's feature names and
+/// input width must match.
+pub fn load_model(dir: &Path, feature_names: &[String]) -> Result<Predictor> {
+    let predictor = load_model_unchecked(dir)?;
+    predictor
+        .check_features(feature_names)
+        .with_context(|| format!("the model in {} does not fit this domain", dir.display()))?;
+    Ok(predictor)
+}
+
+fn fmt_opt(v: f64) -> String {
+    if v.is_finite() { format!("{v}") } else { String::new() }
+}
+
+/// The reliability table as CSV: `model,bin,lo,hi,count,mean_predicted,mean_observed` (empty
+/// means for empty bins).
+pub fn calibration_csv(series: &[(&str, &Vec<CalibrationBin>)]) -> String {
+    let mut out = String::from("model,bin,lo,hi,count,mean_predicted,mean_observed\n");
+    for (name, bins) in series {
+        for (i, b) in bins.iter().enumerate() {
+            out.push_str(&format!(
+                "{name},{i},{},{},{},{},{}\n",
+                b.lo,
+                b.hi,
+                b.count,
+                fmt_opt(b.mean_predicted),
+                fmt_opt(b.mean_observed)
+            ));
+        }
+    }
+    out
+}
+
+/// The reliability diagram: x = mean predicted success, y = mean observed success rate, per bin;
+/// one polyline with discs (radius growing with the bin count) per series in the palette order,
+/// the diagonal in grey, a 0.1 grid, and the first series' bin counts as bars along the bottom.
+pub fn calibration_plot(series: &[(&str, &Vec<CalibrationBin>)]) -> Canvas {
+    const SIZE: i64 = 480;
+    const MARGIN: i64 = 40;
+    let span = SIZE - 2 * MARGIN;
+    let mut c = Canvas::new(SIZE as usize, SIZE as usize, colors::WHITE);
+    let px = |v: f64| MARGIN + (v.clamp(0.0, 1.0) * span as f64).round() as i64;
+    let py = |v: f64| SIZE - MARGIN - (v.clamp(0.0, 1.0) * span as f64).round() as i64;
+    let light = [235, 235, 235];
+    for t in 1..10 {
+        let v = t as f64 / 10.0;
+        c.line(px(v), py(0.0), px(v), py(1.0), light);
+        c.line(px(0.0), py(v), px(1.0), py(v), light);
+    }
+    // Bin counts of the first series, scaled to at most 15 % of the height.
+    if let Some((_, bins)) = series.first() {
+        let max = bins.iter().map(|b| b.count).max().unwrap_or(0).max(1) as f64;
+        for b in bins.iter() {
+            let h = (b.count as f64 / max * 0.15 * span as f64).round() as i64;
+            if h > 0 {
+                c.fill_rect(px(b.lo) + 2, py(0.0) - h, px(b.hi) - 2, py(0.0), [200, 215, 235]);
+            }
+        }
+    }
+    c.thick_line(px(0.0), py(0.0), px(1.0), py(1.0), 2, colors::GREY);
+    c.rect(px(0.0), py(0.0), px(1.0), py(1.0), colors::BLACK);
+    for t in 0..=10 {
+        let v = t as f64 / 10.0;
+        let len = if t % 5 == 0 { 8 } else { 4 };
+        c.line(px(v), py(0.0), px(v), py(0.0) + len, colors::BLACK);
+        c.line(px(0.0) - len, py(v), px(0.0), py(v), colors::BLACK);
+    }
+    for (s, (_, bins)) in series.iter().enumerate() {
+        let color = colors::SERIES[s % colors::SERIES.len()];
+        let total: usize = bins.iter().map(|b| b.count).sum::<usize>().max(1);
+        let points: Vec<(i64, i64, usize)> = bins
+            .iter()
+            .filter(|b| b.count > 0 && b.mean_predicted.is_finite() && b.mean_observed.is_finite())
+            .map(|b| (px(b.mean_predicted), py(b.mean_observed), b.count))
+            .collect();
+        for w in points.windows(2) {
+            c.thick_line(w[0].0, w[0].1, w[1].0, w[1].1, 2, color);
+        }
+        for &(x, y, n) in &points {
+            let r = 3 + (5.0 * (n as f64 / total as f64).sqrt()).round() as i64;
+            c.disc(x, y, r, color);
+        }
+        // Legend swatch, top-left inside the axes, in series order.
+        let y0 = py(1.0) + 10 + 16 * s as i64;
+        c.fill_rect(px(0.0) + 10, y0, px(0.0) + 30, y0 + 8, color);
+    }
+    c
+}
+
+/// The validation metrics as an aligned text table (MLP vs baselines).
+pub fn metrics_table(cmp: &Comparison) -> String {
+    let mut out = format!(
+        "validation split: {} pairs from {} unseen skills (training: {} pairs, {} skills), positives {:.1} %\n",
+        cmp.validation_pairs,
+        cmp.validation_skills,
+        cmp.train_pairs,
+        cmp.train_skills,
+        100.0 * cmp.mlp.positive_fraction
+    );
+    out.push_str(&format!(
+        "{:<18} {:>8} {:>9} {:>8} {:>11} {:>8} {:>8}\n",
+        "model", "ROC AUC", "acc@0.5", "Brier", "Brier(rate)", "ECE", "logloss"
+    ));
+    for (name, m) in [("MLP", &cmp.mlp), ("logistic", &cmp.logistic), ("nearest-neighbour", &cmp.nearest_neighbour)] {
+        out.push_str(&format!(
+            "{:<18} {:>8.4} {:>9.4} {:>8.4} {:>11.4} {:>8.4} {:>8.4}\n",
+            name, m.roc_auc, m.accuracy, m.brier, m.brier_rate, m.ece, m.log_loss
+        ));
+    }
+    out
+}
+
+/// Result of [`bench`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BenchReport {
+    /// Pairs in the data set.
+    pub pairs: usize,
+    /// Wall time of each training run, seconds.
+    pub train_seconds: Vec<f64>,
+    /// Median of `train_seconds`.
+    pub median_train_seconds: f64,
+    /// Epochs of each run.
+    pub epochs: Vec<usize>,
+    /// Pairs per inference batch.
+    pub batch_pairs: usize,
+    /// Median batched inference throughput, pairs per second.
+    pub pairs_per_second: f64,
+    /// Median throughput of one-pair `predict_one` calls, pairs per second.
+    pub single_pairs_per_second: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// Train `runs` times on the data set in `data_dir` (default config with `overrides`, nothing
+/// written) and measure inference throughput over `batches` batches of `batch_pairs` pairs.
+pub fn bench(data_dir: &Path, overrides: &TrainOverrides, runs: usize, batch_pairs: usize, batches: usize) -> Result<BenchReport> {
+    let ds = Dataset::load(data_dir)?;
+    let set = training_set(&ds);
+    let config = overrides.config(set.feature_names.len());
+    let mut train_seconds = Vec::new();
+    let mut epochs = Vec::new();
+    let mut last = None;
+    for run in 0..runs.max(1) {
+        let start = Instant::now();
+        let trained = adl_precond::train(&config, &set, &mut |_| {}).context("training failed")?;
+        let secs = start.elapsed().as_secs_f64();
+        eprintln!("bench-train: run {}: {} epochs in {secs:.2} s", run + 1, trained.history.len());
+        train_seconds.push(secs);
+        epochs.push(trained.history.len());
+        last = Some(trained);
+    }
+    let predictor = last.expect("at least one run").predictor;
+    let pairs: Vec<(&[f64], &[f64])> = (0..batch_pairs.max(1))
+        .map(|i| {
+            let s = &set.samples[i % set.samples.len()];
+            (s.a.as_slice(), s.b.as_slice())
+        })
+        .collect();
+    let mut rates = Vec::new();
+    for _ in 0..batches.max(1) {
+        let start = Instant::now();
+        let p = predictor.predict(&pairs)?;
+        std::hint::black_box(p);
+        rates.push(pairs.len() as f64 / start.elapsed().as_secs_f64());
+    }
+    let mut single = Vec::new();
+    for _ in 0..batches.max(1) {
+        let n = 200.min(pairs.len());
+        let start = Instant::now();
+        for &(a, b) in &pairs[..n] {
+            std::hint::black_box(predictor.predict_one(a, b)?);
+        }
+        single.push(n as f64 / start.elapsed().as_secs_f64());
+    }
+    Ok(BenchReport {
+        pairs: set.samples.len(),
+        median_train_seconds: median(train_seconds.clone()),
+        train_seconds,
+        epochs,
+        batch_pairs: pairs.len(),
+        pairs_per_second: median(rates),
+        single_pairs_per_second: median(single),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::{FORMAT_VERSION, MANIFEST_FILE, Manifest, PAIRS_FILE, PairRecord, RunInfo, SKILLS_FILE, Summary, TASKS_FILE, pairs_to_csv};
+
+    fn names() -> Vec<String> {
+        ["wall_px_m", "wall_nx_m", "wall_pz_m", "wall_nz_m"].map(String::from).to_vec()
+    }
+
+    /// A data set of 12 skills x 10 test tasks in 3 families: a skill succeeds on tasks of its
+    /// own family (8/10 trials) and fails elsewhere (1/10).
+    fn write_dataset(dir: &Path) {
+        let family = |f: usize, j: usize| -> Vec<f64> {
+            (0..4).map(|d| ((f * 3 + d) % 5) as f64 * 0.02 + j as f64 * 0.001).collect()
+        };
+        let mut pairs = Vec::new();
+        for i in 0..12 {
+            for t in 0..10 {
+                let (fa, fb) = (i % 3, t % 3);
+                pairs.push(PairRecord {
+                    train_idx: i,
+                    train_task: format!("train{i}"),
+                    test_task: format!("test{t}"),
+                    train_features: family(fa, i % 4),
+                    test_features: family(fb, t % 4),
+                    trials: 10,
+                    successes: if fa == fb { 8 } else { 1 },
+                });
+            }
+        }
+        let manifest = Manifest {
+            format_version: FORMAT_VERSION,
+            domain: "test-domain".into(),
+            feature_names: names(),
+            feature_ranges: vec![(0.0, 0.1); 4],
+            m: 10,
+            n: 12,
+            trials: 10,
+            seed: 1,
+            adl_version: "test".into(),
+            domain_config: serde_json::json!({}),
+            summary: Summary {
+                n_pairs: pairs.len(),
+                positive_fraction: 0.33,
+                mean_success: 0.3,
+                own_task_success: 0.8,
+                other_family_success: 0.1,
+                same_family_success: 0.8,
+                n_families: 3,
+            },
+            run: RunInfo { wall_clock_s: 0.0, learn_s: 0.0, evaluate_s: 0.0, n_rollouts: 0, rollouts_per_s: 0.0 },
+        };
+        fsutil::write_atomic(&dir.join(PAIRS_FILE), &pairs_to_csv(&names(), &pairs).unwrap()).unwrap();
+        fsutil::write_atomic(&dir.join(TASKS_FILE), b"[]\n").unwrap();
+        fsutil::write_atomic(&dir.join(SKILLS_FILE), b"[]\n").unwrap();
+        fsutil::write_json(&dir.join(MANIFEST_FILE), &manifest).unwrap();
+    }
+
+    #[test]
+    fn train_writes_a_model_directory_that_loads_with_identical_predictions() {
+        let tmp = tempfile::tempdir().unwrap();
+        let data = tmp.path().join("data");
+        let out = tmp.path().join("models/precond");
+        write_dataset(&data);
+        let overrides = TrainOverrides { epochs: Some(60), ..Default::default() };
+        // Twice: the second run replaces the first directory.
+        train_model(&data, &out, &overrides, false).unwrap();
+        let outcome = train_model(&data, &out, &overrides, false).unwrap();
+        for f in [CONFIG_FILE, WEIGHTS_FILE, METRICS_FILE, CALIBRATION_CSV, CALIBRATION_PNG] {
+            assert!(out.join(f).is_file(), "{f} missing");
+        }
+        let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap()).unwrap().flatten().collect();
+        assert_eq!(leftovers.len(), 1, "temporary directories left behind");
+        let metrics: serde_json::Value = fsutil::read_json(&out.join(METRICS_FILE)).unwrap();
+        assert_eq!(metrics["validation"]["validation_skills"], 2);
+        assert!(outcome.metrics.validation.mlp.roc_auc > 0.9, "{}", metrics_table(&outcome.metrics.validation));
+        let csv = std::fs::read_to_string(out.join(CALIBRATION_CSV)).unwrap();
+        assert_eq!(csv.lines().count(), 1 + 3 * 10);
+        assert!(std::fs::read(out.join(CALIBRATION_PNG)).unwrap().starts_with(b"\x89PNG"));
+
+        let loaded = load_model(&out, &names()).unwrap();
+        assert_eq!(loaded.info().dataset_hash, Dataset::load(&data).unwrap().hash);
+        let ds = Dataset::load(&data).unwrap();
+        let q: Vec<(&[f64], &[f64])> = ds.pairs.iter().map(|p| (p.train_features.as_slice(), p.test_features.as_slice())).collect();
+        assert_eq!(loaded.predict(&q).unwrap(), outcome.trained.predictor.predict(&q).unwrap());
+    }
+
+    #[test]
+    fn loading_a_mismatched_or_corrupt_model_is_a_one_line_error() {
+        let tmp = tempfile::tempdir().unwrap();
+        let data = tmp.path().join("data");
+        let out = tmp.path().join("model");
+        write_dataset(&data);
+        train_model(&data, &out, &TrainOverrides { epochs: Some(2), ..Default::default() }, false).unwrap();
+
+        let mut other = names();
+        other[0] = "something_else".into();
+        let err = format!("{:#}", load_model(&out, &other).unwrap_err());
+        assert!(err.contains("does not fit") && err.contains("something_else"), "{err}");
+        let err = format!("{:#}", load_model(&out, &names()[..3]).unwrap_err());
+        assert!(err.contains("4 features"), "{err}");
+
+        let weights = std::fs::read(out.join(WEIGHTS_FILE)).unwrap();
+        std::fs::write(out.join(WEIGHTS_FILE), &weights[..weights.len() / 3]).unwrap();
+        let err = format!("{:#}", load_model(&out, &names()).unwrap_err());
+        assert!(err.contains("corrupt model weights") && !err.contains('\n'), "{err}");
+
+        std::fs::write(out.join(CONFIG_FILE), "{ not json").unwrap();
+        let err = format!("{:#}", load_model(&out, &names()).unwrap_err());
+        assert!(err.contains("corrupt model config") && !err.contains('\n'), "{err}");
+
+        let err = format!("{:#}", load_model(&tmp.path().join("nowhere"), &names()).unwrap_err());
+        assert!(err.contains("cargo xtask train"), "{err}");
+    }
+}
