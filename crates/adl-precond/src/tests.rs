@@ -148,3 +148,9 @@ fn mismatched_input_width_features_or_corrupt_bytes_are_errors() {
     // Training set inconsistent with the config.
     assert!(train(&PrecondConfig::new(3), &set, &mut |_| {}).is_err());
 }
+
+#[test]
+fn predictor_can_be_shared_between_threads() {
+    fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<Predictor>();
+}
