@@ -1,1 +1,343 @@
-//! `sim-report`: learn skills on sampled tasks, cross-evaluate, summarise. Placeholder.
+//! `sim-report`: sample tasks from D, learn a skill for each, run every skill on every task,
+//! summarise the transfer structure and write `heatmap.png`, `rollout.png` and `report.json`.
+//!
+//! Seeds (all from the base seed via [`adl_domain::derive_seed`]): task `k` is
+//! `sample_task(derive_seed(seed, [0, k]))`; its skill is learned with `derive_seed(seed, [1, k])`;
+//! trial `t` of skill `i` on task `j` uses `derive_seed(seed, [2, i, j, t])`; the naive skill's
+//! trial `t` on task `j` uses `derive_seed(seed, [3, j, t])`. Results do not depend on the thread
+//! count; only the timings do.
+
+use std::path::Path;
+use std::time::Instant;
+
+use adl_domain::{Domain, derive_seed};
+use adl_sim::{BlockInsertion, Rollout, Skill, Task, naive_skill};
+use anyhow::Result;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::fsutil::{write_atomic, write_json};
+use crate::plot::{Canvas, Rgb, colors, heatmap};
+use crate::progress::Progress;
+
+/// One task of the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct TaskRow {
+    /// Task id, e.g. `env2-c3-1`.
+    pub id: String,
+    /// Family (local wall geometry).
+    pub family: String,
+    /// Feature vector (wall distances, m).
+    pub features: Vec<f64>,
+    /// A wall within the demonstrator's reach.
+    pub wall_within_reach: bool,
+    /// Success of the task's own learned skill.
+    pub own_success: f64,
+    /// Success of the naive skill.
+    pub naive_success: f64,
+    /// Wall time of the learn call, ms.
+    pub learn_ms: f64,
+}
+
+/// The summary printed by `adl sim-report --json` (the matrix goes to `report.json` only).
+#[derive(Clone, Debug, Serialize)]
+pub struct SimSummary {
+    /// Tasks sampled.
+    pub tasks: usize,
+    /// Distinct task ids among them.
+    pub distinct_tasks: usize,
+    /// Trials per (skill, task) pair.
+    pub trials: usize,
+    /// Base seed.
+    pub seed: u64,
+    /// Straight-down insertion at the estimate: mean success over tasks.
+    pub naive_success: f64,
+    /// Mean success of each learned skill on its own task.
+    pub own_task_success: f64,
+    /// The same, over tasks with a wall within reach.
+    pub own_task_success_wall: f64,
+    /// The same, over tasks without a wall within reach.
+    pub own_task_success_open: f64,
+    /// Number of sampled tasks with a wall within reach.
+    pub wall_tasks: usize,
+    /// Number of sampled tasks without.
+    pub open_tasks: usize,
+    /// Fraction of ordered pairs of tasks with distinct ids whose success is >= 0.8.
+    pub transfer_high_fraction: f64,
+    /// Fraction of those pairs whose success is <= 0.1.
+    pub transfer_zero_fraction: f64,
+    /// Median wall time of one rollout during cross-evaluation, ms.
+    pub rollout_ms_median: f64,
+    /// Physics steps per second of rollout time (per core).
+    pub steps_per_second: f64,
+    /// Median wall time of one learn call, ms.
+    pub learn_ms_median: f64,
+    /// Total wall time of the report, s.
+    pub wall_seconds: f64,
+}
+
+/// The full report (`report.json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct SimReport {
+    /// The summary.
+    pub summary: SimSummary,
+    /// Tasks in sample order.
+    pub tasks: Vec<TaskRow>,
+    /// `success[i][j]`: success rate of the skill learned on task `i` executed on task `j`.
+    pub success: Vec<Vec<f64>>,
+    /// The learned skills, in task order.
+    pub skills: Vec<Skill>,
+    /// Which rollout `rollout.png` shows: `(skill index, task index, trial)`.
+    pub shown_rollout: (usize, usize, usize),
+}
+
+/// Median of a slice (0 for an empty one).
+pub fn median(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 }
+}
+
+fn timed_rollout(domain: &BlockInsertion, skill: &Skill, task: &Task, seed: u64) -> (bool, f64, u32) {
+    let t = Instant::now();
+    let r = domain.rollout(skill, task, seed, false);
+    (r.success, t.elapsed().as_secs_f64() * 1000.0, r.steps)
+}
+
+/// Run the report computation (no file IO); progress goes to stderr when `show_progress`.
+pub fn compute(domain: &BlockInsertion, n_tasks: usize, trials: usize, seed: u64, show_progress: bool) -> SimReport {
+    let start = Instant::now();
+    let tasks: Vec<Task> = (0..n_tasks).map(|k| domain.sample_task(derive_seed(seed, &[0, k as u64]))).collect();
+    let bar = show_progress.then(|| Progress::new("learn skills", n_tasks as u64));
+    let learned: Vec<(Skill, f64)> = tasks
+        .par_iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let t0 = Instant::now();
+            let s = domain.learn_skill(t, derive_seed(seed, &[1, k as u64]));
+            let ms = t0.elapsed().as_secs_f64() * 1000.0;
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            (s, ms)
+        })
+        .collect();
+    if let Some(b) = &bar {
+        b.finish();
+    }
+    let naive = naive_skill();
+    let naive_rates: Vec<f64> = tasks
+        .par_iter()
+        .enumerate()
+        .map(|(j, t)| {
+            let ok = (0..trials).filter(|&k| domain.execute(&naive, t, derive_seed(seed, &[3, j as u64, k as u64]))).count();
+            ok as f64 / trials.max(1) as f64
+        })
+        .collect();
+    let pairs: Vec<(usize, usize)> = (0..n_tasks).flat_map(|i| (0..n_tasks).map(move |j| (i, j))).collect();
+    let bar = show_progress.then(|| Progress::new("cross-evaluate", pairs.len() as u64));
+    let results: Vec<(f64, Vec<f64>, u64)> = pairs
+        .par_iter()
+        .map(|&(i, j)| {
+            let mut ok = 0;
+            let mut ms = Vec::with_capacity(trials);
+            let mut steps = 0u64;
+            for k in 0..trials {
+                let (s, t, n) = timed_rollout(domain, &learned[i].0, &tasks[j], derive_seed(seed, &[2, i as u64, j as u64, k as u64]));
+                ok += usize::from(s);
+                ms.push(t);
+                steps += u64::from(n);
+            }
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            (ok as f64 / trials.max(1) as f64, ms, steps)
+        })
+        .collect();
+    if let Some(b) = &bar {
+        b.finish();
+    }
+    let mut success = vec![vec![0.0; n_tasks]; n_tasks];
+    let mut all_ms = Vec::new();
+    let mut total_steps = 0u64;
+    for (&(i, j), (s, ms, steps)) in pairs.iter().zip(&results) {
+        success[i][j] = *s;
+        all_ms.extend_from_slice(ms);
+        total_steps += steps;
+    }
+    let rows: Vec<TaskRow> = tasks
+        .iter()
+        .enumerate()
+        .map(|(k, t)| TaskRow {
+            id: t.id.clone(),
+            family: domain.task_family(t),
+            features: domain.features(t),
+            wall_within_reach: domain.has_wall_within_reach(t),
+            own_success: success[k][k],
+            naive_success: naive_rates[k],
+            learn_ms: learned[k].1,
+        })
+        .collect();
+    let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+    let own: Vec<f64> = rows.iter().map(|r| r.own_success).collect();
+    let own_wall: Vec<f64> = rows.iter().filter(|r| r.wall_within_reach).map(|r| r.own_success).collect();
+    let own_open: Vec<f64> = rows.iter().filter(|r| !r.wall_within_reach).map(|r| r.own_success).collect();
+    let (mut high, mut zero, mut n) = (0usize, 0usize, 0usize);
+    for i in 0..n_tasks {
+        for j in 0..n_tasks {
+            if tasks[i].id != tasks[j].id {
+                n += 1;
+                high += usize::from(success[i][j] >= 0.8);
+                zero += usize::from(success[i][j] <= 0.1);
+            }
+        }
+    }
+    let mut ids: Vec<&str> = tasks.iter().map(|t| t.id.as_str()).collect();
+    ids.sort_unstable();
+    ids.dedup();
+    let total_ms: f64 = all_ms.iter().sum();
+    let shown = (0..n_tasks).find(|&k| rows[k].wall_within_reach).unwrap_or(0);
+    let summary = SimSummary {
+        tasks: n_tasks,
+        distinct_tasks: ids.len(),
+        trials,
+        seed,
+        naive_success: mean(&naive_rates),
+        own_task_success: mean(&own),
+        own_task_success_wall: mean(&own_wall),
+        own_task_success_open: mean(&own_open),
+        wall_tasks: own_wall.len(),
+        open_tasks: own_open.len(),
+        transfer_high_fraction: if n == 0 { 0.0 } else { high as f64 / n as f64 },
+        transfer_zero_fraction: if n == 0 { 0.0 } else { zero as f64 / n as f64 },
+        rollout_ms_median: median(&all_ms),
+        steps_per_second: if total_ms > 0.0 { total_steps as f64 / (total_ms / 1000.0) } else { 0.0 },
+        learn_ms_median: median(&learned.iter().map(|l| l.1).collect::<Vec<_>>()),
+        wall_seconds: start.elapsed().as_secs_f64(),
+    };
+    SimReport { summary, tasks: rows, success, skills: learned.into_iter().map(|l| l.0).collect(), shown_rollout: (shown, shown, 0) }
+}
+
+/// Write `heatmap.png`, `rollout.png` and `report.json` into `out` (atomically).
+pub fn write_outputs(domain: &BlockInsertion, report: &SimReport, out: &Path) -> Result<()> {
+    let heat = heatmap(&report.success, 12);
+    write_atomic(&out.join("heatmap.png"), &heat.to_png())?;
+    let (i, j, k) = report.shown_rollout;
+    if let (Some(skill), Some(row)) = (report.skills.get(i), report.tasks.get(j)) {
+        let task = domain.all_tasks().into_iter().find(|t| t.id == row.id).expect("task of the report");
+        let r = domain.rollout(skill, &task, derive_seed(report.summary.seed, &[2, i as u64, j as u64, k as u64]), true);
+        let canvas = draw_rollout(domain, &task, &r);
+        write_atomic(&out.join("rollout.png"), &canvas.to_png())?;
+    }
+    write_json(&out.join("report.json"), report)
+}
+
+/// A top-down picture (x to the right, z down) of a rollout: board, walls (black), slot (grey,
+/// true position), estimated slot (red outline), trajectory of the end-effector (blue),
+/// waypoint ends (orange discs) and waypoint targets (green circles). 3 px per mm.
+pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas {
+    let scene = domain.scene_of(task);
+    let size = scene.spec.board_size;
+    let px_per_m = 3000.0;
+    let n = (size * px_per_m).round() as usize + 1;
+    let mut c = Canvas::new(n, n, [245, 240, 225]);
+    let to_px = |x: f64, z: f64| (((x + size / 2.0) * px_per_m).round() as i64, ((z + size / 2.0) * px_per_m).round() as i64);
+    let rect = |c: &mut Canvas, x0: f64, z0: f64, x1: f64, z1: f64, col: Rgb, fill: bool| {
+        let (a, b) = to_px(x0, z0);
+        let (p, q) = to_px(x1, z1);
+        if fill { c.fill_rect(a, b, p, q, col) } else { c.rect(a, b, p, q, col) }
+    };
+    // Grid cells.
+    let cell = scene.cell_size();
+    for k in 1..scene.spec.cells {
+        let v = -size / 2.0 + cell * f64::from(k);
+        let (a, _) = to_px(v, 0.0);
+        c.line(a, 0, a, n as i64 - 1, colors::GREY);
+        c.line(0, a, n as i64 - 1, a, colors::GREY);
+    }
+    for w in &scene.spec.walls {
+        rect(&mut c, w.center[0] - w.size[0] / 2.0, w.center[1] - w.size[1] / 2.0, w.center[0] + w.size[0] / 2.0, w.center[1] + w.size[1] / 2.0, colors::BLACK, true);
+    }
+    let s = adl_sim::scene::SLOT_HALF;
+    rect(&mut c, r.slot[0] - s, r.slot[1] - s, r.slot[0] + s, r.slot[1] + s, [120, 120, 120], true);
+    for d in 0..2 {
+        let e = s + 0.0003 * d as f64;
+        rect(&mut c, r.estimate[0] - e, r.estimate[1] - e, r.estimate[0] + e, r.estimate[1] + e, colors::SERIES[3], false);
+    }
+    if let Some(t) = &r.trajectory {
+        for w in t.windows(2) {
+            let (a, b) = to_px(w[0][0], w[0][2]);
+            let (p, q) = to_px(w[1][0], w[1][2]);
+            c.thick_line(a, b, p, q, 3, colors::SERIES[0]);
+        }
+    }
+    for t in &r.targets {
+        let (a, b) = to_px(t[0], t[2]);
+        c.circle(a, b, 6, colors::SERIES[2]);
+    }
+    for e in &r.waypoint_ends {
+        let (a, b) = to_px(e[0], e[2]);
+        c.disc(a, b, 4, colors::SERIES[1]);
+    }
+    // Outcome swatch in the top-left corner: green inserted, red failed.
+    let col = if r.success { colors::SERIES[2] } else { colors::SERIES[3] };
+    c.fill_rect(4, 4, 24, 24, col);
+    c
+}
+
+/// Timings of `adl bench-sim`.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchResult {
+    /// Rollouts timed.
+    pub rollouts: usize,
+    /// Median wall time of one rollout, ms.
+    pub rollout_ms_median: f64,
+    /// Physics steps per second over all timed rollouts.
+    pub steps_per_second: f64,
+    /// Learn calls timed.
+    pub learn_calls: usize,
+    /// Median wall time of one learn call, ms.
+    pub learn_ms_median: f64,
+    /// Rayon threads used (always 1).
+    pub threads: usize,
+}
+
+/// Time `learns` learn calls on sampled tasks and `rollouts` rollouts (the learned skills on their
+/// tasks and the naive skill, alternately) on a one-thread rayon pool.
+pub fn bench(domain: &BlockInsertion, rollouts: usize, learns: usize, seed: u64) -> Result<BenchResult> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    Ok(pool.install(|| {
+        let tasks: Vec<Task> = (0..learns.max(1)).map(|k| domain.sample_task(derive_seed(seed, &[0, k as u64]))).collect();
+        let mut learn_ms = Vec::new();
+        let mut skills = Vec::new();
+        for (k, t) in tasks.iter().enumerate() {
+            let t0 = Instant::now();
+            skills.push(domain.learn_skill(t, derive_seed(seed, &[1, k as u64])));
+            learn_ms.push(t0.elapsed().as_secs_f64() * 1000.0);
+        }
+        let naive = naive_skill();
+        let (mut ms, mut steps, mut total) = (Vec::new(), 0u64, 0.0);
+        for r in 0..rollouts {
+            let k = r % tasks.len();
+            let skill = if r % 2 == 0 { &skills[k] } else { &naive };
+            let t0 = Instant::now();
+            let out = domain.rollout(skill, &tasks[k], derive_seed(seed, &[4, r as u64]), false);
+            let e = t0.elapsed().as_secs_f64();
+            ms.push(e * 1000.0);
+            total += e;
+            steps += u64::from(out.steps);
+        }
+        BenchResult {
+            rollouts,
+            rollout_ms_median: median(&ms),
+            steps_per_second: if total > 0.0 { steps as f64 / total } else { 0.0 },
+            learn_calls: learn_ms.len(),
+            learn_ms_median: median(&learn_ms),
+            threads: 1,
+        }
+    }))
+}
