@@ -62,7 +62,10 @@ pub struct BenchArgs {
 const GENERATOR: &str = "Instances (adl_planner::generate::clustered): costs rob 10, hum 100, \
 fail 100, demo 200; ceil(n/10) clusters, each task in a uniform cluster with parameter u ~ U(0,1); \
 rho_pre ~ U(0, 0.6); T[j][i] = 0.95 exp(-|u_i - u_j|/0.3) within a cluster, else U(0, 0.1). \
-HiGHS with 1 thread, seed 0, mip_rel_gap 0.";
+HiGHS with 1 thread, seed 0, mip_rel_gap 0. Rows: adl = the MIP (vars = 2n binaries plus the \
+assignment variables kept after pruning); exact = branch and bound over learn sets (nodes \
+visited); 2^n = the same search without pruning (all 2^n learn sets). Status: optimal count for \
+adl, agreement with adl's cost for the searches.";
 
 /// `adl plan`: read and validate the problem, plan with one policy or `all`, print.
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -279,6 +282,23 @@ pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
                 .count();
             let status = format!("{agree}/{} = adl", problems.len());
             row(n, "exact", ms, status, 0.0, median(nodes), exact_costs);
+            let mut ms = Vec::new();
+            let mut nodes = Vec::new();
+            let mut exh_costs = Vec::new();
+            for p in &problems {
+                let start = std::time::Instant::now();
+                let r = adl_planner::exhaustive_search(p)?;
+                ms.push(start.elapsed().as_secs_f64() * 1e3);
+                nodes.push(r.nodes as f64);
+                exh_costs.push(r.expected_cost);
+            }
+            let agree = costs
+                .iter()
+                .zip(&exh_costs)
+                .filter(|(a, b)| (*a - *b).abs() <= 1e-6 * (1.0 + a.abs()))
+                .count();
+            let status = format!("{agree}/{} = adl", problems.len());
+            row(n, "2^n", ms, status, 0.0, median(nodes), exh_costs);
         }
     }
     Ok(())

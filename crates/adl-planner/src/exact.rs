@@ -44,16 +44,21 @@ struct Search<'a> {
     /// Current best probability of every task, given the learn decisions so far.
     p: Vec<f64>,
     nodes: u64,
+    /// False: visit all 2^n learn sets (no bound, no dominance), to show the raw growth.
+    prune: bool,
 }
 
 impl Search<'_> {
     fn dfs(&mut self, k: usize, cost: f64) {
         self.nodes += 1;
         let n = self.problem.n();
-        if cost + self.lower[k] >= self.best_cost {
+        if self.prune && cost + self.lower[k] >= self.best_cost {
             return;
         }
         if k == n {
+            if cost >= self.best_cost {
+                return;
+            }
             self.best_cost = cost;
             self.best_learned.clone_from(&self.learned);
             return;
@@ -61,8 +66,8 @@ impl Search<'_> {
         let c = self.problem.task_costs(k);
         let skip_cost = c.hum.min(c.act(self.p[k]));
         let improves = (k + 1..n).any(|i| self.problem.transfer(k, i) > self.p[i]);
-        let try_learn = improves || c.demo <= skip_cost;
-        let try_skip = skip_cost < c.demo;
+        let try_learn = !self.prune || improves || c.demo <= skip_cost;
+        let try_skip = !self.prune || skip_cost < c.demo;
         // Cheaper branch first, so that a good incumbent is found early.
         let learn_first = c.demo <= skip_cost;
         for learn in [learn_first, !learn_first] {
@@ -87,8 +92,18 @@ impl Search<'_> {
     }
 }
 
-/// Find an optimal plan by exhaustive branch and bound; refuses n > [`EXACT_MAX_TASKS`].
+/// Find an optimal plan by branch and bound over learn sets; refuses n > [`EXACT_MAX_TASKS`].
 pub fn exact_search(problem: &Problem) -> Result<ExactResult, PlanError> {
+    search(problem, true)
+}
+
+/// The same search without any pruning: visits all 2^n learn sets (2^(n+1) - 1 nodes), to show
+/// how plain enumeration grows; refuses n > [`EXACT_MAX_TASKS`].
+pub fn exhaustive_search(problem: &Problem) -> Result<ExactResult, PlanError> {
+    search(problem, false)
+}
+
+fn search(problem: &Problem, prune: bool) -> Result<ExactResult, PlanError> {
     let n = problem.n();
     if n > EXACT_MAX_TASKS {
         return Err(PlanError::TooLarge {
@@ -130,6 +145,7 @@ pub fn exact_search(problem: &Problem) -> Result<ExactResult, PlanError> {
         learned: vec![false; n],
         p: (0..n).map(|i| library.best(i).0).collect(),
         nodes: 0,
+        prune,
     };
     search.dfs(0, 0.0);
     let actions = best_actions_for_learn_set(problem, &search.best_learned);

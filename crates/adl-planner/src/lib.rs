@@ -26,7 +26,7 @@ pub mod mip;
 pub mod problem;
 
 pub use evaluate::{Action, Decision, Evaluation, evaluate};
-pub use exact::{EXACT_MAX_TASKS, ExactResult, exact_search};
+pub use exact::{EXACT_MAX_TASKS, ExactResult, exact_search, exhaustive_search};
 pub use mip::{MipResult, solve_adl};
 pub use problem::{CostOverrides, Costs, PRETRAINED, Problem, Task};
 

@@ -79,6 +79,12 @@ fn exact_equals_brute_force_for_small_n() {
         let problem = varied(n, seed);
         let exact = exact_search(&problem).unwrap();
         let brute = brute_force(&problem);
+        let exhaustive = adl_planner::exhaustive_search(&problem).unwrap();
+        assert!(
+            close(exhaustive.expected_cost, brute),
+            "seed {seed}: exhaustive"
+        );
+        assert_eq!(exhaustive.nodes, (1u64 << (n + 1)) - 1);
         assert!(
             close(exact.expected_cost, brute),
             "seed {seed}: exact {} brute {brute}",
