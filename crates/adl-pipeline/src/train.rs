@@ -162,7 +162,7 @@ impl EpochProgress {
                 bar.set_position(r.epoch as u64);
                 bar.set_message(msg);
             }
-            None if enabled && (r.epoch % 10 == 0 || r.epoch == 1) => eprintln!("train: epoch {}/{}: {msg}", r.epoch, r.max_epochs),
+            None if enabled && (r.epoch.is_multiple_of(10) || r.epoch == 1) => eprintln!("train: epoch {}/{}: {msg}", r.epoch, r.max_epochs),
             None => {}
         }
     }

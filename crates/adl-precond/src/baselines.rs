@@ -28,6 +28,7 @@ fn sigmoid(z: f64) -> f64 {
 
 impl LogisticRegression {
     /// Fit to rows `x` (all of the same width) and soft targets in [0, 1].
+    #[allow(clippy::needless_range_loop)] // dense matrix code reads best with indices
     pub fn fit(x: &[Vec<f64>], targets: &[f64]) -> Self {
         assert_eq!(x.len(), targets.len(), "rows and targets differ in length");
         let d = x.first().map_or(0, Vec::len);
@@ -86,6 +87,7 @@ impl LogisticRegression {
 }
 
 /// Solve `a x = b` by Gaussian elimination with partial pivoting; `None` if singular.
+#[allow(clippy::needless_range_loop)] // dense matrix code reads best with indices
 fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let n = b.len();
     for col in 0..n {

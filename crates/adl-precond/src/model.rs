@@ -39,7 +39,7 @@ impl PrecondMlp {
     /// A freshly initialised network. The weights depend only on `seed` (drawn with ChaCha8, not
     /// with the backend's global generator), so the same seed gives the same network.
     pub fn new(input_width: usize, hidden: usize, seed: u64, device: &Device) -> Self {
-        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f_1a7e_0001);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f1a_7e00_0001);
         let hidden_layer = uniform_linear(input_width, hidden, &mut rng, device);
         let output = uniform_linear(hidden, 1, &mut rng, device);
         Self { hidden: hidden_layer, output }
