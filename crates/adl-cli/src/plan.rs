@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use adl_planner::generate::{TASKS_PER_CLUSTER, clustered};
+use adl_planner::generate::clustered_with;
 use adl_planner::{
     Action, EXACT_MAX_TASKS, Plan, Policy, Problem, SolveStatus, SolverOptions, exact_search, plan,
     solve_adl,
@@ -37,7 +37,8 @@ pub struct Args {
 /// Arguments of `adl bench-plan`.
 ///
 /// Instances: `adl_planner::generate::clustered(n, seed)`: costs rob 10, hum 100, fail 100,
-/// demo 200; ceil(n/10) clusters, each task in a uniform cluster with a parameter u ~ U(0,1);
+/// demo 200; ceil(n/P) clusters (P = --tasks-per-cluster, default 10), each task in a uniform cluster
+/// with a parameter u ~ U(0,1);
 /// rho_pre ~ U(0, 0.6); T[j][i] = 0.95 exp(-|u_i - u_j| / 0.3) within a cluster, else U(0, 0.1).
 #[derive(clap::Args)]
 #[command(after_help = GENERATOR)]
@@ -57,10 +58,14 @@ pub struct BenchArgs {
     /// HiGHS time limit per solve, in seconds
     #[arg(long, default_value_t = 60.0)]
     pub time_limit: f64,
+    /// Mean tasks per cluster of the generator (larger: more transfer, harder MIP)
+    #[arg(long, default_value_t = 10)]
+    pub tasks_per_cluster: usize,
 }
 
 const GENERATOR: &str = "Instances (adl_planner::generate::clustered): costs rob 10, hum 100, \
-fail 100, demo 200; ceil(n/10) clusters, each task in a uniform cluster with parameter u ~ U(0,1); \
+fail 100, demo 200; ceil(n/P) clusters (P = --tasks-per-cluster, default 10), each task in a uniform cluster \
+with parameter u ~ U(0,1); \
 rho_pre ~ U(0, 0.6); T[j][i] = 0.95 exp(-|u_i - u_j|/0.3) within a cluster, else U(0, 0.1). \
 HiGHS with 1 thread, seed 0, mip_rel_gap 0. Rows: adl = the MIP (vars = 2n binaries plus the \
 assignment variables kept after pruning); exact = branch and bound over learn sets (nodes \
@@ -196,6 +201,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// `adl bench-plan`: median solve times of the ADL MIP and the exact search.
 pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
+    if args.tasks_per_cluster == 0 {
+        bail!("--tasks-per-cluster: must be at least 1");
+    }
     if args.instances == 0 {
         bail!("--instances: must be at least 1");
     }
@@ -208,7 +216,7 @@ pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
         args.instances,
         args.seed,
         args.seed + args.instances - 1,
-        TASKS_PER_CLUSTER,
+        args.tasks_per_cluster,
         args.time_limit
     );
     println!(
@@ -240,7 +248,10 @@ pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
     sizes.sort_by_key(|&(n, exact)| (n, !exact));
     sizes.dedup_by_key(|s| s.0);
     for (n, with_exact) in sizes {
-        let problems: Vec<Problem> = seeds.clone().map(|s| clustered(n, s)).collect();
+        let problems: Vec<Problem> = seeds
+            .clone()
+            .map(|s| clustered_with(n, s, args.tasks_per_cluster))
+            .collect();
         let mut ms = Vec::new();
         let mut gaps = Vec::new();
         let mut vars = Vec::new();

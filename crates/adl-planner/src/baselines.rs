@@ -1,6 +1,6 @@
 //! The paper's baselines (AD, CBA(theta), ALM) and always-delegate: one-pass rules over the same
 //! probability tables as the MIP. Each returns an action sequence; its cost is computed by
-//! [`crate::evaluate`].
+//! [`crate::evaluate()`].
 
 use crate::evaluate::{Action, Library};
 use crate::problem::Problem;

@@ -28,7 +28,7 @@ pub const EXACT_MAX_TASKS: usize = 20;
 pub struct ExactResult {
     /// An optimal action sequence.
     pub actions: Vec<Action>,
-    /// Its expected cost (computed by [`crate::evaluate`]), in the user's cost unit.
+    /// Its expected cost (computed by [`crate::evaluate()`]), in the user's cost unit.
     pub expected_cost: f64,
     /// Number of search nodes visited (grows exponentially with n in the worst case).
     pub nodes: u64,

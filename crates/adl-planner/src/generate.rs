@@ -17,8 +17,14 @@ pub const TASKS_PER_CLUSTER: usize = 10;
 /// * rho_pre(i) ~ U(0, 0.6);
 /// * T\[j\]\[i\] = 0.95 exp(-|u_i - u_j| / 0.3) when i and j share a cluster, else ~ U(0, 0.1).
 pub fn clustered(n: usize, seed: u64) -> Problem {
+    clustered_with(n, seed, TASKS_PER_CLUSTER)
+}
+
+/// [`clustered`] with ceil(n / `tasks_per_cluster`) clusters (larger clusters: more useful
+/// transfer pairs, a larger and harder MIP).
+pub fn clustered_with(n: usize, seed: u64, tasks_per_cluster: usize) -> Problem {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let k = n.div_ceil(TASKS_PER_CLUSTER).max(1);
+    let k = n.div_ceil(tasks_per_cluster.max(1)).max(1);
     let cluster: Vec<usize> = (0..n).map(|_| rng.random_range(0..k)).collect();
     let u: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
     let tasks = (0..n)

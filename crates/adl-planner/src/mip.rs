@@ -71,7 +71,7 @@ struct SourceVar {
 /// linear program over a simplex whose vertices put the whole unit on one option, so the a
 /// variables may be continuous: an optimum with integral x, y and a always exists, and at any
 /// solution the plan is decoded from x and y alone, acting with the max-probability skill
-/// (recomputed by [`crate::evaluate`]), which costs no more than the solver's assignment.
+/// (recomputed by [`crate::evaluate()`]), which costs no more than the solver's assignment.
 /// (The paper also lists `rho_i(tau_i) x_i` in the max: a demonstration completes its own task,
 /// so a learned task pays `c_demo` and no failure cost, as here.)
 ///
