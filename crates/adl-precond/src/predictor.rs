@@ -140,6 +140,19 @@ impl Predictor {
         Ok(out)
     }
 
+    /// The transfer table: entry `[i][j]` is the predicted success of a skill learned on
+    /// `train_tasks[i]` when run on `test_tasks[j]` (one batched call for all pairs).
+    pub fn transfer_matrix(&self, train_tasks: &[Vec<f64>], test_tasks: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, PrecondError> {
+        let pairs: Vec<(&[f64], &[f64])> =
+            train_tasks.iter().flat_map(|a| test_tasks.iter().map(move |b| (a.as_slice(), b.as_slice()))).collect();
+        let flat = self.predict(&pairs)?;
+        Ok(if test_tasks.is_empty() {
+            vec![Vec::new(); train_tasks.len()]
+        } else {
+            flat.chunks(test_tasks.len()).map(<[f64]>::to_vec).collect()
+        })
+    }
+
     /// Predicted success probability for one pair.
     pub fn predict_one(&self, a: &[f64], b: &[f64]) -> Result<f64, PrecondError> {
         Ok(self.predict(&[(a, b)])?[0])

@@ -105,6 +105,10 @@ fn same_seed_gives_identical_weights_and_save_load_round_trips() {
     // Batched and one-at-a-time inference agree.
     assert_eq!(before[3], loaded.predict_one(q[3].0, q[3].1).unwrap());
     assert_eq!(loaded.to_bytes().unwrap().1, weights);
+    let tasks: Vec<Vec<f64>> = set.samples.iter().take(3).map(|s| s.b.clone()).collect();
+    let table = loaded.transfer_matrix(&tasks[..2], &tasks).unwrap();
+    assert_eq!((table.len(), table[1].len()), (2, 3));
+    assert_eq!(table[1][2], loaded.predict_one(&tasks[1], &tasks[2]).unwrap());
 }
 
 #[test]
