@@ -262,7 +262,7 @@ pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [
             steps += 1;
             let c = v3(world.bodies[body].translation());
             if let Some(t) = traj.as_mut()
-                && steps % cfg.record_every.max(1) == 0
+                && steps.is_multiple_of(cfg.record_every.max(1))
             {
                 let (x, ..) = ee_state(&world);
                 t.push(x);

@@ -103,7 +103,7 @@ impl Scene {
         let spec: SceneFile = toml::from_str(text).map_err(|e| SceneError::Malformed {
             name: name.to_string(),
             message: e.message().lines().next().unwrap_or("").trim_end_matches('.').to_string()
-                + &e.span().map(|s| format!(" (at byte {})", s.start)).unwrap_or_default(),
+                + &e.span().map(|s| format!(" (line {})", text.get(..s.start).unwrap_or(text).matches('\n').count() + 1)).unwrap_or_default(),
         })?;
         Scene::new(name, spec)
     }

@@ -1,0 +1,61 @@
+//! End-to-end test of `adl sim-report` and `adl bench-sim` on the committed scenes: a tiny run
+//! prints one JSON object with the documented keys and writes the PNGs and report atomically;
+//! a bad scene directory is a one-line error.
+//!
+//! Like `e2e_plan.rs`, each test runs the binary through `$CARGO run -p adl-cli`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn adl(args: &[&str]) -> Output {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    Command::new(cargo)
+        .args(["run", "--quiet", "-p", "adl-cli", "--bin", "adl", "--"])
+        .args(args)
+        .current_dir(workspace())
+        .output()
+        .expect("cannot run cargo")
+}
+
+#[test]
+fn sim_report_prints_json_and_writes_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let o = adl(&["sim-report", "--tasks", "3", "--trials", "2", "--seed", "3", "--json", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(stdout.trim().lines().count(), 1, "{stdout}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    for key in [
+        "naive_success",
+        "own_task_success",
+        "transfer_high_fraction",
+        "transfer_zero_fraction",
+        "rollout_ms_median",
+        "steps_per_second",
+    ] {
+        let x = v[key].as_f64().unwrap_or_else(|| panic!("missing {key}"));
+        assert!(x.is_finite() && x >= 0.0, "{key} = {x}");
+    }
+    for f in ["heatmap.png", "rollout.png"] {
+        assert_eq!(&std::fs::read(out.join(f)).unwrap()[..4], b"\x89PNG");
+    }
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["success"].as_array().unwrap().len(), 3);
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 3, "temporary files left behind");
+}
+
+#[test]
+fn bad_scene_directory_is_a_one_line_error() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("env9.toml"), "walls = 3\n").unwrap();
+    let o = adl(&["bench-sim", "--scenes", dir.path().to_str().unwrap(), "--rollouts", "1"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8(o.stderr).unwrap();
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.starts_with("error: ") && err.contains("env9.toml") && !err.trim_end().ends_with('.'), "{err}");
+}
