@@ -233,7 +233,8 @@ pub fn plan(
         Policy::Adl if problem.n() == 0 => (Vec::new(), SolveStatus::Optimal, Some(0.0), Some(0.0)),
         Policy::Adl => {
             let r = solve_adl(problem, options)?;
-            (r.actions, r.status, Some(r.bound), Some(r.gap))
+            let finite = |v: f64| Some(v).filter(|v| v.is_finite());
+            (r.actions, r.status, finite(r.bound), finite(r.gap))
         }
         Policy::Exact => {
             let r = exact_search(problem)?;

@@ -33,7 +33,9 @@ pub struct MipResult {
     pub objective: f64,
     /// HiGHS's dual (lower) bound on the optimal cost (`mip_dual_bound`).
     pub bound: f64,
-    /// HiGHS's relative gap (`mip_gap`): |objective - bound| / max(1, |objective|).
+    /// Relative gap `(objective - bound) / max(1, |objective|)`, from HiGHS's objective and
+    /// dual bound (HiGHS's own `mip_gap` info is not used, so that the fallback plan of a
+    /// solve stopped without incumbent is covered too).
     pub gap: f64,
     /// Number of assignment variables a_{s,i} left after pruning.
     pub assignments: usize,

@@ -106,23 +106,27 @@ fn mip_equals_exact_on_clustered_instances() {
 #[test]
 fn stopped_solves_are_never_called_optimal() {
     let problem = clustered(300, 7);
-    for options in [
-        SolverOptions {
-            time_limit_s: Some(0.0),
-            ..SolverOptions::default()
-        },
-        SolverOptions {
-            mip_rel_gap: 0.5,
-            ..SolverOptions::default()
-        },
-    ] {
-        let p = plan(&problem, &Policy::Adl, &options).unwrap();
-        assert_eq!(p.decisions.len(), 300);
-        let bound = p.bound.unwrap();
+    let options = SolverOptions {
+        time_limit_s: Some(0.0),
+        ..SolverOptions::default()
+    };
+    let p = plan(&problem, &Policy::Adl, &options).unwrap();
+    assert_eq!(p.status, SolveStatus::TimeLimit);
+    assert_eq!(p.decisions.len(), 300);
+    if let Some(bound) = p.bound {
         assert!(bound <= p.expected_cost + 1e-6);
-        if p.status == SolveStatus::Optimal {
-            assert!(p.expected_cost - bound <= 1e-5, "optimal with a gap: {p:?}");
-        }
+    }
+    // A generous gap: HiGHS may stop early; only a closed gap may be called optimal.
+    let options = SolverOptions {
+        mip_rel_gap: 0.5,
+        ..SolverOptions::default()
+    };
+    let p = plan(&problem, &Policy::Adl, &options).unwrap();
+    let bound = p.bound.unwrap();
+    assert!(bound <= p.expected_cost + 1e-6);
+    assert!(matches!(p.status, SolveStatus::Optimal | SolveStatus::GapLimit));
+    if p.status == SolveStatus::Optimal {
+        assert!(p.expected_cost - bound <= 1e-5, "optimal with a gap: {p:?}");
     }
 }
 
