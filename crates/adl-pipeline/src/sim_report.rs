@@ -238,7 +238,8 @@ pub fn write_outputs(domain: &BlockInsertion, report: &SimReport, out: &Path) ->
 
 /// A top-down picture (x to the right, z down) of a rollout: board, walls (black), slot (grey,
 /// true position), estimated slot (red outline), trajectory of the end-effector (blue),
-/// waypoint ends (orange discs) and waypoint targets (green circles). 3 px per mm.
+/// waypoint ends (orange discs), waypoint targets (green circles) and the final block footprint
+/// (blue square); a green (inserted) or red (failed) swatch top-left. 3 px per mm.
 pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas {
     let scene = domain.scene_of(task);
     let size = scene.spec.board_size;
@@ -274,6 +275,11 @@ pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas
             let (p, q) = to_px(w[1][0], w[1][2]);
             c.thick_line(a, b, p, q, 3, colors::SERIES[0]);
         }
+    }
+    // Final block footprint (1 cm square, blue outline).
+    if let Some(last) = r.trajectory.as_ref().and_then(|t| t.last()) {
+        let b = adl_sim::scene::BLOCK_HALF;
+        rect(&mut c, last[0] - b, last[2] - b, last[0] + b, last[2] + b, colors::SERIES[0], false);
     }
     for t in &r.targets {
         let (a, b) = to_px(t[0], t[2]);

@@ -23,15 +23,15 @@ pub struct Task {
     pub cell: [u32; 2],
 }
 
-/// Settings of the task distribution and the features. Defaults in brackets.
+/// Settings of the task distribution and the features. Defaults in parentheses.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct TaskConfig {
-    /// Standard deviation of the slot-estimate error per horizontal axis, metres [0.003].
+    /// Standard deviation of the slot-estimate error per horizontal axis, metres (default 0.003).
     pub noise_sigma: f64,
-    /// Ray-cast distances are capped at this value, metres [0.1]; features lie in `[0, cap]`.
+    /// Ray-cast distances are capped at this value, metres (default 0.1); features lie in `[0, cap]`.
     pub feature_cap: f64,
-    /// Walls within this distance of the slot count for the task family, metres [0.03].
+    /// Walls within this distance of the slot count for the task family, metres (default 0.03).
     pub family_reach: f64,
 }
 

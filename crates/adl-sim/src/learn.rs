@@ -30,28 +30,28 @@ use crate::rollout::{Rollout, SimConfig, rollout};
 use crate::scene::{BLOCK_HALF, Scene};
 use crate::skill::{SOFT, STIFF, Skill, Waypoint};
 
-/// Settings of skill learning. Defaults in brackets.
+/// Settings of skill learning. Defaults in parentheses.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct LearnConfig {
     /// Walls whose face is within this distance of the slot centre are used by the
-    /// demonstrator, metres [0.03].
+    /// demonstrator, metres (default 0.03).
     pub reach: f64,
-    /// How far past the expected wall contact a push aims, metres [0.012 = 4 sigma].
+    /// How far past the expected wall contact a push aims, metres (default 0.012 = 4 sigma).
     pub overshoot: f64,
-    /// CEM iterations [3]; 0 returns the demonstration.
+    /// CEM iterations (default 3); 0 returns the demonstration.
     pub iterations: usize,
-    /// Candidates per iteration [12].
+    /// Candidates per iteration (default 12).
     pub population: usize,
-    /// Elites kept per iteration [4].
+    /// Elites kept per iteration (default 4).
     pub elites: usize,
-    /// Noise draws per candidate evaluation [6].
+    /// Noise draws per candidate evaluation (default 6).
     pub eval_seeds: usize,
-    /// Noise draws for the final comparison with the demonstration [16].
+    /// Noise draws for the final comparison with the demonstration (default 16).
     pub final_seeds: usize,
-    /// Initial CEM standard deviation of translations, metres [0.0015].
+    /// Initial CEM standard deviation of translations, metres (default 0.0015).
     pub sigma_translation: f64,
-    /// Initial CEM standard deviation of log-stiffness [0.25].
+    /// Initial CEM standard deviation of log-stiffness (default 0.25).
     pub sigma_log_stiffness: f64,
 }
 

@@ -15,45 +15,45 @@ use crate::control::{Gains, from_rotvec, impedance_wrench, qmul, rotate};
 use crate::scene::{BLOCK_HALF, BLOCK_LENGTH, SLOT_DEPTH, SLOT_HALF, Scene};
 use crate::skill::Skill;
 
-/// Simulation and controller settings. Defaults in brackets.
+/// Simulation and controller settings. Defaults in parentheses.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
-    /// Control and physics step, seconds [0.002: 500 Hz, one physics step per control step].
+    /// Control and physics step, seconds (default 0.002: 500 Hz, one physics step per control step).
     pub dt: f64,
-    /// Mass of the end-effector + block body, kg [0.1].
+    /// Mass of the end-effector + block body, kg (default 0.1).
     pub mass: f64,
-    /// Damping ratio of the impedance law, 1 = critical [1.0].
+    /// Damping ratio of the impedance law, 1 = critical (default 1.0).
     pub damping_ratio: f64,
-    /// Maximum controller force norm, N [8].
+    /// Maximum controller force norm, N (default 8).
     pub force_limit: f64,
-    /// Maximum controller torque norm, N m [0.5].
+    /// Maximum controller torque norm, N m (default 0.5).
     pub torque_limit: f64,
     /// Fraction of each waypoint's duration over which the target is interpolated linearly from
-    /// the start pose [0.5]; the rest of the duration tracks the final target.
+    /// the start pose (default 0.5); the rest of the duration tracks the final target.
     pub ramp_fraction: f64,
-    /// Time the last target is held after the last waypoint, seconds [0.2].
+    /// Time the last target is held after the last waypoint, seconds (default 0.2).
     pub settle_time: f64,
-    /// Hard time limit of a rollout, seconds [3.0]: the sum of waypoint durations plus the settle
+    /// Hard time limit of a rollout, seconds (default 3.0): the sum of waypoint durations plus the settle
     /// time, capped at this value. Not inserted by then = failure (timeout).
     pub time_limit: f64,
-    /// Friction coefficient of every contact [0.3].
+    /// Friction coefficient of every contact (default 0.3).
     pub friction: f64,
-    /// Height of the block bottom above the board at the start, metres [0.005].
+    /// Height of the block bottom above the board at the start, metres (default 0.005).
     pub start_height: f64,
-    /// Insertion depth (block bottom below the board top) that counts as success, metres [0.015].
+    /// Insertion depth (block bottom below the board top) that counts as success, metres (default 0.015).
     pub success_depth: f64,
-    /// Lock the body's rotations (the torque law is still computed and applied) [true].
+    /// Lock the body's rotations (the torque law is still computed and applied) (default true).
     pub lock_rotations: bool,
-    /// rapier `length_unit` [0.01].
+    /// rapier `length_unit` (default 0.01).
     pub length_unit: f64,
-    /// rapier solver iterations [4].
+    /// rapier solver iterations (default 4).
     pub solver_iterations: usize,
-    /// Record the trajectory every this many steps when recording [5].
+    /// Record the trajectory every this many steps when recording (default 5).
     pub record_every: u32,
-    /// Jam detection: speed threshold, m/s [0.002].
+    /// Jam detection: speed threshold, m/s (default 0.002).
     pub jam_speed: f64,
-    /// Jam detection: time below `jam_speed` (after the last waypoint's ramp), seconds [0.06].
+    /// Jam detection: time below `jam_speed` (after the last waypoint's ramp), seconds (default 0.06).
     pub jam_time: f64,
 }
 
