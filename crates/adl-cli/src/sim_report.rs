@@ -66,9 +66,9 @@ pub fn run(args: Args) -> Result<()> {
     if args.json {
         println!("{}", serde_json::to_string(s).context("cannot serialize the summary")?);
     } else {
-        println!("{:<24} {:>8} {:>8} {:>8}", "task", "family", "own", "naive");
+        println!("{:<16} {:<18} {:>6} {:>6}", "task", "family", "own", "naive");
         for t in &report.tasks {
-            println!("{:<24} {:>8} {:>8.2} {:>8.2}", t.id, t.family, t.own_success, t.naive_success);
+            println!("{:<16} {:<18} {:>6.2} {:>6.2}", t.id, t.family, t.own_success, t.naive_success);
         }
         println!();
         println!("tasks                   {} ({} distinct), {} trials per pair, seed {}", s.tasks, s.distinct_tasks, s.trials, s.seed);

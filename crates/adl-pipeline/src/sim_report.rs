@@ -347,3 +347,31 @@ pub fn bench(domain: &BlockInsertion, rollouts: usize, learns: usize, seed: u64)
         }
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_even_and_empty() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert_eq!(median(&[]), 0.0);
+    }
+
+    #[test]
+    fn small_report_is_deterministic_and_draws() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        let scenes = crate::scenes::load_scenes(&dir).unwrap();
+        let learn = adl_sim::LearnConfig { iterations: 1, population: 4, elites: 2, eval_seeds: 2, final_seeds: 4, ..Default::default() };
+        let d = BlockInsertion::with_config(scenes, Default::default(), Default::default(), learn).unwrap();
+        let a = compute(&d, 3, 2, 11, false);
+        let b = compute(&d, 3, 2, 11, false);
+        assert_eq!(a.success, b.success);
+        assert_eq!(a.skills, b.skills);
+        assert_eq!(a.summary.naive_success, b.summary.naive_success);
+        let out = tempfile::tempdir().unwrap();
+        write_outputs(&d, &a, out.path()).unwrap();
+        assert!(out.path().join("rollout.png").exists() && out.path().join("heatmap.png").exists());
+    }
+}
