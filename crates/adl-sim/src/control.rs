@@ -31,14 +31,14 @@ pub struct Gains {
 
 impl Gains {
     /// Gains with damping `2 zeta sqrt(k m)` per axis (translation, mass `mass` kg) and
-    /// `2 zeta sqrt(k_rot I)` (rotation, inertia `inertia` kg m^2).
-    pub fn with_damping(k: V3, k_rot: V3, mass: f64, inertia: f64, zeta: f64, force_limit: f64, torque_limit: f64) -> Gains {
+    /// `2 zeta sqrt(k_rot I)` (rotation, principal inertia `inertia` kg m^2 per end-effector axis).
+    pub fn with_damping(k: V3, k_rot: V3, mass: f64, inertia: V3, zeta: f64, force_limit: f64, torque_limit: f64) -> Gains {
         let crit = |k: f64, m: f64| 2.0 * zeta * (k.max(0.0) * m).sqrt();
         Gains {
             k,
             d: k.map(|k| crit(k, mass)),
             k_rot,
-            d_rot: k_rot.map(|k| crit(k, inertia)),
+            d_rot: [crit(k_rot[0], inertia[0]), crit(k_rot[1], inertia[1]), crit(k_rot[2], inertia[2])],
             force_limit,
             torque_limit,
         }
@@ -132,7 +132,7 @@ mod tests {
     use super::*;
 
     fn gains() -> Gains {
-        Gains::with_damping([300.0, 50.0, 800.0], [2.0, 2.0, 2.0], 0.2, 1e-4, 1.0, 10.0, 1.0)
+        Gains::with_damping([300.0, 50.0, 800.0], [2.0, 2.0, 2.0], 0.2, [1e-4, 1e-5, 1e-4], 1.0, 10.0, 1.0)
     }
 
     #[test]

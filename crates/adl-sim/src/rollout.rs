@@ -44,6 +44,9 @@ pub struct SimConfig {
     /// Insertion depth (block bottom below the board top) that counts as success, metres (default 0.015).
     pub success_depth: f64,
     /// Lock the body's rotations (the torque law is still computed and applied) (default true).
+    /// `false` is experimental: the simulation stays stable (per-axis critical rotational
+    /// damping), but the block tilts under wall contact and the demonstrations, tuned for locked
+    /// rotations, then fail.
     pub lock_rotations: bool,
     /// rapier `length_unit` (default 0.01).
     pub length_unit: f64,
@@ -181,7 +184,10 @@ pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [
 
     // End-effector offset from the body centre, body frame: the top of the block.
     let ee_local = [0.0, half_len, 0.0];
-    let inertia = cfg.mass * (4.0 * BLOCK_HALF * BLOCK_HALF + BLOCK_LENGTH * BLOCK_LENGTH) / 12.0;
+    // Principal inertia of the block about its centre (x, y, z); the block is long along y.
+    let i_side = cfg.mass * (4.0 * BLOCK_HALF * BLOCK_HALF + BLOCK_LENGTH * BLOCK_LENGTH) / 12.0;
+    let i_axis = cfg.mass * (8.0 * BLOCK_HALF * BLOCK_HALF) / 12.0;
+    let inertia = [i_side, i_axis, i_side];
     let ee_state = |world: &PhysicsWorld| {
         let b = &world.bodies[body];
         let r = b.rotation();
