@@ -14,7 +14,10 @@ fn workspace() -> PathBuf {
 fn adl_command(args: &[&str]) -> Command {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
     let mut command = Command::new(cargo);
-    command.args(["run", "--quiet", "-p", "adl-cli", "--bin", "adl", "--"]).args(args).current_dir(workspace());
+    command
+        .args(["run", "--quiet", "-p", "adl-cli", "--bin", "adl", "--"])
+        .args(args)
+        .current_dir(workspace());
     command
 }
 
@@ -25,10 +28,13 @@ fn adl(args: &[&str]) -> Output {
 /// The files that make up a data set's identity: everything but the manifest's `run` timings.
 fn identity(dir: &Path) -> Vec<Vec<u8>> {
     let mut manifest: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).expect("manifest.json")).unwrap();
+        serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).expect("manifest.json"))
+            .unwrap();
     manifest.as_object_mut().unwrap().remove("run");
-    let mut files: Vec<Vec<u8>> =
-        ["pairs.csv", "tasks.json", "skills.json"].iter().map(|f| std::fs::read(dir.join(f)).unwrap()).collect();
+    let mut files: Vec<Vec<u8>> = ["pairs.csv", "tasks.json", "skills.json"]
+        .iter()
+        .map(|f| std::fs::read(dir.join(f)).unwrap())
+        .collect();
     files.push(serde_json::to_vec(&manifest).unwrap());
     files
 }
@@ -57,7 +63,11 @@ fn killed_run_resumes_to_the_same_data_set() {
     let mut args = vec!["gen-data"];
     args.extend(SMALL);
     args.extend(["--out", part_s.as_str(), "--threads", "1"]);
-    let mut child = adl_command(&args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let mut child = adl_command(&args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     let started = Instant::now();
     let mut killed_early = false;
     while started.elapsed() < Duration::from_secs(300) {
@@ -65,7 +75,11 @@ fn killed_run_resumes_to_the_same_data_set() {
             break;
         }
         let finished = std::fs::read_dir(part.join("progress"))
-            .map(|d| d.flatten().filter(|e| e.file_name().to_string_lossy().starts_with("iter-")).count())
+            .map(|d| {
+                d.flatten()
+                    .filter(|e| e.file_name().to_string_lossy().starts_with("iter-"))
+                    .count()
+            })
             .unwrap_or(0);
         if finished >= 1 {
             child.kill().unwrap();
@@ -75,13 +89,22 @@ fn killed_run_resumes_to_the_same_data_set() {
         std::thread::sleep(Duration::from_millis(20));
     }
     child.wait().unwrap();
-    assert!(killed_early, "the run finished before it could be interrupted");
-    assert!(!part.join("manifest.json").exists(), "an interrupted run must not look complete");
+    assert!(
+        killed_early,
+        "the run finished before it could be interrupted"
+    );
+    assert!(
+        !part.join("manifest.json").exists(),
+        "an interrupted run must not look complete"
+    );
 
     let o = gen_data(&part, &["--threads", "2"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let log = String::from_utf8_lossy(&o.stderr);
-    assert!(log.contains("resum"), "the rerun should report resuming: {log}");
+    assert!(
+        log.contains("resum"),
+        "the rerun should report resuming: {log}"
+    );
     assert_eq!(identity(&full), identity(&part));
 }
 
@@ -94,14 +117,21 @@ fn bad_flags_are_one_line_errors() {
         (vec!["--m", "0"], "--m"),
         (vec!["--trials", "0"], "--trials"),
         (vec!["--shard", "3/3"], "out of range"),
-        (vec!["--scenes", "/nonexistent/scenes"], "/nonexistent/scenes"),
+        (
+            vec!["--scenes", "/nonexistent/scenes"],
+            "/nonexistent/scenes",
+        ),
     ] {
         let mut args = vec!["gen-data", "--out", out.as_str()];
         args.extend(flags.iter().copied());
         let o = adl(&args);
         assert!(!o.status.success(), "{flags:?} should fail");
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(err.trim().lines().count(), 1, "{flags:?}: not one line: {err}");
+        assert_eq!(
+            err.trim().lines().count(),
+            1,
+            "{flags:?}: not one line: {err}"
+        );
         assert!(err.contains(needle), "{flags:?}: {err}");
     }
 }

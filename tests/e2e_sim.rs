@@ -25,7 +25,18 @@ fn adl(args: &[&str]) -> Output {
 fn sim_report_prints_json_and_writes_figures() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("report");
-    let o = adl(&["sim-report", "--tasks", "3", "--trials", "2", "--seed", "3", "--json", "--out", out.to_str().unwrap()]);
+    let o = adl(&[
+        "sim-report",
+        "--tasks",
+        "3",
+        "--trials",
+        "2",
+        "--seed",
+        "3",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8(o.stdout).unwrap();
     assert_eq!(stdout.trim().lines().count(), 1, "{stdout}");
@@ -44,18 +55,32 @@ fn sim_report_prints_json_and_writes_figures() {
     for f in ["heatmap.png", "rollout.png"] {
         assert_eq!(&std::fs::read(out.join(f)).unwrap()[..4], b"\x89PNG");
     }
-    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["success"].as_array().unwrap().len(), 3);
-    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 3, "temporary files left behind");
+    assert_eq!(
+        std::fs::read_dir(&out).unwrap().count(),
+        3,
+        "temporary files left behind"
+    );
 }
 
 #[test]
 fn bad_scene_directory_is_a_one_line_error() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("env9.toml"), "walls = 3\n").unwrap();
-    let o = adl(&["bench-sim", "--scenes", dir.path().to_str().unwrap(), "--rollouts", "1"]);
+    let o = adl(&[
+        "bench-sim",
+        "--scenes",
+        dir.path().to_str().unwrap(),
+        "--rollouts",
+        "1",
+    ]);
     assert!(!o.status.success());
     let err = String::from_utf8(o.stderr).unwrap();
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    assert!(err.starts_with("error: ") && err.contains("env9.toml") && !err.trim_end().ends_with('.'), "{err}");
+    assert!(
+        err.starts_with("error: ") && err.contains("env9.toml") && !err.trim_end().ends_with('.'),
+        "{err}"
+    );
 }

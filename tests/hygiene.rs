@@ -1,10 +1,13 @@
 //! Repository hygiene checks, run as ordinary tests: every Rust file opens with a `//!` line
-//! saying what it is for, no test is `#[ignore]`d, and the architecture map names every crate.
+//! saying what it is for, no test is marked ignored, and the architecture map names every crate.
 
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -37,7 +40,10 @@ fn every_rust_file_starts_with_a_module_doc_line() {
         .filter(|p| !std::fs::read_to_string(p).unwrap().starts_with("//!"))
         .map(|p| p.display().to_string())
         .collect();
-    assert!(offenders.is_empty(), "files without a leading //! line: {offenders:?}");
+    assert!(
+        offenders.is_empty(),
+        "files without a leading //! line: {offenders:?}"
+    );
 }
 
 #[test]
@@ -56,6 +62,9 @@ fn architecture_map_names_every_crate() {
     let map = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
     for entry in std::fs::read_dir(root().join("crates")).unwrap().flatten() {
         let name = entry.file_name().to_string_lossy().into_owned();
-        assert!(map.contains(&format!("`{name}`")), "ARCHITECTURE.md does not describe crate `{name}`");
+        assert!(
+            map.contains(&format!("`{name}`")),
+            "ARCHITECTURE.md does not describe crate `{name}`"
+        );
     }
 }

@@ -45,7 +45,9 @@ fn main() -> ExitCode {
         "prereqs" => ensure_prerequisites(),
         "test" => ensure_prerequisites().and_then(|()| cargo(&["test", "--workspace"], &args[1..])),
         "bench" => match args.get(1) {
-            Some(what) => ensure_prerequisites().and_then(|()| adl(&format!("bench-{what}"), &args[2..])),
+            Some(what) => {
+                ensure_prerequisites().and_then(|()| adl(&format!("bench-{what}"), &args[2..]))
+            }
             None => Err("usage: cargo xtask bench <plan|sim|train> [args]".to_string()),
         },
         other => ensure_prerequisites().and_then(|()| adl(other, &args[1..])),
@@ -61,7 +63,16 @@ fn main() -> ExitCode {
 
 /// Run `cargo run -p adl-cli -- <command> <rest>` in the workspace root.
 fn adl(command: &str, rest: &[String]) -> Result<(), String> {
-    let mut args = vec!["run", "--quiet", "--package", "adl-cli", "--bin", "adl", "--", command];
+    let mut args = vec![
+        "run",
+        "--quiet",
+        "--package",
+        "adl-cli",
+        "--bin",
+        "adl",
+        "--",
+        command,
+    ];
     args.extend(rest.iter().map(String::as_str));
     cargo(&args, &[])
 }
@@ -78,12 +89,18 @@ fn cargo(args: &[&str], extra: &[String]) -> Result<(), String> {
         Ok(())
     } else {
         // The child already printed its error; only pass the failure on.
-        Err(format!("`cargo {}` failed ({status})", args.first().copied().unwrap_or("")))
+        Err(format!(
+            "`cargo {}` failed ({status})",
+            args.first().copied().unwrap_or("")
+        ))
     }
 }
 
 fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_default()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_default()
 }
 
 /// Check for `cmake` and `libclang`; install them with apt-get when possible, else explain.
@@ -105,7 +122,10 @@ fn ensure_prerequisites() -> Result<(), String> {
             missing.join(" and ")
         ));
     }
-    eprintln!("xtask: {} missing; installing {packages} with apt-get", missing.join(" and "));
+    eprintln!(
+        "xtask: {} missing; installing {packages} with apt-get",
+        missing.join(" and ")
+    );
     let run = |args: &[&str]| {
         Command::new("apt-get")
             .args(args)
@@ -117,13 +137,18 @@ fn ensure_prerequisites() -> Result<(), String> {
     let mut install = vec!["install", "-y", "-q"];
     install.extend(APT_PACKAGES);
     if !(run(&["update", "-q"]) && run(&install)) {
-        return Err(format!("installing the prerequisites failed; run: {command}"));
+        return Err(format!(
+            "installing the prerequisites failed; run: {command}"
+        ));
     }
     let still = missing_prerequisites();
     if still.is_empty() {
         Ok(())
     } else {
-        Err(format!("{} still missing after installing {packages}", still.join(" and ")))
+        Err(format!(
+            "{} still missing after installing {packages}",
+            still.join(" and ")
+        ))
     }
 }
 
@@ -147,8 +172,20 @@ fn on_path(program: &str) -> bool {
 /// Whether a `libclang` shared library that bindgen can load is installed, looking where
 /// `clang-sys` looks: `LIBCLANG_PATH`, then the usual system library directories.
 fn libclang_present() -> bool {
-    let mut dirs: Vec<PathBuf> = std::env::var_os("LIBCLANG_PATH").map(PathBuf::from).into_iter().collect();
-    dirs.extend(["/usr/lib", "/usr/lib64", "/usr/local/lib", "/usr/lib/x86_64-linux-gnu", "/usr/lib/aarch64-linux-gnu"].map(PathBuf::from));
+    let mut dirs: Vec<PathBuf> = std::env::var_os("LIBCLANG_PATH")
+        .map(PathBuf::from)
+        .into_iter()
+        .collect();
+    dirs.extend(
+        [
+            "/usr/lib",
+            "/usr/lib64",
+            "/usr/local/lib",
+            "/usr/lib/x86_64-linux-gnu",
+            "/usr/lib/aarch64-linux-gnu",
+        ]
+        .map(PathBuf::from),
+    );
     if let Ok(entries) = std::fs::read_dir("/usr/lib") {
         dirs.extend(
             entries
@@ -161,7 +198,9 @@ fn libclang_present() -> bool {
         std::fs::read_dir(dir).is_ok_and(|entries| {
             entries.flatten().any(|e| {
                 let name = e.file_name().to_string_lossy().into_owned();
-                name.starts_with("libclang") && !name.starts_with("libclang-cpp") && name.contains(".so")
+                name.starts_with("libclang")
+                    && !name.starts_with("libclang-cpp")
+                    && name.contains(".so")
             })
         })
     })

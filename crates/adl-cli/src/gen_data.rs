@@ -3,7 +3,9 @@
 use std::path::PathBuf;
 
 use adl_pipeline::algorithm1::Params;
-use adl_pipeline::gen_data::{self, DEFAULT_M, DEFAULT_N, DEFAULT_SEED, DEFAULT_TRIALS, GenDataOptions, Shard};
+use adl_pipeline::gen_data::{
+    self, DEFAULT_M, DEFAULT_N, DEFAULT_SEED, DEFAULT_TRIALS, GenDataOptions, Shard,
+};
 use anyhow::Result;
 
 /// Flags of `adl gen-data`.
@@ -48,11 +50,24 @@ pub struct MergeArgs {
 
 /// Run `adl gen-data`.
 pub fn run(args: Args) -> Result<()> {
-    let params = Params { m: args.m, n: args.n, trials: args.trials, seed: args.seed };
+    let params = Params {
+        m: args.m,
+        n: args.n,
+        trials: args.trials,
+        seed: args.seed,
+    };
     gen_data::validate_params(&params)?;
-    let options = GenDataOptions { params, out: args.out.clone(), shard: args.shard.unwrap_or(Shard::WHOLE), threads: args.threads };
+    let options = GenDataOptions {
+        params,
+        out: args.out.clone(),
+        shard: args.shard.unwrap_or(Shard::WHOLE),
+        threads: args.threads,
+    };
     let outcome = adl_pipeline::domains::block_insertion_gen_data(&args.scenes, &options)?;
-    eprintln!("gen-data: {} skills computed, {} resumed", outcome.computed, outcome.resumed);
+    eprintln!(
+        "gen-data: {} skills computed, {} resumed",
+        outcome.computed, outcome.resumed
+    );
     match outcome.manifest {
         Some(manifest) => {
             print_summary(&manifest);
@@ -79,9 +94,15 @@ pub fn merge(args: MergeArgs) -> Result<()> {
 fn print_summary(m: &adl_pipeline::dataset::Manifest) {
     let s = &m.summary;
     let r = &m.run;
-    println!("data set: m = {} test tasks, n = {} skills, {} trials per pair, seed {}", m.m, m.n, m.trials, m.seed);
+    println!(
+        "data set: m = {} test tasks, n = {} skills, {} trials per pair, seed {}",
+        m.m, m.n, m.trials, m.seed
+    );
     println!("  pairs                      {}", s.n_pairs);
-    println!("  label balance (rate >= .5) {:.3} positive", s.positive_fraction);
+    println!(
+        "  label balance (rate >= .5) {:.3} positive",
+        s.positive_fraction
+    );
     println!("  mean success, all pairs    {:.3}", s.mean_success);
     println!("  mean success, own task     {:.3}", s.own_task_success);
     println!("  mean success, same family  {:.3}", s.same_family_success);

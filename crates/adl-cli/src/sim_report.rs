@@ -64,16 +64,35 @@ pub fn run(args: Args) -> Result<()> {
     write_outputs(&domain, &report, &args.out)?;
     let s = &report.summary;
     if args.json {
-        println!("{}", serde_json::to_string(s).context("cannot serialize the summary")?);
+        println!(
+            "{}",
+            serde_json::to_string(s).context("cannot serialize the summary")?
+        );
     } else {
-        println!("{:<16} {:<18} {:>6} {:>6}", "task", "family", "own", "naive");
+        println!(
+            "{:<16} {:<18} {:>6} {:>6}",
+            "task", "family", "own", "naive"
+        );
         for t in &report.tasks {
-            println!("{:<16} {:<18} {:>6.2} {:>6.2}", t.id, t.family, t.own_success, t.naive_success);
+            println!(
+                "{:<16} {:<18} {:>6.2} {:>6.2}",
+                t.id, t.family, t.own_success, t.naive_success
+            );
         }
         println!();
-        println!("tasks                   {} ({} distinct), {} trials per pair, seed {}", s.tasks, s.distinct_tasks, s.trials, s.seed);
+        println!(
+            "tasks                   {} ({} distinct), {} trials per pair, seed {}",
+            s.tasks, s.distinct_tasks, s.trials, s.seed
+        );
         println!("naive_success           {:.3}", s.naive_success);
-        println!("own_task_success        {:.3} (wall within reach: {:.3} over {}, open: {:.3} over {})", s.own_task_success, s.own_task_success_wall, s.wall_tasks, s.own_task_success_open, s.open_tasks);
+        println!(
+            "own_task_success        {:.3} (wall within reach: {:.3} over {}, open: {:.3} over {})",
+            s.own_task_success,
+            s.own_task_success_wall,
+            s.wall_tasks,
+            s.own_task_success_open,
+            s.open_tasks
+        );
         println!("transfer_high_fraction  {:.3}", s.transfer_high_fraction);
         println!("transfer_zero_fraction  {:.3}", s.transfer_zero_fraction);
         println!("rollout_ms_median       {:.2}", s.rollout_ms_median);
@@ -89,12 +108,18 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     let domain = BlockInsertion::new(load_scenes(&args.scenes)?)?;
     let b = adl_pipeline::sim_report::bench(&domain, args.rollouts, args.learns, args.seed)?;
     if args.json {
-        println!("{}", serde_json::to_string(&b).context("cannot serialize the result")?);
+        println!(
+            "{}",
+            serde_json::to_string(&b).context("cannot serialize the result")?
+        );
     } else {
         println!("rollouts            {} (1 thread)", b.rollouts);
         println!("rollout_ms_median   {:.3}", b.rollout_ms_median);
         println!("steps_per_second    {:.0}", b.steps_per_second);
-        println!("learn_ms_median     {:.0} ({} calls)", b.learn_ms_median, b.learn_calls);
+        println!(
+            "learn_ms_median     {:.0} ({} calls)",
+            b.learn_ms_median, b.learn_calls
+        );
     }
     Ok(())
 }

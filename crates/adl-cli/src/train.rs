@@ -48,7 +48,12 @@ pub struct BenchArgs {
 
 /// Run `adl train`.
 pub fn run(args: Args) -> Result<()> {
-    let overrides = TrainOverrides { seed: args.seed, hidden: args.hidden, epochs: args.epochs, lr: args.lr };
+    let overrides = TrainOverrides {
+        seed: args.seed,
+        hidden: args.hidden,
+        epochs: args.epochs,
+        lr: args.lr,
+    };
     let outcome = train::train_model(&args.data, &args.out, &overrides, true)?;
     let m = &outcome.metrics;
     print!("{}", train::metrics_table(&m.validation));
@@ -65,11 +70,33 @@ pub fn run(args: Args) -> Result<()> {
 
 /// Run `adl bench-train`.
 pub fn bench(args: BenchArgs) -> Result<()> {
-    let r = train::bench(&args.data, &TrainOverrides::default(), args.runs, args.batch, args.batches)?;
-    let runs: Vec<String> = r.train_seconds.iter().zip(&r.epochs).map(|(s, e)| format!("{s:.2} s ({e} epochs)")).collect();
+    let r = train::bench(
+        &args.data,
+        &TrainOverrides::default(),
+        args.runs,
+        args.batch,
+        args.batches,
+    )?;
+    let runs: Vec<String> = r
+        .train_seconds
+        .iter()
+        .zip(&r.epochs)
+        .map(|(s, e)| format!("{s:.2} s ({e} epochs)"))
+        .collect();
     println!("data set: {} pairs ({})", r.pairs, args.data.display());
-    println!("training wall time: median {:.2} s over {} runs [{}]", r.median_train_seconds, runs.len(), runs.join(", "));
-    println!("inference: {:.0} pairs/s (median over {} batches of {} pairs)", r.pairs_per_second, args.batches, r.batch_pairs);
-    println!("inference, one pair per call: {:.0} pairs/s", r.single_pairs_per_second);
+    println!(
+        "training wall time: median {:.2} s over {} runs [{}]",
+        r.median_train_seconds,
+        runs.len(),
+        runs.join(", ")
+    );
+    println!(
+        "inference: {:.0} pairs/s (median over {} batches of {} pairs)",
+        r.pairs_per_second, args.batches, r.batch_pairs
+    );
+    println!(
+        "inference, one pair per call: {:.0} pairs/s",
+        r.single_pairs_per_second
+    );
     Ok(())
 }

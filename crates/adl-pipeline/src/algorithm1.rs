@@ -64,7 +64,12 @@ pub struct TaskEntry<T> {
 impl<T> TaskEntry<T> {
     /// Describe `task` with the domain's id, family and features.
     pub fn new<D: Domain<Task = T>>(domain: &D, task: T) -> Self {
-        Self { id: domain.task_id(&task), family: domain.task_family(&task), features: domain.features(&task), task }
+        Self {
+            id: domain.task_id(&task),
+            family: domain.task_family(&task),
+            features: domain.features(&task),
+            task,
+        }
     }
 }
 
@@ -92,13 +97,25 @@ pub struct Iteration<T, S> {
 /// `S <- sample m tasks from D`.
 pub fn sample_test_tasks<D: Domain>(domain: &D, params: &Params) -> Vec<TaskEntry<D::Task>> {
     (0..params.m)
-        .map(|j| TaskEntry::new(domain, domain.sample_task(derive_seed(params.seed, &[stream::TEST_TASK, j as u64]))))
+        .map(|j| {
+            TaskEntry::new(
+                domain,
+                domain.sample_task(derive_seed(params.seed, &[stream::TEST_TASK, j as u64])),
+            )
+        })
         .collect()
 }
 
 /// `y <- evaluate pi on tau'`: the number of successes in `trials` executions, trial `t` with
 /// execution noise from `derive_seed(seed, path ++ [t])`.
-pub fn evaluate<D: Domain>(domain: &D, skill: &D::Skill, task: &D::Task, trials: u32, seed: u64, path: &[u64]) -> u32 {
+pub fn evaluate<D: Domain>(
+    domain: &D,
+    skill: &D::Skill,
+    task: &D::Task,
+    trials: u32,
+    seed: u64,
+    path: &[u64],
+) -> u32 {
     (0..trials)
         .map(|t| {
             let mut trial_path = path.to_vec();
@@ -109,7 +126,12 @@ pub fn evaluate<D: Domain>(domain: &D, skill: &D::Skill, task: &D::Task, trials:
 }
 
 /// One outer iteration: sample tau, learn pi for tau, evaluate pi on every tau' in S.
-pub fn iteration<D: Domain>(domain: &D, params: &Params, test_tasks: &[TaskEntry<D::Task>], i: usize) -> Iteration<D::Task, D::Skill> {
+pub fn iteration<D: Domain>(
+    domain: &D,
+    params: &Params,
+    test_tasks: &[TaskEntry<D::Task>],
+    i: usize,
+) -> Iteration<D::Task, D::Skill> {
     let seed = params.seed;
     let i64 = i as u64;
     let tau = domain.sample_task(derive_seed(seed, &[stream::TRAIN_TASK, i64]));
@@ -121,9 +143,25 @@ pub fn iteration<D: Domain>(domain: &D, params: &Params, test_tasks: &[TaskEntry
     let successes: Vec<u32> = test_tasks
         .par_iter()
         .enumerate()
-        .map(|(j, tau_prime)| evaluate(domain, &pi, &tau_prime.task, params.trials, seed, &[stream::EVALUATE, i64, j as u64]))
+        .map(|(j, tau_prime)| {
+            evaluate(
+                domain,
+                &pi,
+                &tau_prime.task,
+                params.trials,
+                seed,
+                &[stream::EVALUATE, i64, j as u64],
+            )
+        })
         .collect();
-    let own_successes = evaluate(domain, &pi, &tau, params.trials, seed, &[stream::OWN_TASK, i64]);
+    let own_successes = evaluate(
+        domain,
+        &pi,
+        &tau,
+        params.trials,
+        seed,
+        &[stream::OWN_TASK, i64],
+    );
     let evaluate_s = started.elapsed().as_secs_f64();
 
     Iteration {
@@ -213,7 +251,10 @@ mod tests {
     use super::*;
 
     fn run(threads: usize, params: &Params) -> Vec<Iteration<[u8; 2], [u8; 2]>> {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| {
             let s = sample_test_tasks(&Toy, params);
             let idx: Vec<usize> = (0..params.n).collect();
@@ -231,21 +272,40 @@ mod tests {
 
     #[test]
     fn same_seed_same_outcomes_for_any_thread_count() {
-        let params = Params { m: 7, n: 9, trials: 5, seed: 3 };
+        let params = Params {
+            m: 7,
+            n: 9,
+            trials: 5,
+            seed: 3,
+        };
         let one = strip_timing(run(1, &params));
         assert_eq!(one, strip_timing(run(2, &params)));
         assert_eq!(one, strip_timing(run(4, &params)));
         assert_eq!(one.len(), 9);
-        assert!(one.iter().all(|it| it.successes.len() == 7 && it.rollouts == 8 * 5));
+        assert!(
+            one.iter()
+                .all(|it| it.successes.len() == 7 && it.rollouts == 8 * 5)
+        );
         // Another seed gives another data set.
         assert_ne!(one, strip_timing(run(1, &Params { seed: 4, ..params })));
     }
 
     #[test]
     fn an_iteration_depends_only_on_its_index() {
-        let params = Params { m: 5, n: 6, trials: 4, seed: 11 };
+        let params = Params {
+            m: 5,
+            n: 6,
+            trials: 4,
+            seed: 11,
+        };
         let s = sample_test_tasks(&Toy, &params);
-        let all = strip_timing(get_training_data(&Toy, &params, &s, &[0, 1, 2, 3, 4, 5], &|_| {}));
+        let all = strip_timing(get_training_data(
+            &Toy,
+            &params,
+            &s,
+            &[0, 1, 2, 3, 4, 5],
+            &|_| {},
+        ));
         let some = strip_timing(get_training_data(&Toy, &params, &s, &[4, 1], &|_| {}));
         assert_eq!(some, vec![all[4].clone(), all[1].clone()]);
     }
@@ -254,7 +314,12 @@ mod tests {
     fn own_task_outcome_reflects_the_domain() {
         // In the toy domain a skill succeeds on its own task with probability 0.9 and on the far
         // corner with 0.9 / 7: over many trials the own-task rate must be clearly higher.
-        let params = Params { m: 1, n: 1, trials: 400, seed: 5 };
+        let params = Params {
+            m: 1,
+            n: 1,
+            trials: 400,
+            seed: 5,
+        };
         let it = iteration(&Toy, &params, &[TaskEntry::new(&Toy, [3, 3])], 0);
         let own = it.own_successes as f64 / 400.0;
         assert!((own - 0.9).abs() < 0.06, "own-task success {own}");

@@ -54,7 +54,11 @@ pub struct PairRecord {
 impl PairRecord {
     /// Observed success rate, successes / trials, in [0, 1].
     pub fn success_rate(&self) -> f64 {
-        if self.trials == 0 { 0.0 } else { self.successes as f64 / self.trials as f64 }
+        if self.trials == 0 {
+            0.0
+        } else {
+            self.successes as f64 / self.trials as f64
+        }
     }
 }
 
@@ -139,7 +143,10 @@ impl Dataset {
     pub fn load(dir: &Path) -> Result<Self> {
         let manifest_path = dir.join(MANIFEST_FILE);
         if !manifest_path.is_file() {
-            bail!("{} is not a data set (no {MANIFEST_FILE}; run `cargo xtask gen-data` first)", dir.display());
+            bail!(
+                "{} is not a data set (no {MANIFEST_FILE}; run `cargo xtask gen-data` first)",
+                dir.display()
+            );
         }
         let manifest: Manifest = fsutil::read_json(&manifest_path)?;
         ensure!(
@@ -149,13 +156,20 @@ impl Dataset {
             manifest.format_version
         );
         let pairs_path = dir.join(PAIRS_FILE);
-        let csv_bytes = std::fs::read(&pairs_path).with_context(|| format!("cannot read {}", pairs_path.display()))?;
+        let csv_bytes = std::fs::read(&pairs_path)
+            .with_context(|| format!("cannot read {}", pairs_path.display()))?;
         let pairs = parse_pairs_csv(&csv_bytes, &manifest.feature_names)
             .with_context(|| format!("malformed {}", pairs_path.display()))?;
-        let tasks = std::fs::read(dir.join(TASKS_FILE)).with_context(|| format!("cannot read {}", dir.join(TASKS_FILE).display()))?;
-        let skills = std::fs::read(dir.join(SKILLS_FILE)).with_context(|| format!("cannot read {}", dir.join(SKILLS_FILE).display()))?;
+        let tasks = std::fs::read(dir.join(TASKS_FILE))
+            .with_context(|| format!("cannot read {}", dir.join(TASKS_FILE).display()))?;
+        let skills = std::fs::read(dir.join(SKILLS_FILE))
+            .with_context(|| format!("cannot read {}", dir.join(SKILLS_FILE).display()))?;
         let hash = sha256_hex(&[&csv_bytes, &tasks, &skills]);
-        Ok(Self { manifest, pairs, hash })
+        Ok(Self {
+            manifest,
+            pairs,
+            hash,
+        })
     }
 }
 
@@ -166,12 +180,20 @@ pub fn sha256_hex(parts: &[&[u8]]) -> String {
     for p in parts {
         hasher.update(p);
     }
-    hasher.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    hasher
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// The CSV header for a domain with these feature names.
 pub fn pairs_header(feature_names: &[String]) -> Vec<String> {
-    let mut header = vec!["train_idx".to_string(), "train_task".to_string(), "test_task".to_string()];
+    let mut header = vec![
+        "train_idx".to_string(),
+        "train_task".to_string(),
+        "test_task".to_string(),
+    ];
     header.extend(feature_names.iter().map(|f| format!("train_{f}")));
     header.extend(feature_names.iter().map(|f| format!("test_{f}")));
     header.extend(["trials", "successes", "success_rate"].map(String::from));
@@ -185,7 +207,8 @@ pub fn pairs_to_csv(feature_names: &[String], pairs: &[PairRecord]) -> Result<Ve
     writer.write_record(pairs_header(feature_names))?;
     for p in pairs {
         ensure!(
-            p.train_features.len() == feature_names.len() && p.test_features.len() == feature_names.len(),
+            p.train_features.len() == feature_names.len()
+                && p.test_features.len() == feature_names.len(),
             "pair ({}, {}) has {} and {} features, expected {}",
             p.train_task,
             p.test_task,
@@ -193,10 +216,18 @@ pub fn pairs_to_csv(feature_names: &[String], pairs: &[PairRecord]) -> Result<Ve
             p.test_features.len(),
             feature_names.len()
         );
-        let mut row = vec![p.train_idx.to_string(), p.train_task.clone(), p.test_task.clone()];
+        let mut row = vec![
+            p.train_idx.to_string(),
+            p.train_task.clone(),
+            p.test_task.clone(),
+        ];
         row.extend(p.train_features.iter().map(|v| v.to_string()));
         row.extend(p.test_features.iter().map(|v| v.to_string()));
-        row.extend([p.trials.to_string(), p.successes.to_string(), p.success_rate().to_string()]);
+        row.extend([
+            p.trials.to_string(),
+            p.successes.to_string(),
+            p.success_rate().to_string(),
+        ]);
         writer.write_record(row)?;
     }
     writer.into_inner().context("cannot render CSV")
@@ -207,7 +238,12 @@ pub fn parse_pairs_csv(bytes: &[u8], feature_names: &[String]) -> Result<Vec<Pai
     let mut reader = csv::Reader::from_reader(bytes);
     let header: Vec<String> = reader.headers()?.iter().map(String::from).collect();
     let expected = pairs_header(feature_names);
-    ensure!(header == expected, "header {:?} does not match the manifest's features (expected {:?})", header, expected);
+    ensure!(
+        header == expected,
+        "header {:?} does not match the manifest's features (expected {:?})",
+        header,
+        expected
+    );
     let k = feature_names.len();
     let mut pairs = Vec::new();
     for (row_idx, record) in reader.records().enumerate() {
@@ -215,13 +251,27 @@ pub fn parse_pairs_csv(bytes: &[u8], feature_names: &[String]) -> Result<Vec<Pai
         let line = row_idx + 2;
         let num = |col: usize| -> Result<f64> {
             let text = &record[col];
-            let v: f64 = text.parse().with_context(|| format!("line {line}, column {}: {text:?} is not a number", expected[col]))?;
-            ensure!(v.is_finite(), "line {line}, column {}: {text:?} is not finite", expected[col]);
+            let v: f64 = text.parse().with_context(|| {
+                format!(
+                    "line {line}, column {}: {text:?} is not a number",
+                    expected[col]
+                )
+            })?;
+            ensure!(
+                v.is_finite(),
+                "line {line}, column {}: {text:?} is not finite",
+                expected[col]
+            );
             Ok(v)
         };
         let int = |col: usize| -> Result<u64> {
             let text = &record[col];
-            text.parse().with_context(|| format!("line {line}, column {}: {text:?} is not a count", expected[col]))
+            text.parse().with_context(|| {
+                format!(
+                    "line {line}, column {}: {text:?} is not a count",
+                    expected[col]
+                )
+            })
         };
         let pair = PairRecord {
             train_idx: int(0)? as usize,
@@ -233,7 +283,12 @@ pub fn parse_pairs_csv(bytes: &[u8], feature_names: &[String]) -> Result<Vec<Pai
             successes: int(4 + 2 * k)? as u32,
         };
         ensure!(pair.trials > 0, "line {line}: trials is 0");
-        ensure!(pair.successes <= pair.trials, "line {line}: successes {} exceed trials {}", pair.successes, pair.trials);
+        ensure!(
+            pair.successes <= pair.trials,
+            "line {line}: successes {} exceed trials {}",
+            pair.successes,
+            pair.trials
+        );
         pairs.push(pair);
     }
     Ok(pairs)

@@ -27,7 +27,10 @@ pub fn block_insertion(scenes_dir: &Path) -> Result<(BlockInsertion, Value)> {
 }
 
 /// Run gen-data on the block-insertion domain with the scenes in `scenes_dir`.
-pub fn block_insertion_gen_data(scenes_dir: &Path, options: &GenDataOptions) -> Result<GenDataOutcome> {
+pub fn block_insertion_gen_data(
+    scenes_dir: &Path,
+    options: &GenDataOptions,
+) -> Result<GenDataOutcome> {
     let (domain, config) = block_insertion(scenes_dir)?;
     gen_data::gen_data(&domain, config, options)
 }

@@ -50,11 +50,23 @@ impl Shard {
 
     /// Parse `I/K` (0-based I, 0 <= I < K).
     pub fn parse(text: &str) -> Result<Self> {
-        let (i, k) = text.split_once('/').with_context(|| format!("shard {text:?} is not of the form I/K (e.g. 0/4)"))?;
-        let index: usize = i.trim().parse().with_context(|| format!("shard index {i:?} is not a number"))?;
-        let count: usize = k.trim().parse().with_context(|| format!("shard count {k:?} is not a number"))?;
+        let (i, k) = text
+            .split_once('/')
+            .with_context(|| format!("shard {text:?} is not of the form I/K (e.g. 0/4)"))?;
+        let index: usize = i
+            .trim()
+            .parse()
+            .with_context(|| format!("shard index {i:?} is not a number"))?;
+        let count: usize = k
+            .trim()
+            .parse()
+            .with_context(|| format!("shard count {k:?} is not a number"))?;
         ensure!(count >= 1, "shard count must be at least 1");
-        ensure!(index < count, "shard index {index} is out of range for {count} shards (0..={})", count - 1);
+        ensure!(
+            index < count,
+            "shard index {index} is out of range for {count} shards (0..={})",
+            count - 1
+        );
         Ok(Self { index, count })
     }
 
@@ -122,14 +134,24 @@ fn shard_path(out: &Path, shard: Shard) -> PathBuf {
 
 /// Check Algorithm 1's parameters.
 pub fn validate_params(params: &Params) -> Result<()> {
-    ensure!(params.m > 0, "--m must be at least 1 (the number of test tasks)");
-    ensure!(params.n > 0, "--n must be at least 1 (the number of training tasks)");
+    ensure!(
+        params.m > 0,
+        "--m must be at least 1 (the number of test tasks)"
+    );
+    ensure!(
+        params.n > 0,
+        "--n must be at least 1 (the number of training tasks)"
+    );
     ensure!(params.trials > 0, "--trials must be at least 1");
     Ok(())
 }
 
 /// Run (or resume) Algorithm 1 for `domain` into `options.out`.
-pub fn gen_data<D: Domain>(domain: &D, domain_config: Value, options: &GenDataOptions) -> Result<GenDataOutcome> {
+pub fn gen_data<D: Domain>(
+    domain: &D,
+    domain_config: Value,
+    options: &GenDataOptions,
+) -> Result<GenDataOutcome> {
     let started = Instant::now();
     let params = options.params;
     validate_params(&params)?;
@@ -143,7 +165,8 @@ pub fn gen_data<D: Domain>(domain: &D, domain_config: Value, options: &GenDataOp
         ensure!(t >= 1, "--threads must be at least 1");
     }
     let out = &options.out;
-    std::fs::create_dir_all(progress_dir(out)).with_context(|| format!("cannot create output directory {}", out.display()))?;
+    std::fs::create_dir_all(progress_dir(out))
+        .with_context(|| format!("cannot create output directory {}", out.display()))?;
     // Fail early (before hours of work) if the directory is not writable.
     fsutil::write_atomic(&progress_dir(out).join(".writable"), b"")
         .with_context(|| format!("output directory {} is not writable", out.display()))?;
@@ -163,25 +186,41 @@ pub fn gen_data<D: Domain>(domain: &D, domain_config: Value, options: &GenDataOp
             feature_ranges: domain.feature_ranges(),
             params,
             adl_version: env!("CARGO_PKG_VERSION").to_string(),
-            test_tasks: test_tasks.iter().map(to_value_entry).collect::<Result<_>>()?,
+            test_tasks: test_tasks
+                .iter()
+                .map(to_value_entry)
+                .collect::<Result<_>>()?,
         };
         check_or_write_header(out, &header)?;
 
-        let mine: Vec<usize> = (0..params.n).filter(|&i| options.shard.contains(i)).collect();
+        let mine: Vec<usize> = (0..params.n)
+            .filter(|&i| options.shard.contains(i))
+            .collect();
         let finished = finished_iterations(out, params.n)?;
-        let todo: Vec<usize> = mine.iter().copied().filter(|i| !finished.contains(i)).collect();
+        let todo: Vec<usize> = mine
+            .iter()
+            .copied()
+            .filter(|i| !finished.contains(i))
+            .collect();
         let resumed = mine.len() - todo.len();
 
         let progress = Progress::new("gen-data: skills", mine.len() as u64);
         progress.inc(resumed as u64);
         if resumed > 0 {
-            progress.println(&format!("gen-data: resuming, {resumed} of {} skills already finished", mine.len()));
+            progress.println(&format!(
+                "gen-data: resuming, {resumed} of {} skills already finished",
+                mine.len()
+            ));
         }
         let write_error = std::sync::Mutex::new(None);
         let on_done = |it: &Iteration<D::Task, D::Skill>| {
-            let result = to_value_iteration(it).and_then(|record| fsutil::write_json(&iteration_path(out, it.train_idx), &record));
+            let result = to_value_iteration(it)
+                .and_then(|record| fsutil::write_json(&iteration_path(out, it.train_idx), &record));
             if let Err(e) = result {
-                write_error.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+                write_error
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .get_or_insert(e);
             }
             progress.inc(1);
         };
@@ -194,22 +233,39 @@ pub fn gen_data<D: Domain>(domain: &D, domain_config: Value, options: &GenDataOp
             .ok()
             .and_then(|b| serde_json::from_slice::<ShardDone>(&b).ok())
             .map_or(0.0, |d| d.wall_clock_s);
-        let wall = if todo.is_empty() { previous } else { previous + started.elapsed().as_secs_f64() };
-        fsutil::write_json(&shard_path(out, options.shard), &ShardDone { shard: options.shard, wall_clock_s: wall })?;
+        let wall = if todo.is_empty() {
+            previous
+        } else {
+            previous + started.elapsed().as_secs_f64()
+        };
+        fsutil::write_json(
+            &shard_path(out, options.shard),
+            &ShardDone {
+                shard: options.shard,
+                wall_clock_s: wall,
+            },
+        )?;
 
         let manifest = if finished_iterations(out, params.n)?.len() == params.n {
             Some(assemble(out, &[out.clone()])?)
         } else {
             None
         };
-        Ok(GenDataOutcome { computed: todo.len(), resumed, manifest })
+        Ok(GenDataOutcome {
+            computed: todo.len(),
+            resumed,
+            manifest,
+        })
     })
 }
 
 /// Join the progress of shard directories into a complete data set in `out` (which may be one of
 /// them). The result is identical to a one-machine run with the same parameters.
 pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<Manifest> {
-    ensure!(!shard_dirs.is_empty(), "merge needs at least one shard directory");
+    ensure!(
+        !shard_dirs.is_empty(),
+        "merge needs at least one shard directory"
+    );
     let header = read_header(&shard_dirs[0])?;
     for dir in &shard_dirs[1..] {
         let other = read_header(dir)?;
@@ -220,7 +276,8 @@ pub fn merge(out: &Path, shard_dirs: &[PathBuf]) -> Result<Manifest> {
             dir.display()
         );
     }
-    std::fs::create_dir_all(progress_dir(out)).with_context(|| format!("cannot create {}", out.display()))?;
+    std::fs::create_dir_all(progress_dir(out))
+        .with_context(|| format!("cannot create {}", out.display()))?;
     if !shard_dirs.iter().any(|d| same_dir(d, out)) {
         check_or_write_header(out, &header)?;
     }
@@ -235,10 +292,17 @@ fn same_dir(a: &Path, b: &Path) -> bool {
 }
 
 fn to_value_entry<T: Serialize>(e: &TaskEntry<T>) -> Result<TaskEntry<Value>> {
-    Ok(TaskEntry { id: e.id.clone(), family: e.family.clone(), features: e.features.clone(), task: serde_json::to_value(&e.task)? })
+    Ok(TaskEntry {
+        id: e.id.clone(),
+        family: e.family.clone(),
+        features: e.features.clone(),
+        task: serde_json::to_value(&e.task)?,
+    })
 }
 
-fn to_value_iteration<T: Serialize, S: Serialize>(it: &Iteration<T, S>) -> Result<Iteration<Value, Value>> {
+fn to_value_iteration<T: Serialize, S: Serialize>(
+    it: &Iteration<T, S>,
+) -> Result<Iteration<Value, Value>> {
     Ok(Iteration {
         train_idx: it.train_idx,
         train: to_value_entry(&it.train)?,
@@ -253,7 +317,11 @@ fn to_value_iteration<T: Serialize, S: Serialize>(it: &Iteration<T, S>) -> Resul
 
 fn read_header(dir: &Path) -> Result<Header> {
     let path = progress_dir(dir).join("header.json");
-    ensure!(path.is_file(), "{} holds no gen-data run (no progress/header.json)", dir.display());
+    ensure!(
+        path.is_file(),
+        "{} holds no gen-data run (no progress/header.json)",
+        dir.display()
+    );
     fsutil::read_json(&path)
 }
 
@@ -280,7 +348,12 @@ fn finished_iterations(out: &Path, n: usize) -> Result<BTreeSet<usize>> {
         let path = iteration_path(out, i);
         if path.is_file() {
             let it: Iteration<Value, Value> = fsutil::read_json(&path)?;
-            ensure!(it.train_idx == i, "{} records iteration {} (expected {i})", path.display(), it.train_idx);
+            ensure!(
+                it.train_idx == i,
+                "{} records iteration {} (expected {i})",
+                path.display(),
+                it.train_idx
+            );
             done.insert(i);
         }
     }
@@ -309,7 +382,9 @@ fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
             }
         }
     }
-    let missing: Vec<usize> = (0..params.n).filter(|i| !iterations.contains_key(i)).collect();
+    let missing: Vec<usize> = (0..params.n)
+        .filter(|i| !iterations.contains_key(i))
+        .collect();
     if !missing.is_empty() {
         let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
         bail!(
@@ -324,7 +399,13 @@ fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
 
     let mut pairs = Vec::with_capacity(params.n * params.m);
     for it in &iterations {
-        ensure!(it.successes.len() == params.m, "iteration {} has {} outcomes for m = {}", it.train_idx, it.successes.len(), params.m);
+        ensure!(
+            it.successes.len() == params.m,
+            "iteration {} has {} outcomes for m = {}",
+            it.train_idx,
+            it.successes.len(),
+            params.m
+        );
         for (tau_prime, &successes) in header.test_tasks.iter().zip(&it.successes) {
             pairs.push(PairRecord {
                 train_idx: it.train_idx,
@@ -343,7 +424,11 @@ fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
         learn_s: iterations.iter().map(|it| it.learn_s).sum(),
         evaluate_s: iterations.iter().map(|it| it.evaluate_s).sum(),
         n_rollouts: iterations.iter().map(|it| it.rollouts).sum(),
-        rollouts_per_s: if wall_clock_s > 0.0 { iterations.iter().map(|it| it.rollouts).sum::<u64>() as f64 / wall_clock_s } else { 0.0 },
+        rollouts_per_s: if wall_clock_s > 0.0 {
+            iterations.iter().map(|it| it.rollouts).sum::<u64>() as f64 / wall_clock_s
+        } else {
+            0.0
+        },
     };
     let manifest = Manifest {
         format_version: FORMAT_VERSION,
@@ -371,10 +456,22 @@ fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
         train_task: &'a str,
         skill: &'a Value,
     }
-    let tasks = Tasks { test: &header.test_tasks, train: iterations.iter().map(|it| &it.train).collect() };
-    let skills: Vec<SkillEntry> =
-        iterations.iter().map(|it| SkillEntry { train_idx: it.train_idx, train_task: &it.train.id, skill: &it.skill }).collect();
-    fsutil::write_atomic(&out.join(dataset::PAIRS_FILE), &dataset::pairs_to_csv(&header.feature_names, &pairs)?)?;
+    let tasks = Tasks {
+        test: &header.test_tasks,
+        train: iterations.iter().map(|it| &it.train).collect(),
+    };
+    let skills: Vec<SkillEntry> = iterations
+        .iter()
+        .map(|it| SkillEntry {
+            train_idx: it.train_idx,
+            train_task: &it.train.id,
+            skill: &it.skill,
+        })
+        .collect();
+    fsutil::write_atomic(
+        &out.join(dataset::PAIRS_FILE),
+        &dataset::pairs_to_csv(&header.feature_names, &pairs)?,
+    )?;
     fsutil::write_json(&out.join(dataset::TASKS_FILE), &tasks)?;
     fsutil::write_json(&out.join(dataset::SKILLS_FILE), &skills)?;
     // Last: a directory with a manifest is a complete data set.
@@ -382,24 +479,52 @@ fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
     Ok(manifest)
 }
 
-fn summarize(header: &Header, iterations: &[Iteration<Value, Value>], pairs: &[PairRecord]) -> Summary {
+fn summarize(
+    header: &Header,
+    iterations: &[Iteration<Value, Value>],
+    pairs: &[PairRecord],
+) -> Summary {
     let trials = header.params.trials as f64;
-    let mean = |xs: &[f64]| if xs.is_empty() { f64::NAN } else { xs.iter().sum::<f64>() / xs.len() as f64 };
+    let mean = |xs: &[f64]| {
+        if xs.is_empty() {
+            f64::NAN
+        } else {
+            xs.iter().sum::<f64>() / xs.len() as f64
+        }
+    };
     let rates: Vec<f64> = pairs.iter().map(PairRecord::success_rate).collect();
     let (mut same, mut other) = (Vec::new(), Vec::new());
     for it in iterations {
         for (tau_prime, &s) in header.test_tasks.iter().zip(&it.successes) {
             let rate = s as f64 / trials;
-            if tau_prime.family == it.train.family { same.push(rate) } else { other.push(rate) }
+            if tau_prime.family == it.train.family {
+                same.push(rate)
+            } else {
+                other.push(rate)
+            }
         }
     }
-    let families: BTreeSet<&str> =
-        header.test_tasks.iter().map(|t| t.family.as_str()).chain(iterations.iter().map(|it| it.train.family.as_str())).collect();
+    let families: BTreeSet<&str> = header
+        .test_tasks
+        .iter()
+        .map(|t| t.family.as_str())
+        .chain(iterations.iter().map(|it| it.train.family.as_str()))
+        .collect();
     Summary {
         n_pairs: pairs.len(),
-        positive_fraction: mean(&rates.iter().map(|&r| f64::from(u8::from(r >= 0.5))).collect::<Vec<_>>()),
+        positive_fraction: mean(
+            &rates
+                .iter()
+                .map(|&r| f64::from(u8::from(r >= 0.5)))
+                .collect::<Vec<_>>(),
+        ),
         mean_success: mean(&rates),
-        own_task_success: mean(&iterations.iter().map(|it| it.own_successes as f64 / trials).collect::<Vec<_>>()),
+        own_task_success: mean(
+            &iterations
+                .iter()
+                .map(|it| it.own_successes as f64 / trials)
+                .collect::<Vec<_>>(),
+        ),
         same_family_success: mean(&same),
         other_family_success: mean(&other),
         n_families: families.len(),
@@ -412,15 +537,28 @@ mod tests {
     use crate::algorithm1::toy::Toy;
 
     fn options(out: &Path, shard: Shard, threads: usize) -> GenDataOptions {
-        GenDataOptions { params: Params { m: 6, n: 8, trials: 4, seed: 9 }, out: out.to_path_buf(), shard, threads: Some(threads) }
+        GenDataOptions {
+            params: Params {
+                m: 6,
+                n: 8,
+                trials: 4,
+                seed: 9,
+            },
+            out: out.to_path_buf(),
+            shard,
+            threads: Some(threads),
+        }
     }
 
     /// The files that make up the data set's identity (the manifest without its `run` timings).
     fn identity(dir: &Path) -> Vec<Vec<u8>> {
-        let mut manifest: Value = serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
+        let mut manifest: Value =
+            serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
         manifest.as_object_mut().unwrap().remove("run");
-        let mut files: Vec<Vec<u8>> =
-            ["pairs.csv", "tasks.json", "skills.json"].iter().map(|f| std::fs::read(dir.join(f)).unwrap()).collect();
+        let mut files: Vec<Vec<u8>> = ["pairs.csv", "tasks.json", "skills.json"]
+            .iter()
+            .map(|f| std::fs::read(dir.join(f)).unwrap())
+            .collect();
         files.push(serde_json::to_vec(&manifest).unwrap());
         files
     }
@@ -437,10 +575,20 @@ mod tests {
         gen_data(&Toy, Value::Null, &options(&two, Shard::WHOLE, 2)).unwrap();
         assert_eq!(identity(&one), identity(&two));
 
-        let shards: Vec<PathBuf> = (0..3).map(|i| tmp.path().join(format!("shard{i}"))).collect();
+        let shards: Vec<PathBuf> = (0..3)
+            .map(|i| tmp.path().join(format!("shard{i}")))
+            .collect();
         for (i, dir) in shards.iter().enumerate() {
-            let o = gen_data(&Toy, Value::Null, &options(dir, Shard { index: i, count: 3 }, 2)).unwrap();
-            assert!(o.manifest.is_none(), "a single shard must not assemble a data set");
+            let o = gen_data(
+                &Toy,
+                Value::Null,
+                &options(dir, Shard { index: i, count: 3 }, 2),
+            )
+            .unwrap();
+            assert!(
+                o.manifest.is_none(),
+                "a single shard must not assemble a data set"
+            );
         }
         let merged = tmp.path().join("merged");
         merge(&merged, &shards).unwrap();
@@ -460,7 +608,12 @@ mod tests {
         // Interrupted run: only some iterations finished, one progress file was half-written
         // by a crash (a temporary file, never renamed into place).
         let part = tmp.path().join("part");
-        gen_data(&Toy, Value::Null, &options(&part, Shard { index: 1, count: 2 }, 2)).unwrap();
+        gen_data(
+            &Toy,
+            Value::Null,
+            &options(&part, Shard { index: 1, count: 2 }, 2),
+        )
+        .unwrap();
         std::fs::write(progress_dir(&part).join(".tmpXYZ"), b"{\"train_idx\": ").unwrap();
         assert!(!part.join("manifest.json").exists());
         let resumed = gen_data(&Toy, Value::Null, &options(&part, Shard::WHOLE, 1)).unwrap();
@@ -485,7 +638,12 @@ mod tests {
     fn merge_reports_missing_shards() {
         let tmp = tempfile::tempdir().unwrap();
         let a = tmp.path().join("a");
-        gen_data(&Toy, Value::Null, &options(&a, Shard { index: 0, count: 2 }, 1)).unwrap();
+        gen_data(
+            &Toy,
+            Value::Null,
+            &options(&a, Shard { index: 0, count: 2 }, 1),
+        )
+        .unwrap();
         let err = merge(&tmp.path().join("m"), &[a]).unwrap_err().to_string();
         assert!(err.contains("4 of 8 skills are missing"), "{err}");
     }
@@ -495,16 +653,31 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         for (m, n, trials, needle) in [(0, 1, 1, "--m"), (1, 0, 1, "--n"), (1, 1, 0, "--trials")] {
             let mut o = options(tmp.path(), Shard::WHOLE, 1);
-            o.params = Params { m, n, trials, seed: 1 };
+            o.params = Params {
+                m,
+                n,
+                trials,
+                seed: 1,
+            };
             let err = gen_data(&Toy, Value::Null, &o).unwrap_err().to_string();
             assert!(err.contains(needle), "{err}");
         }
-        assert!(Shard::parse("2/2").unwrap_err().to_string().contains("out of range"));
+        assert!(
+            Shard::parse("2/2")
+                .unwrap_err()
+                .to_string()
+                .contains("out of range")
+        );
         assert!(Shard::parse("x").is_err());
         assert_eq!(Shard::parse("1/3").unwrap(), Shard { index: 1, count: 3 });
         let mut o = options(tmp.path(), Shard { index: 0, count: 9 }, 1);
         o.out = tmp.path().join("s");
-        assert!(gen_data(&Toy, Value::Null, &o).unwrap_err().to_string().contains("shards"));
+        assert!(
+            gen_data(&Toy, Value::Null, &o)
+                .unwrap_err()
+                .to_string()
+                .contains("shards")
+        );
     }
 
     #[test]
@@ -512,7 +685,15 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let file = tmp.path().join("a-file");
         std::fs::write(&file, b"x").unwrap();
-        let err = gen_data(&Toy, Value::Null, &options(&file.join("sub"), Shard::WHOLE, 1)).unwrap_err();
-        assert!(format!("{err:#}").contains("cannot create output directory"), "{err:#}");
+        let err = gen_data(
+            &Toy,
+            Value::Null,
+            &options(&file.join("sub"), Shard::WHOLE, 1),
+        )
+        .unwrap_err();
+        assert!(
+            format!("{err:#}").contains("cannot create output directory"),
+            "{err:#}"
+        );
     }
 }

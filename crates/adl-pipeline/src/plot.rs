@@ -45,7 +45,11 @@ impl Canvas {
         for _ in 0..width * height {
             pixels.extend_from_slice(&background);
         }
-        Self { width, height, pixels }
+        Self {
+            width,
+            height,
+            pixels,
+        }
     }
 
     /// Width in pixels.
@@ -141,7 +145,11 @@ impl Canvas {
         let steps = (8 * r).max(16);
         for k in 0..steps {
             let a = k as f64 / steps as f64 * std::f64::consts::TAU;
-            self.set(cx + (r as f64 * a.cos()).round() as i64, cy + (r as f64 * a.sin()).round() as i64, color);
+            self.set(
+                cx + (r as f64 * a.cos()).round() as i64,
+                cy + (r as f64 * a.sin()).round() as i64,
+                color,
+            );
         }
     }
 
@@ -154,7 +162,9 @@ impl Canvas {
             encoder.set_depth(png::BitDepth::Eight);
             // Writing into a Vec cannot fail; the dimensions are non-zero by construction.
             let mut writer = encoder.write_header().expect("PNG header into memory");
-            writer.write_image_data(&self.pixels).expect("PNG data into memory");
+            writer
+                .write_image_data(&self.pixels)
+                .expect("PNG data into memory");
         }
         out
     }
@@ -166,12 +176,22 @@ pub fn ramp(value: f64) -> Rgb {
     if value.is_nan() {
         return colors::GREY;
     }
-    const STOPS: [Rgb; 5] = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+    const STOPS: [Rgb; 5] = [
+        [68, 1, 84],
+        [59, 82, 139],
+        [33, 145, 140],
+        [94, 201, 98],
+        [253, 231, 37],
+    ];
     let v = value.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
     let i = (v.floor() as usize).min(STOPS.len() - 2);
     let t = v - i as f64;
     let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * t).round() as u8;
-    [mix(STOPS[i][0], STOPS[i + 1][0]), mix(STOPS[i][1], STOPS[i + 1][1]), mix(STOPS[i][2], STOPS[i + 1][2])]
+    [
+        mix(STOPS[i][0], STOPS[i + 1][0]),
+        mix(STOPS[i][1], STOPS[i + 1][1]),
+        mix(STOPS[i][2], STOPS[i + 1][2]),
+    ]
 }
 
 /// Render a matrix of values in [0, 1] as a heatmap, `cell` pixels per entry, with a colour bar

@@ -30,9 +30,11 @@ impl Progress {
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = ProgressBar::new(len);
             bar.set_style(
-                ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({elapsed} elapsed, ETA {eta})")
-                    .unwrap_or_else(|_| ProgressStyle::default_bar())
-                    .progress_chars("=> "),
+                ProgressStyle::with_template(
+                    "{msg} [{bar:40}] {pos}/{len} ({elapsed} elapsed, ETA {eta})",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
             );
             bar.set_message(label.to_string());
             bar
@@ -41,7 +43,11 @@ impl Progress {
             label: label.to_string(),
             len,
             bar,
-            plain: Mutex::new(PlainState { done: 0, started: Instant::now(), last_print: None }),
+            plain: Mutex::new(PlainState {
+                done: 0,
+                started: Instant::now(),
+                last_print: None,
+            }),
         }
     }
 
@@ -56,8 +62,15 @@ impl Progress {
         let due = s.last_print.is_none_or(|t| t.elapsed() >= PLAIN_INTERVAL);
         if k > 0 && (due || s.done == self.len) {
             let elapsed = s.started.elapsed().as_secs_f64();
-            let eta = if s.done > 0 { elapsed / s.done as f64 * (self.len - s.done.min(self.len)) as f64 } else { f64::NAN };
-            eprintln!("{}: {}/{} ({elapsed:.0} s elapsed, ETA {eta:.0} s)", self.label, s.done, self.len);
+            let eta = if s.done > 0 {
+                elapsed / s.done as f64 * (self.len - s.done.min(self.len)) as f64
+            } else {
+                f64::NAN
+            };
+            eprintln!(
+                "{}: {}/{} ({elapsed:.0} s elapsed, ETA {eta:.0} s)",
+                self.label, s.done, self.len
+            );
             s.last_print = Some(Instant::now());
         }
     }

@@ -99,19 +99,36 @@ pub fn median(values: &[f64]) -> f64 {
     let mut v = values.to_vec();
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { (v[n / 2 - 1] + v[n / 2]) / 2.0 }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
 }
 
-fn timed_rollout(domain: &BlockInsertion, skill: &Skill, task: &Task, seed: u64) -> (bool, f64, u32) {
+fn timed_rollout(
+    domain: &BlockInsertion,
+    skill: &Skill,
+    task: &Task,
+    seed: u64,
+) -> (bool, f64, u32) {
     let t = Instant::now();
     let r = domain.rollout(skill, task, seed, false);
     (r.success, t.elapsed().as_secs_f64() * 1000.0, r.steps)
 }
 
 /// Run the report computation (no file IO); progress goes to stderr when `show_progress`.
-pub fn compute(domain: &BlockInsertion, n_tasks: usize, trials: usize, seed: u64, show_progress: bool) -> SimReport {
+pub fn compute(
+    domain: &BlockInsertion,
+    n_tasks: usize,
+    trials: usize,
+    seed: u64,
+    show_progress: bool,
+) -> SimReport {
     let start = Instant::now();
-    let tasks: Vec<Task> = (0..n_tasks).map(|k| domain.sample_task(derive_seed(seed, &[0, k as u64]))).collect();
+    let tasks: Vec<Task> = (0..n_tasks)
+        .map(|k| domain.sample_task(derive_seed(seed, &[0, k as u64])))
+        .collect();
     let bar = show_progress.then(|| Progress::new("learn skills", n_tasks as u64));
     let learned: Vec<(Skill, f64)> = tasks
         .par_iter()
@@ -134,11 +151,15 @@ pub fn compute(domain: &BlockInsertion, n_tasks: usize, trials: usize, seed: u64
         .par_iter()
         .enumerate()
         .map(|(j, t)| {
-            let ok = (0..trials).filter(|&k| domain.execute(&naive, t, derive_seed(seed, &[3, j as u64, k as u64]))).count();
+            let ok = (0..trials)
+                .filter(|&k| domain.execute(&naive, t, derive_seed(seed, &[3, j as u64, k as u64])))
+                .count();
             ok as f64 / trials.max(1) as f64
         })
         .collect();
-    let pairs: Vec<(usize, usize)> = (0..n_tasks).flat_map(|i| (0..n_tasks).map(move |j| (i, j))).collect();
+    let pairs: Vec<(usize, usize)> = (0..n_tasks)
+        .flat_map(|i| (0..n_tasks).map(move |j| (i, j)))
+        .collect();
     let bar = show_progress.then(|| Progress::new("cross-evaluate", pairs.len() as u64));
     let results: Vec<(f64, Vec<f64>, u64)> = pairs
         .par_iter()
@@ -147,7 +168,12 @@ pub fn compute(domain: &BlockInsertion, n_tasks: usize, trials: usize, seed: u64
             let mut ms = Vec::with_capacity(trials);
             let mut steps = 0u64;
             for k in 0..trials {
-                let (s, t, n) = timed_rollout(domain, &learned[i].0, &tasks[j], derive_seed(seed, &[2, i as u64, j as u64, k as u64]));
+                let (s, t, n) = timed_rollout(
+                    domain,
+                    &learned[i].0,
+                    &tasks[j],
+                    derive_seed(seed, &[2, i as u64, j as u64, k as u64]),
+                );
                 ok += usize::from(s);
                 ms.push(t);
                 steps += u64::from(n);
@@ -182,10 +208,24 @@ pub fn compute(domain: &BlockInsertion, n_tasks: usize, trials: usize, seed: u64
             learn_ms: learned[k].1,
         })
         .collect();
-    let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+    let mean = |v: &[f64]| {
+        if v.is_empty() {
+            0.0
+        } else {
+            v.iter().sum::<f64>() / v.len() as f64
+        }
+    };
     let own: Vec<f64> = rows.iter().map(|r| r.own_success).collect();
-    let own_wall: Vec<f64> = rows.iter().filter(|r| r.wall_within_reach).map(|r| r.own_success).collect();
-    let own_open: Vec<f64> = rows.iter().filter(|r| !r.wall_within_reach).map(|r| r.own_success).collect();
+    let own_wall: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.wall_within_reach)
+        .map(|r| r.own_success)
+        .collect();
+    let own_open: Vec<f64> = rows
+        .iter()
+        .filter(|r| !r.wall_within_reach)
+        .map(|r| r.own_success)
+        .collect();
     let (mut high, mut zero, mut n) = (0usize, 0usize, 0usize);
     for i in 0..n_tasks {
         for j in 0..n_tasks {
@@ -200,7 +240,9 @@ pub fn compute(domain: &BlockInsertion, n_tasks: usize, trials: usize, seed: u64
     ids.sort_unstable();
     ids.dedup();
     let total_ms: f64 = all_ms.iter().sum();
-    let shown = (0..n_tasks).find(|&k| rows[k].wall_within_reach).unwrap_or(0);
+    let shown = (0..n_tasks)
+        .find(|&k| rows[k].wall_within_reach)
+        .unwrap_or(0);
     let summary = SimSummary {
         tasks: n_tasks,
         distinct_tasks: ids.len(),
@@ -215,11 +257,21 @@ pub fn compute(domain: &BlockInsertion, n_tasks: usize, trials: usize, seed: u64
         transfer_high_fraction: if n == 0 { 0.0 } else { high as f64 / n as f64 },
         transfer_zero_fraction: if n == 0 { 0.0 } else { zero as f64 / n as f64 },
         rollout_ms_median: median(&all_ms),
-        steps_per_second: if total_ms > 0.0 { total_steps as f64 / (total_ms / 1000.0) } else { 0.0 },
+        steps_per_second: if total_ms > 0.0 {
+            total_steps as f64 / (total_ms / 1000.0)
+        } else {
+            0.0
+        },
         learn_ms_median: median(&learned.iter().map(|l| l.1).collect::<Vec<_>>()),
         wall_seconds: start.elapsed().as_secs_f64(),
     };
-    SimReport { summary, tasks: rows, success, skills: learned.into_iter().map(|l| l.0).collect(), shown_rollout: (shown, shown, 0) }
+    SimReport {
+        summary,
+        tasks: rows,
+        success,
+        skills: learned.into_iter().map(|l| l.0).collect(),
+        shown_rollout: (shown, shown, 0),
+    }
 }
 
 /// Write `heatmap.png`, `rollout.png` and `report.json` into `out` (atomically).
@@ -228,8 +280,17 @@ pub fn write_outputs(domain: &BlockInsertion, report: &SimReport, out: &Path) ->
     write_atomic(&out.join("heatmap.png"), &heat.to_png())?;
     let (i, j, k) = report.shown_rollout;
     if let (Some(skill), Some(row)) = (report.skills.get(i), report.tasks.get(j)) {
-        let task = domain.all_tasks().into_iter().find(|t| t.id == row.id).expect("task of the report");
-        let r = domain.rollout(skill, &task, derive_seed(report.summary.seed, &[2, i as u64, j as u64, k as u64]), true);
+        let task = domain
+            .all_tasks()
+            .into_iter()
+            .find(|t| t.id == row.id)
+            .expect("task of the report");
+        let r = domain.rollout(
+            skill,
+            &task,
+            derive_seed(report.summary.seed, &[2, i as u64, j as u64, k as u64]),
+            true,
+        );
         let canvas = draw_rollout(domain, &task, &r);
         write_atomic(&out.join("rollout.png"), &canvas.to_png())?;
     }
@@ -246,11 +307,20 @@ pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas
     let px_per_m = 3000.0;
     let n = (size * px_per_m).round() as usize + 1;
     let mut c = Canvas::new(n, n, [245, 240, 225]);
-    let to_px = |x: f64, z: f64| (((x + size / 2.0) * px_per_m).round() as i64, ((z + size / 2.0) * px_per_m).round() as i64);
+    let to_px = |x: f64, z: f64| {
+        (
+            ((x + size / 2.0) * px_per_m).round() as i64,
+            ((z + size / 2.0) * px_per_m).round() as i64,
+        )
+    };
     let rect = |c: &mut Canvas, x0: f64, z0: f64, x1: f64, z1: f64, col: Rgb, fill: bool| {
         let (a, b) = to_px(x0, z0);
         let (p, q) = to_px(x1, z1);
-        if fill { c.fill_rect(a, b, p, q, col) } else { c.rect(a, b, p, q, col) }
+        if fill {
+            c.fill_rect(a, b, p, q, col)
+        } else {
+            c.rect(a, b, p, q, col)
+        }
     };
     // Grid cells.
     let cell = scene.cell_size();
@@ -261,13 +331,37 @@ pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas
         c.line(0, a, n as i64 - 1, a, colors::GREY);
     }
     for w in &scene.spec.walls {
-        rect(&mut c, w.center[0] - w.size[0] / 2.0, w.center[1] - w.size[1] / 2.0, w.center[0] + w.size[0] / 2.0, w.center[1] + w.size[1] / 2.0, colors::BLACK, true);
+        rect(
+            &mut c,
+            w.center[0] - w.size[0] / 2.0,
+            w.center[1] - w.size[1] / 2.0,
+            w.center[0] + w.size[0] / 2.0,
+            w.center[1] + w.size[1] / 2.0,
+            colors::BLACK,
+            true,
+        );
     }
     let s = adl_sim::scene::SLOT_HALF;
-    rect(&mut c, r.slot[0] - s, r.slot[1] - s, r.slot[0] + s, r.slot[1] + s, [120, 120, 120], true);
+    rect(
+        &mut c,
+        r.slot[0] - s,
+        r.slot[1] - s,
+        r.slot[0] + s,
+        r.slot[1] + s,
+        [120, 120, 120],
+        true,
+    );
     for d in 0..2 {
         let e = s + 0.0003 * d as f64;
-        rect(&mut c, r.estimate[0] - e, r.estimate[1] - e, r.estimate[0] + e, r.estimate[1] + e, colors::SERIES[3], false);
+        rect(
+            &mut c,
+            r.estimate[0] - e,
+            r.estimate[1] - e,
+            r.estimate[0] + e,
+            r.estimate[1] + e,
+            colors::SERIES[3],
+            false,
+        );
     }
     if let Some(t) = &r.trajectory {
         for w in t.windows(2) {
@@ -279,7 +373,15 @@ pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas
     // Final block footprint (1 cm square, blue outline).
     if let Some(last) = r.trajectory.as_ref().and_then(|t| t.last()) {
         let b = adl_sim::scene::BLOCK_HALF;
-        rect(&mut c, last[0] - b, last[2] - b, last[0] + b, last[2] + b, colors::SERIES[0], false);
+        rect(
+            &mut c,
+            last[0] - b,
+            last[2] - b,
+            last[0] + b,
+            last[2] + b,
+            colors::SERIES[0],
+            false,
+        );
     }
     for t in &r.targets {
         let (a, b) = to_px(t[0], t[2]);
@@ -290,7 +392,11 @@ pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas
         c.disc(a, b, 4, colors::SERIES[1]);
     }
     // Outcome swatch in the top-left corner: green inserted, red failed.
-    let col = if r.success { colors::SERIES[2] } else { colors::SERIES[3] };
+    let col = if r.success {
+        colors::SERIES[2]
+    } else {
+        colors::SERIES[3]
+    };
     c.fill_rect(4, 4, 24, 24, col);
     c
 }
@@ -314,10 +420,17 @@ pub struct BenchResult {
 
 /// Time `learns` learn calls on sampled tasks and `rollouts` rollouts (the learned skills on their
 /// tasks and the naive skill, alternately) on a one-thread rayon pool.
-pub fn bench(domain: &BlockInsertion, rollouts: usize, learns: usize, seed: u64) -> Result<BenchResult> {
+pub fn bench(
+    domain: &BlockInsertion,
+    rollouts: usize,
+    learns: usize,
+    seed: u64,
+) -> Result<BenchResult> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
     Ok(pool.install(|| {
-        let tasks: Vec<Task> = (0..learns.max(1)).map(|k| domain.sample_task(derive_seed(seed, &[0, k as u64]))).collect();
+        let tasks: Vec<Task> = (0..learns.max(1))
+            .map(|k| domain.sample_task(derive_seed(seed, &[0, k as u64])))
+            .collect();
         let mut learn_ms = Vec::new();
         let mut skills = Vec::new();
         for (k, t) in tasks.iter().enumerate() {
@@ -340,7 +453,11 @@ pub fn bench(domain: &BlockInsertion, rollouts: usize, learns: usize, seed: u64)
         BenchResult {
             rollouts,
             rollout_ms_median: median(&ms),
-            steps_per_second: if total > 0.0 { steps as f64 / total } else { 0.0 },
+            steps_per_second: if total > 0.0 {
+                steps as f64 / total
+            } else {
+                0.0
+            },
             learn_calls: learn_ms.len(),
             learn_ms_median: median(&learn_ms),
             threads: 1,
@@ -363,8 +480,16 @@ mod tests {
     fn small_report_is_deterministic_and_draws() {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
         let scenes = crate::scenes::load_scenes(&dir).unwrap();
-        let learn = adl_sim::LearnConfig { iterations: 1, population: 4, elites: 2, eval_seeds: 2, final_seeds: 4, ..Default::default() };
-        let d = BlockInsertion::with_config(scenes, Default::default(), Default::default(), learn).unwrap();
+        let learn = adl_sim::LearnConfig {
+            iterations: 1,
+            population: 4,
+            elites: 2,
+            eval_seeds: 2,
+            final_seeds: 4,
+            ..Default::default()
+        };
+        let d = BlockInsertion::with_config(scenes, Default::default(), Default::default(), learn)
+            .unwrap();
         let a = compute(&d, 3, 2, 11, false);
         let b = compute(&d, 3, 2, 11, false);
         assert_eq!(a.success, b.success);

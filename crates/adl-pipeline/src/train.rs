@@ -20,7 +20,8 @@ use std::time::Instant;
 
 use adl_precond::metrics::CalibrationBin;
 use adl_precond::{
-    Comparison, EpochReport, PrecondConfig, Predictor, Sample, Trained, TrainingSet, compare_on_validation,
+    Comparison, EpochReport, PrecondConfig, Predictor, Sample, Trained, TrainingSet,
+    compare_on_validation,
 };
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
@@ -143,9 +144,11 @@ impl EpochProgress {
         let bar = (enabled && std::io::stderr().is_terminal()).then(|| {
             let bar = indicatif::ProgressBar::new(max_epochs as u64);
             bar.set_style(
-                indicatif::ProgressStyle::with_template("train [{bar:30}] epoch {pos}/{len} {msg} ({elapsed})")
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                    .progress_chars("=> "),
+                indicatif::ProgressStyle::with_template(
+                    "train [{bar:30}] epoch {pos}/{len} {msg} ({elapsed})",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
             );
             bar
         });
@@ -162,7 +165,9 @@ impl EpochProgress {
                 bar.set_position(r.epoch as u64);
                 bar.set_message(msg);
             }
-            None if enabled && (r.epoch.is_multiple_of(10) || r.epoch == 1) => eprintln!("train: epoch {}/{}: {msg}", r.epoch, r.max_epochs),
+            None if enabled && (r.epoch.is_multiple_of(10) || r.epoch == 1) => {
+                eprintln!("train: epoch {}/{}: {msg}", r.epoch, r.max_epochs)
+            }
             None => {}
         }
     }
@@ -176,7 +181,11 @@ impl EpochProgress {
 
 /// Train on `set` with `config`, evaluate against the baselines, with progress on stderr if
 /// `progress`. Nothing is written.
-pub fn train_set(config: &PrecondConfig, set: &TrainingSet, progress: bool) -> Result<(Trained, Comparison)> {
+pub fn train_set(
+    config: &PrecondConfig,
+    set: &TrainingSet,
+    progress: bool,
+) -> Result<(Trained, Comparison)> {
     let bar = EpochProgress::new(config.max_epochs, progress);
     let trained = adl_precond::train(config, set, &mut |r| bar.report(progress, r));
     bar.finish();
@@ -187,7 +196,11 @@ pub fn train_set(config: &PrecondConfig, set: &TrainingSet, progress: bool) -> R
             trained.history.len(),
             trained.seconds,
             trained.best_epoch,
-            if trained.stopped_early { " (early stop)" } else { "" }
+            if trained.stopped_early {
+                " (early stop)"
+            } else {
+                ""
+            }
         );
     }
     let comparison = compare_on_validation(&trained, set).context("evaluation failed")?;
@@ -196,7 +209,12 @@ pub fn train_set(config: &PrecondConfig, set: &TrainingSet, progress: bool) -> R
 
 /// Load the data set in `data_dir`, train (default config with `overrides`), evaluate, and
 /// write the model directory `out_dir` (replacing it).
-pub fn train_model(data_dir: &Path, out_dir: &Path, overrides: &TrainOverrides, progress: bool) -> Result<TrainOutcome> {
+pub fn train_model(
+    data_dir: &Path,
+    out_dir: &Path,
+    overrides: &TrainOverrides,
+    progress: bool,
+) -> Result<TrainOutcome> {
     let ds = Dataset::load(data_dir)?;
     let set = training_set(&ds);
     let config = overrides.config(set.feature_names.len());
@@ -233,10 +251,15 @@ pub fn train_model(data_dir: &Path, out_dir: &Path, overrides: &TrainOverrides, 
 /// existing directory at `out_dir` only once all files are written.
 pub fn write_model_dir(out_dir: &Path, predictor: &Predictor, metrics: &MetricsFile) -> Result<()> {
     let (config_json, weights) = predictor.to_bytes().context("cannot serialize the model")?;
-    let mut metrics_json = serde_json::to_string_pretty(metrics).context("cannot serialize metrics")?;
+    let mut metrics_json =
+        serde_json::to_string_pretty(metrics).context("cannot serialize metrics")?;
     metrics_json.push('\n');
     let curves = &metrics.validation.calibration;
-    let series = [("mlp", &curves.mlp), ("logistic", &curves.logistic), ("nearest_neighbour", &curves.nearest_neighbour)];
+    let series = [
+        ("mlp", &curves.mlp),
+        ("logistic", &curves.logistic),
+        ("nearest_neighbour", &curves.nearest_neighbour),
+    ];
     let files: Vec<(&str, Vec<u8>)> = vec![
         (CONFIG_FILE, config_json.into_bytes()),
         (WEIGHTS_FILE, weights),
@@ -249,9 +272,16 @@ pub fn write_model_dir(out_dir: &Path, predictor: &Predictor, metrics: &MetricsF
 
 /// Write `files` into a fresh temporary sibling of `out_dir`, then swap it into place.
 fn replace_dir(out_dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
-    let parent = out_dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).with_context(|| format!("cannot create directory {}", parent.display()))?;
-    let name = out_dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into());
+    let parent = out_dir
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent)
+        .with_context(|| format!("cannot create directory {}", parent.display()))?;
+    let name = out_dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model".into());
     let tmp = tempfile::Builder::new()
         .prefix(&format!(".{name}.new-"))
         .tempdir_in(parent)
@@ -270,15 +300,18 @@ fn replace_dir(out_dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
             .with_context(|| format!("cannot write in directory {}", parent.display()))?
             .keep();
         let target = old.join(&name);
-        std::fs::rename(out_dir, &target).with_context(|| format!("cannot move away old {}", out_dir.display()))?;
+        std::fs::rename(out_dir, &target)
+            .with_context(|| format!("cannot move away old {}", out_dir.display()))?;
         Some(old)
     } else {
         None
     };
     let tmp_path = tmp.keep();
-    std::fs::rename(&tmp_path, out_dir).with_context(|| format!("cannot move new model into {}", out_dir.display()))?;
+    std::fs::rename(&tmp_path, out_dir)
+        .with_context(|| format!("cannot move new model into {}", out_dir.display()))?;
     if let Some(old) = old {
-        std::fs::remove_dir_all(&old).with_context(|| format!("cannot remove {}", old.display()))?;
+        std::fs::remove_dir_all(&old)
+            .with_context(|| format!("cannot remove {}", old.display()))?;
     }
     Ok(())
 }
@@ -289,7 +322,8 @@ fn replace_dir(out_dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
 fn make_readable(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
     use std::os::unix::fs::PermissionsExt;
     let set = |p: &Path, mode: u32| {
-        std::fs::set_permissions(p, std::fs::Permissions::from_mode(mode)).with_context(|| format!("cannot set permissions of {}", p.display()))
+        std::fs::set_permissions(p, std::fs::Permissions::from_mode(mode))
+            .with_context(|| format!("cannot set permissions of {}", p.display()))
     };
     for (file, _) in files {
         set(&dir.join(file), 0o644)?;
@@ -307,11 +341,16 @@ pub fn load_model_unchecked(dir: &Path) -> Result<Predictor> {
     let config_path = dir.join(CONFIG_FILE);
     let weights_path = dir.join(WEIGHTS_FILE);
     if !config_path.is_file() {
-        bail!("{} is not a model directory (no {CONFIG_FILE}; run `cargo xtask train` first)", dir.display());
+        bail!(
+            "{} is not a model directory (no {CONFIG_FILE}; run `cargo xtask train` first)",
+            dir.display()
+        );
     }
     let config = fsutil::read_to_string(&config_path)?;
-    let weights = std::fs::read(&weights_path).with_context(|| format!("cannot read {}", weights_path.display()))?;
-    Predictor::from_bytes(&config, &weights).with_context(|| format!("cannot load the model in {}", dir.display()))
+    let weights = std::fs::read(&weights_path)
+        .with_context(|| format!("cannot read {}", weights_path.display()))?;
+    Predictor::from_bytes(&config, &weights)
+        .with_context(|| format!("cannot load the model in {}", dir.display()))
 }
 
 /// Load a model directory for a domain with these feature names: the model's feature names and
@@ -325,7 +364,11 @@ pub fn load_model(dir: &Path, feature_names: &[String]) -> Result<Predictor> {
 }
 
 fn fmt_opt(v: f64) -> String {
-    if v.is_finite() { format!("{v}") } else { String::new() }
+    if v.is_finite() {
+        format!("{v}")
+    } else {
+        String::new()
+    }
 }
 
 /// The reliability table as CSV: `model,bin,lo,hi,count,mean_predicted,mean_observed` (empty
@@ -369,7 +412,13 @@ pub fn calibration_plot(series: &[(&str, &Vec<CalibrationBin>)]) -> Canvas {
         for b in bins.iter() {
             let h = (b.count as f64 / max * 0.15 * span as f64).round() as i64;
             if h > 0 {
-                c.fill_rect(px(b.lo) + 2, py(0.0) - h, px(b.hi) - 2, py(0.0), [200, 215, 235]);
+                c.fill_rect(
+                    px(b.lo) + 2,
+                    py(0.0) - h,
+                    px(b.hi) - 2,
+                    py(0.0),
+                    [200, 215, 235],
+                );
             }
         }
     }
@@ -417,7 +466,11 @@ pub fn metrics_table(cmp: &Comparison) -> String {
         "{:<18} {:>8} {:>9} {:>8} {:>11} {:>8} {:>8}\n",
         "model", "ROC AUC", "acc@0.5", "Brier", "Brier(rate)", "ECE", "logloss"
     ));
-    for (name, m) in [("MLP", &cmp.mlp), ("logistic", &cmp.logistic), ("nearest-neighbour", &cmp.nearest_neighbour)] {
+    for (name, m) in [
+        ("MLP", &cmp.mlp),
+        ("logistic", &cmp.logistic),
+        ("nearest-neighbour", &cmp.nearest_neighbour),
+    ] {
         out.push_str(&format!(
             "{:<18} {:>8.4} {:>9.4} {:>8.4} {:>11.4} {:>8.4} {:>8.4}\n",
             name, m.roc_auc, m.accuracy, m.brier, m.brier_rate, m.ece, m.log_loss
@@ -459,7 +512,13 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// Train `runs` times on the data set in `data_dir` (default config with `overrides`, nothing
 /// written) and measure inference throughput over `batches` batches of `batch_pairs` pairs.
-pub fn bench(data_dir: &Path, overrides: &TrainOverrides, runs: usize, batch_pairs: usize, batches: usize) -> Result<BenchReport> {
+pub fn bench(
+    data_dir: &Path,
+    overrides: &TrainOverrides,
+    runs: usize,
+    batch_pairs: usize,
+    batches: usize,
+) -> Result<BenchReport> {
     let ds = Dataset::load(data_dir)?;
     let set = training_set(&ds);
     let config = overrides.config(set.feature_names.len());
@@ -470,7 +529,11 @@ pub fn bench(data_dir: &Path, overrides: &TrainOverrides, runs: usize, batch_pai
         let start = Instant::now();
         let trained = adl_precond::train(&config, &set, &mut |_| {}).context("training failed")?;
         let secs = start.elapsed().as_secs_f64();
-        eprintln!("bench-train: run {}: {} epochs in {secs:.2} s", run + 1, trained.history.len());
+        eprintln!(
+            "bench-train: run {}: {} epochs in {secs:.2} s",
+            run + 1,
+            trained.history.len()
+        );
         train_seconds.push(secs);
         epochs.push(trained.history.len());
         last = Some(trained);
@@ -512,17 +575,24 @@ pub fn bench(data_dir: &Path, overrides: &TrainOverrides, runs: usize, batch_pai
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dataset::{FORMAT_VERSION, MANIFEST_FILE, Manifest, PAIRS_FILE, PairRecord, RunInfo, SKILLS_FILE, Summary, TASKS_FILE, pairs_to_csv};
+    use crate::dataset::{
+        FORMAT_VERSION, MANIFEST_FILE, Manifest, PAIRS_FILE, PairRecord, RunInfo, SKILLS_FILE,
+        Summary, TASKS_FILE, pairs_to_csv,
+    };
 
     fn names() -> Vec<String> {
-        ["wall_px_m", "wall_nx_m", "wall_pz_m", "wall_nz_m"].map(String::from).to_vec()
+        ["wall_px_m", "wall_nx_m", "wall_pz_m", "wall_nz_m"]
+            .map(String::from)
+            .to_vec()
     }
 
     /// A data set of 12 skills x 10 test tasks in 3 families: a skill succeeds on tasks of its
     /// own family (8/10 trials) and fails elsewhere (1/10).
     fn write_dataset(dir: &Path) {
         let family = |f: usize, j: usize| -> Vec<f64> {
-            (0..4).map(|d| ((f * 3 + d) % 5) as f64 * 0.02 + j as f64 * 0.001).collect()
+            (0..4)
+                .map(|d| ((f * 3 + d) % 5) as f64 * 0.02 + j as f64 * 0.001)
+                .collect()
         };
         let mut pairs = Vec::new();
         for i in 0..12 {
@@ -559,9 +629,19 @@ mod tests {
                 same_family_success: 0.8,
                 n_families: 3,
             },
-            run: RunInfo { wall_clock_s: 0.0, learn_s: 0.0, evaluate_s: 0.0, n_rollouts: 0, rollouts_per_s: 0.0 },
+            run: RunInfo {
+                wall_clock_s: 0.0,
+                learn_s: 0.0,
+                evaluate_s: 0.0,
+                n_rollouts: 0,
+                rollouts_per_s: 0.0,
+            },
         };
-        fsutil::write_atomic(&dir.join(PAIRS_FILE), &pairs_to_csv(&names(), &pairs).unwrap()).unwrap();
+        fsutil::write_atomic(
+            &dir.join(PAIRS_FILE),
+            &pairs_to_csv(&names(), &pairs).unwrap(),
+        )
+        .unwrap();
         fsutil::write_atomic(&dir.join(TASKS_FILE), b"[]\n").unwrap();
         fsutil::write_atomic(&dir.join(SKILLS_FILE), b"[]\n").unwrap();
         fsutil::write_json(&dir.join(MANIFEST_FILE), &manifest).unwrap();
@@ -573,27 +653,57 @@ mod tests {
         let data = tmp.path().join("data");
         let out = tmp.path().join("models/precond");
         write_dataset(&data);
-        let overrides = TrainOverrides { epochs: Some(60), ..Default::default() };
+        let overrides = TrainOverrides {
+            epochs: Some(60),
+            ..Default::default()
+        };
         // Twice: the second run replaces the first directory.
         train_model(&data, &out, &overrides, false).unwrap();
         let outcome = train_model(&data, &out, &overrides, false).unwrap();
-        for f in [CONFIG_FILE, WEIGHTS_FILE, METRICS_FILE, CALIBRATION_CSV, CALIBRATION_PNG] {
+        for f in [
+            CONFIG_FILE,
+            WEIGHTS_FILE,
+            METRICS_FILE,
+            CALIBRATION_CSV,
+            CALIBRATION_PNG,
+        ] {
             assert!(out.join(f).is_file(), "{f} missing");
         }
-        let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap()).unwrap().flatten().collect();
+        let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap())
+            .unwrap()
+            .flatten()
+            .collect();
         assert_eq!(leftovers.len(), 1, "temporary directories left behind");
         let metrics: serde_json::Value = fsutil::read_json(&out.join(METRICS_FILE)).unwrap();
         assert_eq!(metrics["validation"]["validation_skills"], 2);
-        assert!(outcome.metrics.validation.mlp.roc_auc > 0.9, "{}", metrics_table(&outcome.metrics.validation));
+        assert!(
+            outcome.metrics.validation.mlp.roc_auc > 0.9,
+            "{}",
+            metrics_table(&outcome.metrics.validation)
+        );
         let csv = std::fs::read_to_string(out.join(CALIBRATION_CSV)).unwrap();
         assert_eq!(csv.lines().count(), 1 + 3 * 10);
-        assert!(std::fs::read(out.join(CALIBRATION_PNG)).unwrap().starts_with(b"\x89PNG"));
+        assert!(
+            std::fs::read(out.join(CALIBRATION_PNG))
+                .unwrap()
+                .starts_with(b"\x89PNG")
+        );
 
         let loaded = load_model(&out, &names()).unwrap();
-        assert_eq!(loaded.info().dataset_hash, Dataset::load(&data).unwrap().hash);
+        assert_eq!(
+            loaded.info().dataset_hash,
+            Dataset::load(&data).unwrap().hash
+        );
         let ds = Dataset::load(&data).unwrap();
-        let q: Vec<(&[f64], &[f64])> = ds.pairs.iter().map(|p| (p.train_features.as_slice(), p.test_features.as_slice())).collect();
-        assert_eq!(loaded.predict(&q).unwrap(), outcome.trained.predictor.predict(&q).unwrap());
+        let q: Vec<(&[f64], &[f64])> = ds
+            .pairs
+            .iter()
+            .map(|p| (p.train_features.as_slice(), p.test_features.as_slice()))
+            .collect();
+        assert_eq!(
+            loaded.predict(&q).unwrap(),
+            outcome.trained.predictor.predict(&q).unwrap()
+        );
     }
 
     #[test]
@@ -602,25 +712,46 @@ mod tests {
         let data = tmp.path().join("data");
         let out = tmp.path().join("model");
         write_dataset(&data);
-        train_model(&data, &out, &TrainOverrides { epochs: Some(2), ..Default::default() }, false).unwrap();
+        train_model(
+            &data,
+            &out,
+            &TrainOverrides {
+                epochs: Some(2),
+                ..Default::default()
+            },
+            false,
+        )
+        .unwrap();
 
         let mut other = names();
         other[0] = "something_else".into();
         let err = format!("{:#}", load_model(&out, &other).unwrap_err());
-        assert!(err.contains("does not fit") && err.contains("something_else"), "{err}");
+        assert!(
+            err.contains("does not fit") && err.contains("something_else"),
+            "{err}"
+        );
         let err = format!("{:#}", load_model(&out, &names()[..3]).unwrap_err());
         assert!(err.contains("4 features"), "{err}");
 
         let weights = std::fs::read(out.join(WEIGHTS_FILE)).unwrap();
         std::fs::write(out.join(WEIGHTS_FILE), &weights[..weights.len() / 3]).unwrap();
         let err = format!("{:#}", load_model(&out, &names()).unwrap_err());
-        assert!(err.contains("corrupt model weights") && !err.contains('\n'), "{err}");
+        assert!(
+            err.contains("corrupt model weights") && !err.contains('\n'),
+            "{err}"
+        );
 
         std::fs::write(out.join(CONFIG_FILE), "{ not json").unwrap();
         let err = format!("{:#}", load_model(&out, &names()).unwrap_err());
-        assert!(err.contains("corrupt model config") && !err.contains('\n'), "{err}");
+        assert!(
+            err.contains("corrupt model config") && !err.contains('\n'),
+            "{err}"
+        );
 
-        let err = format!("{:#}", load_model(&tmp.path().join("nowhere"), &names()).unwrap_err());
+        let err = format!(
+            "{:#}",
+            load_model(&tmp.path().join("nowhere"), &names()).unwrap_err()
+        );
         assert!(err.contains("cargo xtask train"), "{err}");
     }
 }

@@ -124,7 +124,10 @@ fn stopped_solves_are_never_called_optimal() {
     let p = plan(&problem, &Policy::Adl, &options).unwrap();
     let bound = p.bound.unwrap();
     assert!(bound <= p.expected_cost + 1e-6);
-    assert!(matches!(p.status, SolveStatus::Optimal | SolveStatus::GapLimit));
+    assert!(matches!(
+        p.status,
+        SolveStatus::Optimal | SolveStatus::GapLimit
+    ));
     if p.status == SolveStatus::Optimal {
         assert!(p.expected_cost - bound <= 1e-5, "optimal with a gap: {p:?}");
     }

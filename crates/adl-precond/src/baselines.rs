@@ -72,12 +72,21 @@ impl LogisticRegression {
             }
         }
         let intercept = theta.pop().unwrap_or(0.0);
-        Self { weights: theta, intercept }
+        Self {
+            weights: theta,
+            intercept,
+        }
     }
 
     /// Predicted probability for one row.
     pub fn predict_row(&self, row: &[f64]) -> f64 {
-        sigmoid(row.iter().zip(&self.weights).map(|(a, b)| a * b).sum::<f64>() + self.intercept)
+        sigmoid(
+            row.iter()
+                .zip(&self.weights)
+                .map(|(a, b)| a * b)
+                .sum::<f64>()
+                + self.intercept,
+        )
     }
 
     /// Predicted probabilities for many rows.
@@ -124,14 +133,25 @@ pub struct NearestNeighbour {
 }
 
 fn dist(x: &[f64], y: &[f64]) -> f64 {
-    x.iter().zip(y).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt()
+    x.iter()
+        .zip(y)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt()
 }
 
 impl NearestNeighbour {
     /// Remember the training pairs `(a', b')` (normalised features) and their success rates.
     pub fn fit(train_a: Vec<Vec<f64>>, train_b: Vec<Vec<f64>>, targets: Vec<f64>) -> Self {
-        assert!(train_a.len() == targets.len() && train_b.len() == targets.len(), "inputs differ in length");
-        Self { train_a, train_b, targets }
+        assert!(
+            train_a.len() == targets.len() && train_b.len() == targets.len(),
+            "inputs differ in length"
+        );
+        Self {
+            train_a,
+            train_b,
+            targets,
+        }
     }
 
     /// Mean success rate of the training pairs nearest to (a, b); `NaN` without training pairs.
@@ -149,12 +169,19 @@ impl NearestNeighbour {
                 count += 1;
             }
         }
-        if count == 0 { f64::NAN } else { sum / count as f64 }
+        if count == 0 {
+            f64::NAN
+        } else {
+            sum / count as f64
+        }
     }
 
     /// Predictions for many queries (normalised features).
     pub fn predict(&self, queries: &[(Vec<f64>, Vec<f64>)]) -> Vec<f64> {
-        queries.iter().map(|(a, b)| self.predict_one(a, b)).collect()
+        queries
+            .iter()
+            .map(|(a, b)| self.predict_one(a, b))
+            .collect()
     }
 }
 

@@ -83,7 +83,10 @@ impl PrecondConfig {
             return bad("hidden must be at least 1".into());
         }
         if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
-            return bad(format!("learning_rate {} must be positive", self.learning_rate));
+            return bad(format!(
+                "learning_rate {} must be positive",
+                self.learning_rate
+            ));
         }
         if self.batch_size == 0 {
             return bad("batch_size must be at least 1".into());
@@ -92,7 +95,10 @@ impl PrecondConfig {
             return bad("max_epochs must be at least 1".into());
         }
         if !(self.validation_fraction > 0.0 && self.validation_fraction < 1.0) {
-            return bad(format!("validation_fraction {} must be in (0, 1)", self.validation_fraction));
+            return bad(format!(
+                "validation_fraction {} must be in (0, 1)",
+                self.validation_fraction
+            ));
         }
         Ok(())
     }

@@ -30,8 +30,8 @@ pub use error::PrecondError;
 pub use model::{InputEncoder, PrecondMlp};
 pub use predictor::{MODEL_FORMAT_VERSION, ModelInfo, Predictor};
 pub use training::{
-    CalibrationCurves, Comparison, EpochReport, Sample, Split, Trained, TrainingSet, compare_on_validation, split_by_group,
-    train,
+    CalibrationCurves, Comparison, EpochReport, Sample, Split, Trained, TrainingSet,
+    compare_on_validation, split_by_group, train,
 };
 
 #[cfg(test)]

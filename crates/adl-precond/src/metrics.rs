@@ -22,7 +22,11 @@ pub fn binary_labels(rates: &[f64]) -> Vec<bool> {
 /// ties counting one half), via the Mann-Whitney U statistic with average ranks. `NaN` when
 /// either class is empty.
 pub fn roc_auc(scores: &[f64], labels: &[bool]) -> f64 {
-    assert_eq!(scores.len(), labels.len(), "scores and labels differ in length");
+    assert_eq!(
+        scores.len(),
+        labels.len(),
+        "scores and labels differ in length"
+    );
     let n_pos = labels.iter().filter(|&&l| l).count();
     let n_neg = labels.len() - n_pos;
     if n_pos == 0 || n_neg == 0 {
@@ -48,26 +52,48 @@ pub fn roc_auc(scores: &[f64], labels: &[bool]) -> f64 {
 
 /// Fraction of pairs where (p >= 0.5) equals the binary label.
 pub fn accuracy(probs: &[f64], labels: &[bool]) -> f64 {
-    assert_eq!(probs.len(), labels.len(), "probabilities and labels differ in length");
+    assert_eq!(
+        probs.len(),
+        labels.len(),
+        "probabilities and labels differ in length"
+    );
     if probs.is_empty() {
         return f64::NAN;
     }
-    probs.iter().zip(labels).filter(|&(&p, &l)| (p >= 0.5) == l).count() as f64 / probs.len() as f64
+    probs
+        .iter()
+        .zip(labels)
+        .filter(|&(&p, &l)| (p >= 0.5) == l)
+        .count() as f64
+        / probs.len() as f64
 }
 
 /// Mean squared error between probabilities and targets (binary labels as 0/1, or rates).
 pub fn brier(probs: &[f64], targets: &[f64]) -> f64 {
-    assert_eq!(probs.len(), targets.len(), "probabilities and targets differ in length");
+    assert_eq!(
+        probs.len(),
+        targets.len(),
+        "probabilities and targets differ in length"
+    );
     if probs.is_empty() {
         return f64::NAN;
     }
-    probs.iter().zip(targets).map(|(p, t)| (p - t) * (p - t)).sum::<f64>() / probs.len() as f64
+    probs
+        .iter()
+        .zip(targets)
+        .map(|(p, t)| (p - t) * (p - t))
+        .sum::<f64>()
+        / probs.len() as f64
 }
 
 /// Mean binary cross-entropy of probabilities against soft targets in [0, 1] (probabilities
 /// clipped to [1e-7, 1 - 1e-7]).
 pub fn log_loss(probs: &[f64], targets: &[f64]) -> f64 {
-    assert_eq!(probs.len(), targets.len(), "probabilities and targets differ in length");
+    assert_eq!(
+        probs.len(),
+        targets.len(),
+        "probabilities and targets differ in length"
+    );
     if probs.is_empty() {
         return f64::NAN;
     }
@@ -100,7 +126,11 @@ pub struct CalibrationBin {
 
 /// Equal-width reliability bins of predictions against observed success rates.
 pub fn calibration_bins(probs: &[f64], rates: &[f64], bins: usize) -> Vec<CalibrationBin> {
-    assert_eq!(probs.len(), rates.len(), "probabilities and rates differ in length");
+    assert_eq!(
+        probs.len(),
+        rates.len(),
+        "probabilities and rates differ in length"
+    );
     let mut sum_p = vec![0.0; bins];
     let mut sum_r = vec![0.0; bins];
     let mut count = vec![0usize; bins];

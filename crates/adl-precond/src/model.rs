@@ -27,11 +27,21 @@ pub struct PrecondMlp {
 fn uniform_linear(d_in: usize, d_out: usize, rng: &mut ChaCha8Rng, device: &Device) -> Linear {
     // PyTorch's default: U(-1/sqrt(fan_in), 1/sqrt(fan_in)) for weights and biases.
     let bound = 1.0 / (d_in as f32).sqrt();
-    let weight: Vec<f32> = (0..d_in * d_out).map(|_| rng.random_range(-bound..bound)).collect();
-    let bias: Vec<f32> = (0..d_out).map(|_| rng.random_range(-bound..bound)).collect();
+    let weight: Vec<f32> = (0..d_in * d_out)
+        .map(|_| rng.random_range(-bound..bound))
+        .collect();
+    let bias: Vec<f32> = (0..d_out)
+        .map(|_| rng.random_range(-bound..bound))
+        .collect();
     Linear {
-        weight: Param::from_tensor(Tensor::from_data(TensorData::new(weight, [d_in, d_out]), device)),
-        bias: Some(Param::from_tensor(Tensor::from_data(TensorData::new(bias, [d_out]), device))),
+        weight: Param::from_tensor(Tensor::from_data(
+            TensorData::new(weight, [d_in, d_out]),
+            device,
+        )),
+        bias: Some(Param::from_tensor(Tensor::from_data(
+            TensorData::new(bias, [d_out]),
+            device,
+        ))),
     }
 }
 
@@ -42,7 +52,10 @@ impl PrecondMlp {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_0f1a_7e00_0001);
         let hidden_layer = uniform_linear(input_width, hidden, &mut rng, device);
         let output = uniform_linear(hidden, 1, &mut rng, device);
-        Self { hidden: hidden_layer, output }
+        Self {
+            hidden: hidden_layer,
+            output,
+        }
     }
 
     /// The same network with fixed parameter ids (1 to 4), so that the serialized weights depend
@@ -110,7 +123,13 @@ impl InputEncoder {
     pub fn normalise(&self, x: &[f64]) -> Vec<f64> {
         x.iter()
             .zip(&self.ranges)
-            .map(|(&v, &(lo, hi))| if hi > lo { 2.0 * (v - lo) / (hi - lo) - 1.0 } else { v - lo })
+            .map(|(&v, &(lo, hi))| {
+                if hi > lo {
+                    2.0 * (v - lo) / (hi - lo) - 1.0
+                } else {
+                    v - lo
+                }
+            })
             .collect()
     }
 

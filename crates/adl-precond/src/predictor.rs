@@ -42,7 +42,9 @@ impl ModelInfo {
                 self.format_version
             )));
         }
-        self.config.validate().map_err(|e| PrecondError::CorruptConfig(e.to_string()))?;
+        self.config
+            .validate()
+            .map_err(|e| PrecondError::CorruptConfig(e.to_string()))?;
         let k = self.config.features;
         if self.feature_names.len() != k || self.feature_ranges.len() != k {
             return Err(PrecondError::CorruptConfig(format!(
@@ -51,8 +53,14 @@ impl ModelInfo {
                 self.feature_ranges.len()
             )));
         }
-        if self.feature_ranges.iter().any(|(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo <= hi)) {
-            return Err(PrecondError::CorruptConfig("feature ranges must be finite with min <= max".into()));
+        if self
+            .feature_ranges
+            .iter()
+            .any(|(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo <= hi))
+        {
+            return Err(PrecondError::CorruptConfig(
+                "feature ranges must be finite with min <= max".into(),
+            ));
         }
         Ok(())
     }
@@ -84,7 +92,12 @@ impl Predictor {
             .map_err(|e| PrecondError::CorruptWeights(e.to_string()))?
             .with_fixed_ids();
         let encoder = InputEncoder::new(info.feature_ranges.clone(), info.config.input_layout);
-        Ok(Self { info, encoder, model, device })
+        Ok(Self {
+            info,
+            encoder,
+            model,
+            device,
+        })
     }
 
     /// The model's description (`config.json`).
@@ -142,9 +155,15 @@ impl Predictor {
 
     /// The transfer table: entry `[i][j]` is the predicted success of a skill learned on
     /// `train_tasks[i]` when run on `test_tasks[j]` (one batched call for all pairs).
-    pub fn transfer_matrix(&self, train_tasks: &[Vec<f64>], test_tasks: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, PrecondError> {
-        let pairs: Vec<(&[f64], &[f64])> =
-            train_tasks.iter().flat_map(|a| test_tasks.iter().map(move |b| (a.as_slice(), b.as_slice()))).collect();
+    pub fn transfer_matrix(
+        &self,
+        train_tasks: &[Vec<f64>],
+        test_tasks: &[Vec<f64>],
+    ) -> Result<Vec<Vec<f64>>, PrecondError> {
+        let pairs: Vec<(&[f64], &[f64])> = train_tasks
+            .iter()
+            .flat_map(|a| test_tasks.iter().map(move |b| (a.as_slice(), b.as_slice())))
+            .collect();
         let flat = self.predict(&pairs)?;
         Ok(if test_tasks.is_empty() {
             vec![Vec::new(); train_tasks.len()]
@@ -187,8 +206,8 @@ impl Predictor {
     /// that cannot be decoded or whose shapes do not fit the config (e.g. another input width)
     /// are errors.
     pub fn from_bytes(config_json: &str, weights: &[u8]) -> Result<Self, PrecondError> {
-        let info: ModelInfo =
-            serde_json::from_str(config_json).map_err(|e| PrecondError::CorruptConfig(e.to_string()))?;
+        let info: ModelInfo = serde_json::from_str(config_json)
+            .map_err(|e| PrecondError::CorruptConfig(e.to_string()))?;
         info.validate()?;
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(weights.to_vec()))
             .map_err(|e| PrecondError::CorruptWeights(one_line(&e.to_string())))?;
@@ -203,7 +222,9 @@ impl Predictor {
             ))
         })?;
         // Shapes are validated by the record, but check explicitly: a wrong width must never load.
-        if model.input_width() != info.config.input_width() || model.hidden_width() != info.config.hidden {
+        if model.input_width() != info.config.input_width()
+            || model.hidden_width() != info.config.hidden
+        {
             return Err(PrecondError::CorruptWeights(format!(
                 "weights have input width {} and hidden width {}, config says {} and {}",
                 model.input_width(),
@@ -213,7 +234,12 @@ impl Predictor {
             )));
         }
         let encoder = InputEncoder::new(info.feature_ranges.clone(), info.config.input_layout);
-        Ok(Self { info, encoder, model: model.with_fixed_ids(), device })
+        Ok(Self {
+            info,
+            encoder,
+            model: model.with_fixed_ids(),
+            device,
+        })
     }
 }
 

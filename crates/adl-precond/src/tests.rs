@@ -13,10 +13,14 @@ const K: usize = 4;
 /// cannot express); feature 3 is irrelevant. Labels are success rates over 10 trials.
 pub(crate) fn synthetic_set(n_train: usize, n_test: usize, seed: u64) -> TrainingSet {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let centres: Vec<[f64; K]> = (0..6).map(|_| std::array::from_fn(|_| rng.random_range(0.0..0.1))).collect();
+    let centres: Vec<[f64; K]> = (0..6)
+        .map(|_| std::array::from_fn(|_| rng.random_range(0.0..0.1)))
+        .collect();
     let task = |rng: &mut ChaCha8Rng| -> Vec<f64> {
         let c = centres[rng.random_range(0..centres.len())];
-        c.iter().map(|&v| (v + rng.random_range(-0.01..0.01f64)).clamp(0.0, 0.1)).collect()
+        c.iter()
+            .map(|&v| (v + rng.random_range(-0.01..0.01f64)).clamp(0.0, 0.1))
+            .collect()
     };
     let test_tasks: Vec<Vec<f64>> = (0..n_test).map(|_| task(&mut rng)).collect();
     let mut samples = Vec::new();
@@ -27,7 +31,12 @@ pub(crate) fn synthetic_set(n_train: usize, n_test: usize, seed: u64) -> Trainin
             let tolerance = if a[2] > 0.05 { 0.04 } else { 0.015 };
             let p = 1.0 / (1.0 + (-300.0 * (tolerance - d)).exp());
             let successes = (0..10).filter(|_| rng.random_bool(p)).count();
-            samples.push(Sample { a: a.clone(), b: b.clone(), target: successes as f64 / 10.0, group: g });
+            samples.push(Sample {
+                a: a.clone(),
+                b: b.clone(),
+                target: successes as f64 / 10.0,
+                group: g,
+            });
         }
     }
     TrainingSet {
@@ -40,17 +49,29 @@ pub(crate) fn synthetic_set(n_train: usize, n_test: usize, seed: u64) -> Trainin
 }
 
 fn quick_config() -> PrecondConfig {
-    PrecondConfig { max_epochs: 40, patience: 10, ..PrecondConfig::new(K) }
+    PrecondConfig {
+        max_epochs: 40,
+        patience: 10,
+        ..PrecondConfig::new(K)
+    }
 }
 
 fn queries(set: &TrainingSet) -> Vec<(&[f64], &[f64])> {
-    set.samples.iter().take(200).map(|s| (s.a.as_slice(), s.b.as_slice())).collect()
+    set.samples
+        .iter()
+        .take(200)
+        .map(|s| (s.a.as_slice(), s.b.as_slice()))
+        .collect()
 }
 
 #[test]
 fn training_on_a_known_rule_reaches_high_auc_and_beats_baselines() {
     let set = synthetic_set(40, 40, 1);
-    let config = PrecondConfig { max_epochs: 200, patience: 20, ..quick_config() };
+    let config = PrecondConfig {
+        max_epochs: 200,
+        patience: 20,
+        ..quick_config()
+    };
     let mut epochs = 0;
     let trained = train(&config, &set, &mut |r| epochs = r.epoch).unwrap();
     assert_eq!(epochs, trained.history.len());
@@ -66,7 +87,10 @@ fn training_on_a_known_rule_reaches_high_auc_and_beats_baselines() {
     );
     assert!(cmp.mlp.roc_auc > 0.9, "{:?}", cmp.mlp);
     assert!(cmp.mlp.roc_auc > cmp.logistic.roc_auc && cmp.mlp.brier < cmp.logistic.brier);
-    assert!(cmp.mlp.roc_auc > cmp.nearest_neighbour.roc_auc && cmp.mlp.brier < cmp.nearest_neighbour.brier);
+    assert!(
+        cmp.mlp.roc_auc > cmp.nearest_neighbour.roc_auc
+            && cmp.mlp.brier < cmp.nearest_neighbour.brier
+    );
     assert_eq!(cmp.validation_skills, 8);
     assert_eq!(cmp.validation_pairs, 8 * 40);
 }
@@ -88,11 +112,17 @@ fn validation_split_separates_training_tasks() {
 #[test]
 fn same_seed_gives_identical_weights_and_save_load_round_trips() {
     let set = synthetic_set(10, 12, 2);
-    let config = PrecondConfig { max_epochs: 8, ..quick_config() };
+    let config = PrecondConfig {
+        max_epochs: 8,
+        ..quick_config()
+    };
     let first = train(&config, &set, &mut |_| {}).unwrap();
     let second = train(&config, &set, &mut |_| {}).unwrap();
     let (json, weights) = first.predictor.to_bytes().unwrap();
-    assert_eq!((json.clone(), weights.clone()), second.predictor.to_bytes().unwrap());
+    assert_eq!(
+        (json.clone(), weights.clone()),
+        second.predictor.to_bytes().unwrap()
+    );
     let other_seed = train(&PrecondConfig { seed: 1, ..config }, &set, &mut |_| {}).unwrap();
     assert_ne!(weights, other_seed.predictor.to_bytes().unwrap().1);
 
@@ -108,13 +138,19 @@ fn same_seed_gives_identical_weights_and_save_load_round_trips() {
     let tasks: Vec<Vec<f64>> = set.samples.iter().take(3).map(|s| s.b.clone()).collect();
     let table = loaded.transfer_matrix(&tasks[..2], &tasks).unwrap();
     assert_eq!((table.len(), table[1].len()), (2, 3));
-    assert_eq!(table[1][2], loaded.predict_one(&tasks[1], &tasks[2]).unwrap());
+    assert_eq!(
+        table[1][2],
+        loaded.predict_one(&tasks[1], &tasks[2]).unwrap()
+    );
 }
 
 #[test]
 fn mismatched_input_width_features_or_corrupt_bytes_are_errors() {
     let set = synthetic_set(4, 5, 3);
-    let config = PrecondConfig { max_epochs: 2, ..quick_config() };
+    let config = PrecondConfig {
+        max_epochs: 2,
+        ..quick_config()
+    };
     let trained = train(&config, &set, &mut |_| {}).unwrap();
     let (json, weights) = trained.predictor.to_bytes().unwrap();
 
@@ -130,7 +166,10 @@ fn mismatched_input_width_features_or_corrupt_bytes_are_errors() {
 
     // Queries of the wrong width.
     let short = [0.0; 3];
-    let err = trained.predictor.predict(&[(&short[..], &short[..])]).unwrap_err();
+    let err = trained
+        .predictor
+        .predict(&[(&short[..], &short[..])])
+        .unwrap_err();
     assert!(matches!(err, PrecondError::InputWidth(_)), "{err}");
 
     // Feature names of another domain.
@@ -138,13 +177,25 @@ fn mismatched_input_width_features_or_corrupt_bytes_are_errors() {
     p.check_features(&set.feature_names).unwrap();
     let mut names = set.feature_names.clone();
     names.swap(0, 1);
-    assert!(matches!(p.check_features(&names), Err(PrecondError::FeatureMismatch(_))));
-    assert!(matches!(p.check_features(&names[..3]), Err(PrecondError::FeatureMismatch(_))));
+    assert!(matches!(
+        p.check_features(&names),
+        Err(PrecondError::FeatureMismatch(_))
+    ));
+    assert!(matches!(
+        p.check_features(&names[..3]),
+        Err(PrecondError::FeatureMismatch(_))
+    ));
 
     // Corrupt files.
-    assert!(matches!(Predictor::from_bytes("{", &weights), Err(PrecondError::CorruptConfig(_))));
+    assert!(matches!(
+        Predictor::from_bytes("{", &weights),
+        Err(PrecondError::CorruptConfig(_))
+    ));
     let inconsistent = json.replace("\"features\": 4", "\"features\": 5");
-    assert!(matches!(Predictor::from_bytes(&inconsistent, &weights), Err(PrecondError::CorruptConfig(_))));
+    assert!(matches!(
+        Predictor::from_bytes(&inconsistent, &weights),
+        Err(PrecondError::CorruptConfig(_))
+    ));
     let err = Predictor::from_bytes(&json, &weights[..weights.len() / 2]).unwrap_err();
     assert!(matches!(err, PrecondError::CorruptWeights(_)), "{err}");
     assert!(Predictor::from_bytes(&json, b"garbage").is_err());

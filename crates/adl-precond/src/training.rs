@@ -17,7 +17,10 @@ use serde::{Deserialize, Serialize};
 use crate::baselines::{LogisticRegression, NearestNeighbour};
 use crate::metrics::{CALIBRATION_BINS, CalibrationBin, Metrics, calibration_bins};
 use crate::predictor::cpu_device;
-use crate::{InputEncoder, MODEL_FORMAT_VERSION, ModelInfo, PrecondConfig, PrecondError, PrecondMlp, Predictor};
+use crate::{
+    InputEncoder, MODEL_FORMAT_VERSION, ModelInfo, PrecondConfig, PrecondError, PrecondMlp,
+    Predictor,
+};
 
 /// One labelled pair: a skill learned on a task with features `a`, run on a task with features
 /// `b`, succeeded with rate `target`.
@@ -53,17 +56,27 @@ impl TrainingSet {
         let bad = |m: String| Err(PrecondError::InvalidTrainingSet(m));
         let k = self.feature_names.len();
         if self.feature_ranges.len() != k {
-            return bad(format!("{k} feature names but {} ranges", self.feature_ranges.len()));
+            return bad(format!(
+                "{k} feature names but {} ranges",
+                self.feature_ranges.len()
+            ));
         }
         if config.features != k {
-            return bad(format!("config expects {} features, the set has {k}", config.features));
+            return bad(format!(
+                "config expects {} features, the set has {k}",
+                config.features
+            ));
         }
         if self.samples.is_empty() {
             return bad("no samples".into());
         }
         for (i, s) in self.samples.iter().enumerate() {
             if s.a.len() != k || s.b.len() != k {
-                return bad(format!("sample {i} has {} and {} features, expected {k}", s.a.len(), s.b.len()));
+                return bad(format!(
+                    "sample {i} has {} and {} features, expected {k}",
+                    s.a.len(),
+                    s.b.len()
+                ));
             }
             if !(0.0..=1.0).contains(&s.target) {
                 return bad(format!("sample {i} has target {} outside [0, 1]", s.target));
@@ -92,7 +105,12 @@ pub struct Split {
 /// Hold out `round(fraction * groups)` groups (at least one, and at least one left for
 /// training), chosen by a seeded shuffle: validation pairs come from skills never trained on.
 pub fn split_by_group(groups: &[usize], fraction: f64, seed: u64) -> Result<Split, PrecondError> {
-    let mut unique: Vec<usize> = groups.iter().copied().collect::<BTreeSet<_>>().into_iter().collect();
+    let mut unique: Vec<usize> = groups
+        .iter()
+        .copied()
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
     if unique.len() < 2 {
         return Err(PrecondError::InvalidTrainingSet(format!(
             "a validation split by training task needs at least 2 training tasks, found {}",
@@ -102,8 +120,14 @@ pub fn split_by_group(groups: &[usize], fraction: f64, seed: u64) -> Result<Spli
     let n_val = ((fraction * unique.len() as f64).round() as usize).clamp(1, unique.len() - 1);
     unique.shuffle(&mut ChaCha8Rng::seed_from_u64(seed ^ 0x5b11_7000));
     let val: BTreeSet<usize> = unique[..n_val].iter().copied().collect();
-    let (validation, train): (Vec<usize>, Vec<usize>) = (0..groups.len()).partition(|&i| val.contains(&groups[i]));
-    Ok(Split { train, validation, validation_groups: val.into_iter().collect(), train_groups: unique.len() - n_val })
+    let (validation, train): (Vec<usize>, Vec<usize>) =
+        (0..groups.len()).partition(|&i| val.contains(&groups[i]));
+    Ok(Split {
+        train,
+        validation,
+        validation_groups: val.into_iter().collect(),
+        train_groups: unique.len() - n_val,
+    })
 }
 
 /// Progress of one epoch, reported to the callback of [`train`].
@@ -180,7 +204,10 @@ pub fn train(
         (x, y)
     };
     let (val_x, val_y) = gather(&split.validation);
-    let val_input = Tensor::<2>::from_data(TensorData::new(val_x, [split.validation.len(), width]), &plain);
+    let val_input = Tensor::<2>::from_data(
+        TensorData::new(val_x, [split.validation.len(), width]),
+        &plain,
+    );
 
     let mut model = PrecondMlp::new(width, config.hidden, config.seed, &device);
     let mut optim = AdamConfig::new().init();
@@ -199,7 +226,9 @@ pub fn train(
             let y = Tensor::<2>::from_data(TensorData::new(y, [n, 1]), &device);
             let z = model.forward_logits(x);
             let one_minus_y = y.clone().neg().add_scalar(1.0);
-            let loss = (y * log_sigmoid(z.clone()) + one_minus_y * log_sigmoid(z.neg())).neg().mean();
+            let loss = (y * log_sigmoid(z.clone()) + one_minus_y * log_sigmoid(z.neg()))
+                .neg()
+                .mean();
             let grads = GradientsParams::from_grads(loss.backward(), &model);
             loss_sum += loss.into_scalar::<f32>() as f64 * n as f64;
             model = optim.step(config.learning_rate, model, grads);
@@ -207,7 +236,11 @@ pub fn train(
         let train_loss = loss_sum / split.train.len() as f64;
         let snapshot = model.valid();
         let logits = snapshot.forward_logits(val_input.clone()).into_data();
-        let val_loss = logits.iter::<f32>().zip(&val_y).map(|(z, &t)| bce_from_logit(z as f64, t as f64)).sum::<f64>()
+        let val_loss = logits
+            .iter::<f32>()
+            .zip(&val_y)
+            .map(|(z, &t)| bce_from_logit(z as f64, t as f64))
+            .sum::<f64>()
             / split.validation.len() as f64;
         if !val_loss.is_finite() || !train_loss.is_finite() {
             return Err(PrecondError::InvalidConfig(format!(
@@ -217,7 +250,14 @@ pub fn train(
         if val_loss < best_val - 1e-7 {
             (best_epoch, best_val, best_model) = (epoch, val_loss, snapshot);
         }
-        let report = EpochReport { epoch, max_epochs: config.max_epochs, train_loss, val_loss, best_epoch, best_val_loss: best_val };
+        let report = EpochReport {
+            epoch,
+            max_epochs: config.max_epochs,
+            train_loss,
+            val_loss,
+            best_epoch,
+            best_val_loss: best_val,
+        };
         progress(&report);
         history.push(report);
         if epoch - best_epoch >= config.patience && epoch < config.max_epochs {
@@ -234,7 +274,14 @@ pub fn train(
         dataset_hash: set.dataset_hash.clone(),
     };
     let predictor = Predictor::new(info, best_model)?;
-    Ok(Trained { predictor, split, history, best_epoch, stopped_early, seconds: start.elapsed().as_secs_f64() })
+    Ok(Trained {
+        predictor,
+        split,
+        history,
+        best_epoch,
+        stopped_early,
+        seconds: start.elapsed().as_secs_f64(),
+    })
 }
 
 /// Reliability bins of the three predictors on the validation split.
@@ -270,20 +317,29 @@ pub struct Comparison {
 }
 
 /// Evaluate the trained MLP and fit and evaluate the baselines on the same split of `set`.
-pub fn compare_on_validation(trained: &Trained, set: &TrainingSet) -> Result<Comparison, PrecondError> {
+pub fn compare_on_validation(
+    trained: &Trained,
+    set: &TrainingSet,
+) -> Result<Comparison, PrecondError> {
     let split = &trained.split;
     let encoder = trained.predictor.encoder();
     let pick = |idx: &[usize]| -> Vec<&Sample> { idx.iter().map(|&i| &set.samples[i]).collect() };
     let (train, val) = (pick(&split.train), pick(&split.validation));
     let rates: Vec<f64> = val.iter().map(|s| s.target).collect();
 
-    let pairs: Vec<(&[f64], &[f64])> = val.iter().map(|s| (s.a.as_slice(), s.b.as_slice())).collect();
+    let pairs: Vec<(&[f64], &[f64])> = val
+        .iter()
+        .map(|s| (s.a.as_slice(), s.b.as_slice()))
+        .collect();
     let mlp = trained.predictor.predict(&pairs)?;
 
     let encode = |ss: &[&Sample]| -> Result<Vec<Vec<f64>>, PrecondError> {
         ss.iter().map(|s| encoder.encode(&s.a, &s.b)).collect()
     };
-    let logistic_model = LogisticRegression::fit(&encode(&train)?, &train.iter().map(|s| s.target).collect::<Vec<_>>());
+    let logistic_model = LogisticRegression::fit(
+        &encode(&train)?,
+        &train.iter().map(|s| s.target).collect::<Vec<_>>(),
+    );
     let logistic = logistic_model.predict(&encode(&val)?);
 
     let nn = NearestNeighbour::fit(
@@ -291,7 +347,10 @@ pub fn compare_on_validation(trained: &Trained, set: &TrainingSet) -> Result<Com
         train.iter().map(|s| encoder.normalise(&s.b)).collect(),
         train.iter().map(|s| s.target).collect(),
     );
-    let queries: Vec<(Vec<f64>, Vec<f64>)> = val.iter().map(|s| (encoder.normalise(&s.a), encoder.normalise(&s.b))).collect();
+    let queries: Vec<(Vec<f64>, Vec<f64>)> = val
+        .iter()
+        .map(|s| (encoder.normalise(&s.a), encoder.normalise(&s.b)))
+        .collect();
     let nearest = nn.predict(&queries);
 
     Ok(Comparison {

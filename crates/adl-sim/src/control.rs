@@ -32,13 +32,25 @@ pub struct Gains {
 impl Gains {
     /// Gains with damping `2 zeta sqrt(k m)` per axis (translation, mass `mass` kg) and
     /// `2 zeta sqrt(k_rot I)` (rotation, principal inertia `inertia` kg m^2 per end-effector axis).
-    pub fn with_damping(k: V3, k_rot: V3, mass: f64, inertia: V3, zeta: f64, force_limit: f64, torque_limit: f64) -> Gains {
+    pub fn with_damping(
+        k: V3,
+        k_rot: V3,
+        mass: f64,
+        inertia: V3,
+        zeta: f64,
+        force_limit: f64,
+        torque_limit: f64,
+    ) -> Gains {
         let crit = |k: f64, m: f64| 2.0 * zeta * (k.max(0.0) * m).sqrt();
         Gains {
             k,
             d: k.map(|k| crit(k, mass)),
             k_rot,
-            d_rot: [crit(k_rot[0], inertia[0]), crit(k_rot[1], inertia[1]), crit(k_rot[2], inertia[2])],
+            d_rot: [
+                crit(k_rot[0], inertia[0]),
+                crit(k_rot[1], inertia[1]),
+                crit(k_rot[2], inertia[2]),
+            ],
             force_limit,
             torque_limit,
         }
@@ -51,7 +63,11 @@ pub fn rotate(q: Quat, v: V3) -> V3 {
     let u = [x, y, z];
     let t = cross(u, v).map(|c| 2.0 * c);
     let c = cross(u, t);
-    [v[0] + w * t[0] + c[0], v[1] + w * t[1] + c[1], v[2] + w * t[2] + c[2]]
+    [
+        v[0] + w * t[0] + c[0],
+        v[1] + w * t[1] + c[1],
+        v[2] + w * t[2] + c[2],
+    ]
 }
 
 /// Conjugate (inverse) of a unit quaternion.
@@ -93,7 +109,11 @@ pub fn to_rotvec(q: Quat) -> V3 {
 }
 
 fn cross(a: V3, b: V3) -> V3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 /// Euclidean norm.
@@ -103,7 +123,11 @@ pub fn norm(v: V3) -> f64 {
 
 fn clamp_norm(v: V3, limit: f64) -> V3 {
     let n = norm(v);
-    if n > limit && n > 0.0 { v.map(|c| c * limit / n) } else { v }
+    if n > limit && n > 0.0 {
+        v.map(|c| c * limit / n)
+    } else {
+        v
+    }
 }
 
 /// Apply a diagonal gain given in the frame `q` to a world vector: `R diag(g) R^T v`.
@@ -115,7 +139,15 @@ fn diag_in_frame(q: Quat, g: V3, v: V3) -> V3 {
 /// The impedance wrench `(F, tau)` in world coordinates for the end-effector at position `x`
 /// (m), orientation `q`, linear velocity `v` (m/s) and angular velocity `w` (rad/s), tracking the
 /// target pose `(x_t, q_t)`. Gains are diagonal in the current end-effector frame `q`.
-pub fn impedance_wrench(gains: &Gains, x: V3, q: Quat, v: V3, w: V3, x_t: V3, q_t: Quat) -> (V3, V3) {
+pub fn impedance_wrench(
+    gains: &Gains,
+    x: V3,
+    q: Quat,
+    v: V3,
+    w: V3,
+    x_t: V3,
+    q_t: Quat,
+) -> (V3, V3) {
     let e = [x_t[0] - x[0], x_t[1] - x[1], x_t[2] - x[2]];
     let kp = diag_in_frame(q, gains.k, e);
     let dv = diag_in_frame(q, gains.d, v);
@@ -124,7 +156,10 @@ pub fn impedance_wrench(gains: &Gains, x: V3, q: Quat, v: V3, w: V3, x_t: V3, q_
     let kr = diag_in_frame(q, gains.k_rot, e_r);
     let dw = diag_in_frame(q, gains.d_rot, w);
     let tau = [kr[0] - dw[0], kr[1] - dw[1], kr[2] - dw[2]];
-    (clamp_norm(f, gains.force_limit), clamp_norm(tau, gains.torque_limit))
+    (
+        clamp_norm(f, gains.force_limit),
+        clamp_norm(tau, gains.torque_limit),
+    )
 }
 
 #[cfg(test)]
@@ -132,20 +167,32 @@ mod tests {
     use super::*;
 
     fn gains() -> Gains {
-        Gains::with_damping([300.0, 50.0, 800.0], [2.0, 2.0, 2.0], 0.2, [1e-4, 1e-5, 1e-4], 1.0, 10.0, 1.0)
+        Gains::with_damping(
+            [300.0, 50.0, 800.0],
+            [2.0, 2.0, 2.0],
+            0.2,
+            [1e-4, 1e-5, 1e-4],
+            1.0,
+            10.0,
+            1.0,
+        )
     }
 
     #[test]
     fn wrench_pulls_toward_the_target() {
         let q = from_rotvec([0.1, -0.2, 0.3]);
         for &(ex, ey, ez) in &[(0.01, 0.0, 0.0), (-0.02, 0.005, 0.003), (0.0, -0.01, 0.04)] {
-            let (f, _) = impedance_wrench(&gains(), [0.0; 3], q, [0.0; 3], [0.0; 3], [ex, ey, ez], q);
+            let (f, _) =
+                impedance_wrench(&gains(), [0.0; 3], q, [0.0; 3], [0.0; 3], [ex, ey, ez], q);
             assert!(f[0] * ex + f[1] * ey + f[2] * ez > 0.0);
             assert!(norm(f) <= 10.0 + 1e-12);
         }
         let qt = qmul(from_rotvec([0.0, 0.3, 0.0]), q);
         let (_, tau) = impedance_wrench(&gains(), [0.0; 3], q, [0.0; 3], [0.0; 3], [0.0; 3], qt);
-        assert!(tau[1] > 0.0 && tau[0].abs() < 1e-9 && tau[2].abs() < 1e-9, "{tau:?}");
+        assert!(
+            tau[1] > 0.0 && tau[0].abs() < 1e-9 && tau[2].abs() < 1e-9,
+            "{tau:?}"
+        );
     }
 
     #[test]
@@ -153,7 +200,9 @@ mod tests {
         let q = from_rotvec([0.4, 0.1, -0.2]);
         let mut s = 1u64;
         let mut r = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         for _ in 0..1000 {
@@ -171,7 +220,10 @@ mod tests {
         let r = [0.3, -0.5, 0.2];
         let back = to_rotvec(from_rotvec(r));
         assert!((0..3).all(|i| (back[i] - r[i]).abs() < 1e-12));
-        let v = rotate(from_rotvec([0.0, std::f64::consts::FRAC_PI_2, 0.0]), [1.0, 0.0, 0.0]);
+        let v = rotate(
+            from_rotvec([0.0, std::f64::consts::FRAC_PI_2, 0.0]),
+            [1.0, 0.0, 0.0],
+        );
         assert!((v[2] + 1.0).abs() < 1e-12, "{v:?}");
     }
 }

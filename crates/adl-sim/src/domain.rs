@@ -37,7 +37,11 @@ pub struct TaskConfig {
 
 impl Default for TaskConfig {
     fn default() -> Self {
-        TaskConfig { noise_sigma: 0.003, feature_cap: 0.1, family_reach: 0.03 }
+        TaskConfig {
+            noise_sigma: 0.003,
+            feature_cap: 0.1,
+            family_reach: 0.03,
+        }
     }
 }
 
@@ -69,11 +73,21 @@ pub struct BlockInsertion {
 impl BlockInsertion {
     /// A domain over `scenes` with default configs.
     pub fn new(scenes: Vec<Scene>) -> Result<Self, DomainError> {
-        Self::with_config(scenes, SimConfig::default(), TaskConfig::default(), LearnConfig::default())
+        Self::with_config(
+            scenes,
+            SimConfig::default(),
+            TaskConfig::default(),
+            LearnConfig::default(),
+        )
     }
 
     /// A domain with explicit configs.
-    pub fn with_config(scenes: Vec<Scene>, sim: SimConfig, task: TaskConfig, learn: LearnConfig) -> Result<Self, DomainError> {
+    pub fn with_config(
+        scenes: Vec<Scene>,
+        sim: SimConfig,
+        task: TaskConfig,
+        learn: LearnConfig,
+    ) -> Result<Self, DomainError> {
         if scenes.is_empty() {
             return Err(DomainError::NoScenes);
         }
@@ -82,7 +96,12 @@ impl BlockInsertion {
                 return Err(DomainError::DuplicateScene(s.name.clone()));
             }
         }
-        Ok(BlockInsertion { scenes, sim, task, learn })
+        Ok(BlockInsertion {
+            scenes,
+            sim,
+            task,
+            learn,
+        })
     }
 
     /// The scenes, in the given order.
@@ -100,12 +119,23 @@ impl BlockInsertion {
 
     /// The task for cell `(i, j)` of scene `scene`.
     pub fn task(scene: &Scene, i: u32, j: u32) -> Task {
-        Task { id: format!("{}-c{i}-{j}", scene.name), scene: scene.name.clone(), cell: [i, j] }
+        Task {
+            id: format!("{}-c{i}-{j}", scene.name),
+            scene: scene.name.clone(),
+            cell: [i, j],
+        }
     }
 
     /// Every task of the distribution's support, scene by scene.
     pub fn all_tasks(&self) -> Vec<Task> {
-        self.scenes.iter().flat_map(|s| s.slot_cells().into_iter().map(move |(i, j)| Self::task(s, i, j))).collect()
+        self.scenes
+            .iter()
+            .flat_map(|s| {
+                s.slot_cells()
+                    .into_iter()
+                    .map(move |(i, j)| Self::task(s, i, j))
+            })
+            .collect()
     }
 
     /// True slot centre `(x, z)` of a task, metres.
@@ -121,12 +151,21 @@ impl BlockInsertion {
 
     /// One rollout of `skill` on `task` with the noise of `seed` (see [`Domain::execute`]).
     pub fn rollout(&self, skill: &Skill, task: &Task, seed: u64, record: bool) -> Rollout {
-        rollout(self.scene_of(task), (task.cell[0], task.cell[1]), skill, self.noise(seed), &self.sim, record)
+        rollout(
+            self.scene_of(task),
+            (task.cell[0], task.cell[1]),
+            skill,
+            self.noise(seed),
+            &self.sim,
+            record,
+        )
     }
 
     /// Whether a wall face lies within `family_reach` of the slot (the demonstrator can localise).
     pub fn has_wall_within_reach(&self, task: &Task) -> bool {
-        self.features(task).iter().any(|d| *d <= self.task.family_reach)
+        self.features(task)
+            .iter()
+            .any(|d| *d <= self.task.family_reach)
     }
 }
 
@@ -139,7 +178,9 @@ impl Domain for BlockInsertion {
     }
 
     fn feature_names(&self) -> Vec<String> {
-        ["dist_px_m", "dist_mx_m", "dist_pz_m", "dist_mz_m"].map(String::from).to_vec()
+        ["dist_px_m", "dist_mx_m", "dist_pz_m", "dist_mz_m"]
+            .map(String::from)
+            .to_vec()
     }
 
     fn feature_ranges(&self) -> Vec<(f64, f64)> {
@@ -167,12 +208,18 @@ impl Domain for BlockInsertion {
             .filter(|(_, d)| **d <= self.task.family_reach)
             .map(|(n, d)| format!("{n}{}", (d * 1000.0).round() as i64))
             .collect();
-        if parts.is_empty() { "open".to_string() } else { parts.join("-") }
+        if parts.is_empty() {
+            "open".to_string()
+        } else {
+            parts.join("-")
+        }
     }
 
     fn features(&self, task: &Task) -> Vec<f64> {
         let [x, z] = self.slot_of(task);
-        self.scene_of(task).wall_distances(x, z, self.task.feature_cap).to_vec()
+        self.scene_of(task)
+            .wall_distances(x, z, self.task.feature_cap)
+            .to_vec()
     }
 
     fn learn_skill(&self, task: &Task, seed: u64) -> Skill {

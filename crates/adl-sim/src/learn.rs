@@ -123,7 +123,10 @@ pub fn demonstration(scene: &Scene, cell: (u32, u32), cfg: &LearnConfig, id: &st
             ]
         }
     };
-    Skill { id: id.to_string(), waypoints: wps }
+    Skill {
+        id: id.to_string(),
+        waypoints: wps,
+    }
 }
 
 /// Noise `(x, z)` of the slot estimate for one execution, metres: `N(0, sigma^2)` per axis.
@@ -146,7 +149,11 @@ pub fn score(r: &Rollout, sim: &SimConfig) -> f64 {
 fn to_params(s: &Skill) -> Vec<f64> {
     s.waypoints
         .iter()
-        .flat_map(|w| w.translation.into_iter().chain(w.stiffness.iter().map(|k| k.max(1.0).ln())))
+        .flat_map(|w| {
+            w.translation
+                .into_iter()
+                .chain(w.stiffness.iter().map(|k| k.max(1.0).ln()))
+        })
         .collect()
 }
 
@@ -155,12 +162,23 @@ fn from_params(template: &Skill, p: &[f64]) -> Skill {
     for (i, w) in s.waypoints.iter_mut().enumerate() {
         let b = &p[i * 6..i * 6 + 6];
         w.translation = [b[0], b[1], b[2]];
-        w.stiffness = [b[3].exp().clamp(5.0, 3000.0), b[4].exp().clamp(5.0, 3000.0), b[5].exp().clamp(5.0, 3000.0)];
+        w.stiffness = [
+            b[3].exp().clamp(5.0, 3000.0),
+            b[4].exp().clamp(5.0, 3000.0),
+            b[5].exp().clamp(5.0, 3000.0),
+        ];
     }
     s
 }
 
-fn mean_score(scene: &Scene, cell: (u32, u32), skill: &Skill, seeds: &[u64], sigma: f64, sim: &SimConfig) -> (f64, f64) {
+fn mean_score(
+    scene: &Scene,
+    cell: (u32, u32),
+    skill: &Skill,
+    seeds: &[u64],
+    sigma: f64,
+    sim: &SimConfig,
+) -> (f64, f64) {
     let mut total = 0.0;
     let mut succ = 0.0;
     for &s in seeds {
@@ -174,27 +192,46 @@ fn mean_score(scene: &Scene, cell: (u32, u32), skill: &Skill, seeds: &[u64], sig
 
 /// Learn a skill for the slot of `cell` in `scene`: demonstration + CEM, deterministic from
 /// `seed` whatever the rayon thread count. `sigma` is the slot-estimate noise (m per axis).
-pub fn learn(scene: &Scene, cell: (u32, u32), id: &str, seed: u64, sigma: f64, sim: &SimConfig, cfg: &LearnConfig) -> Skill {
+pub fn learn(
+    scene: &Scene,
+    cell: (u32, u32),
+    id: &str,
+    seed: u64,
+    sigma: f64,
+    sim: &SimConfig,
+    cfg: &LearnConfig,
+) -> Skill {
     let demo = demonstration(scene, cell, cfg, id);
     if cfg.iterations == 0 {
         return demo;
     }
     let mut mean = to_params(&demo);
     let mut std: Vec<f64> = (0..mean.len())
-        .map(|i| if i % 6 < 3 { cfg.sigma_translation } else { cfg.sigma_log_stiffness })
+        .map(|i| {
+            if i % 6 < 3 {
+                cfg.sigma_translation
+            } else {
+                cfg.sigma_log_stiffness
+            }
+        })
         .collect();
     let pop = cfg.population.max(2);
     let elites = cfg.elites.clamp(1, pop);
     let mut best: Option<(f64, Vec<f64>)> = None;
     for it in 0..cfg.iterations {
-        let seeds: Vec<u64> = (0..cfg.eval_seeds.max(1)).map(|k| derive_seed(seed, &[1, it as u64, k as u64])).collect();
+        let seeds: Vec<u64> = (0..cfg.eval_seeds.max(1))
+            .map(|k| derive_seed(seed, &[1, it as u64, k as u64]))
+            .collect();
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[2, it as u64]));
         let cands: Vec<Vec<f64>> = (0..pop)
             .map(|c| {
                 if c == 0 {
                     mean.clone()
                 } else {
-                    mean.iter().zip(&std).map(|(m, s)| m + s * rng.sample::<f64, _>(StandardNormal)).collect()
+                    mean.iter()
+                        .zip(&std)
+                        .map(|(m, s)| m + s * rng.sample::<f64, _>(StandardNormal))
+                        .collect()
                 }
             })
             .collect();
@@ -217,8 +254,13 @@ pub fn learn(scene: &Scene, cell: (u32, u32), id: &str, seed: u64, sigma: f64, s
         }
     }
     let refined = from_params(&demo, &best.map(|b| b.1).unwrap_or(mean));
-    let seeds: Vec<u64> = (0..cfg.final_seeds.max(1)).map(|k| derive_seed(seed, &[3, k as u64])).collect();
+    let seeds: Vec<u64> = (0..cfg.final_seeds.max(1))
+        .map(|k| derive_seed(seed, &[3, k as u64]))
+        .collect();
     let pair = [&demo, &refined];
-    let res: Vec<(f64, f64)> = pair.par_iter().map(|s| mean_score(scene, cell, s, &seeds, sigma, sim)).collect();
+    let res: Vec<(f64, f64)> = pair
+        .par_iter()
+        .map(|s| mean_score(scene, cell, s, &seeds, sigma, sim))
+        .collect();
     if res[1].0 > res[0].0 { refined } else { demo }
 }

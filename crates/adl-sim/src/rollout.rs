@@ -139,9 +139,13 @@ fn build_static(world: &mut PhysicsWorld, scene: &Scene, sx: f64, sz: f64, frict
     let d = SLOT_DEPTH;
     let mut add = |x0: f64, x1: f64, y0: f64, y1: f64, z0: f64, z1: f64| {
         if x1 - x0 > 1e-6 && z1 - z0 > 1e-6 {
-            let c = ColliderBuilder::cuboid(((x1 - x0) / 2.0) as f32, ((y1 - y0) / 2.0) as f32, ((z1 - z0) / 2.0) as f32)
-                .translation(vr([(x0 + x1) / 2.0, (y0 + y1) / 2.0, (z0 + z1) / 2.0]))
-                .friction(friction);
+            let c = ColliderBuilder::cuboid(
+                ((x1 - x0) / 2.0) as f32,
+                ((y1 - y0) / 2.0) as f32,
+                ((z1 - z0) / 2.0) as f32,
+            )
+            .translation(vr([(x0 + x1) / 2.0, (y0 + y1) / 2.0, (z0 + z1) / 2.0]))
+            .friction(friction);
             world.colliders.insert(c);
         }
     };
@@ -161,7 +165,14 @@ fn build_static(world: &mut PhysicsWorld, scene: &Scene, sx: f64, sz: f64, frict
 /// Execute `skill` on the slot of cell `cell` of `scene`, starting above the estimated slot
 /// position `true + estimate_error` (metres, `(x, z)`). Pure and deterministic: the same inputs
 /// give a bit-identical result. Records the trajectory when `record`.
-pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [f64; 2], cfg: &SimConfig, record: bool) -> Rollout {
+pub fn rollout(
+    scene: &Scene,
+    cell: (u32, u32),
+    skill: &Skill,
+    estimate_error: [f64; 2],
+    cfg: &SimConfig,
+    record: bool,
+) -> Rollout {
     let (sx, sz) = scene.cell_center(cell.0, cell.1);
     let est = [sx + estimate_error[0], sz + estimate_error[1]];
     let mut world = PhysicsWorld::new();
@@ -173,7 +184,10 @@ pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [
 
     let half_len = BLOCK_LENGTH / 2.0;
     let start_centre = [est[0], cfg.start_height + half_len, est[1]];
-    let mut rb = RigidBodyBuilder::dynamic().translation(vr(start_centre)).gravity_scale(0.0).can_sleep(false);
+    let mut rb = RigidBodyBuilder::dynamic()
+        .translation(vr(start_centre))
+        .gravity_scale(0.0)
+        .can_sleep(false);
     if cfg.lock_rotations {
         rb = rb.lock_rotations();
     }
@@ -191,12 +205,21 @@ pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [
     let ee_state = |world: &PhysicsWorld| {
         let b = &world.bodies[body];
         let r = b.rotation();
-        let q = [f64::from(r.x), f64::from(r.y), f64::from(r.z), f64::from(r.w)];
+        let q = [
+            f64::from(r.x),
+            f64::from(r.y),
+            f64::from(r.z),
+            f64::from(r.w),
+        ];
         let c = v3(b.translation());
         let off = rotate(q, ee_local);
         let w = v3(b.angvel());
         let v = v3(b.linvel());
-        let wxr = [w[1] * off[2] - w[2] * off[1], w[2] * off[0] - w[0] * off[2], w[0] * off[1] - w[1] * off[0]];
+        let wxr = [
+            w[1] * off[2] - w[2] * off[1],
+            w[2] * off[0] - w[0] * off[2],
+            w[0] * off[1] - w[1] * off[0],
+        ];
         let x = [c[0] + off[0], c[1] + off[1], c[2] + off[2]];
         (x, q, [v[0] + wxr[0], v[1] + wxr[1], v[2] + wxr[2]], w, off)
     };
@@ -206,7 +229,12 @@ pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [
     let mut traj = record.then(Vec::new);
     let mut ends = Vec::new();
     let mut targets = Vec::new();
-    let total: f64 = skill.waypoints.iter().map(|w| w.duration.clamp(0.05, 2.0)).sum::<f64>() + cfg.settle_time;
+    let total: f64 = skill
+        .waypoints
+        .iter()
+        .map(|w| w.duration.clamp(0.05, 2.0))
+        .sum::<f64>()
+        + cfg.settle_time;
     let max_steps = (total.min(cfg.time_limit) / cfg.dt).round() as u32;
     let mut outcome = Outcome::Timeout;
     let n_wp = skill.waypoints.len();
@@ -242,7 +270,15 @@ pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [
                 break;
             }
             let wp = &skill.waypoints[n_wp - 1];
-            let g = Gains::with_damping(wp.stiffness, [wp.rot_stiffness; 3], cfg.mass, inertia, cfg.damping_ratio, cfg.force_limit, cfg.torque_limit);
+            let g = Gains::with_damping(
+                wp.stiffness,
+                [wp.rot_stiffness; 3],
+                cfg.mass,
+                inertia,
+                cfg.damping_ratio,
+                cfg.force_limit,
+                cfg.torque_limit,
+            );
             (targets[n_wp - 1], q0, g, cfg.settle_time, 0.0)
         };
         let wp_steps = (dur / cfg.dt).round().max(1.0) as u32;
@@ -252,17 +288,32 @@ pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [
                 break 'outer;
             }
             let (x, q, v, w, off) = ee_state(&world);
-            let a = if ramp_steps == 0 { 1.0 } else { (f64::from(s + 1) / f64::from(ramp_steps)).min(1.0) };
-            let xt = [x0[0] + a * (target_x[0] - x0[0]), x0[1] + a * (target_x[1] - x0[1]), x0[2] + a * (target_x[2] - x0[2])];
+            let a = if ramp_steps == 0 {
+                1.0
+            } else {
+                (f64::from(s + 1) / f64::from(ramp_steps)).min(1.0)
+            };
+            let xt = [
+                x0[0] + a * (target_x[0] - x0[0]),
+                x0[1] + a * (target_x[1] - x0[1]),
+                x0[2] + a * (target_x[2] - x0[2]),
+            ];
             let (f, tau) = impedance_wrench(&gains, x, q, v, w, xt, target_q);
             // Move the wrench from the end-effector to the centre of mass: tau_c = tau + r x F.
-            let rxf = [off[1] * f[2] - off[2] * f[1], off[2] * f[0] - off[0] * f[2], off[0] * f[1] - off[1] * f[0]];
+            let rxf = [
+                off[1] * f[2] - off[2] * f[1],
+                off[2] * f[0] - off[0] * f[2],
+                off[0] * f[1] - off[1] * f[0],
+            ];
             {
                 let b = &mut world.bodies[body];
                 b.reset_forces(false);
                 b.reset_torques(false);
                 b.add_force(vr(f), true);
-                b.add_torque(vr([tau[0] + rxf[0], tau[1] + rxf[1], tau[2] + rxf[2]]), true);
+                b.add_torque(
+                    vr([tau[0] + rxf[0], tau[1] + rxf[1], tau[2] + rxf[2]]),
+                    true,
+                );
             }
             world.step();
             steps += 1;
@@ -274,11 +325,18 @@ pub fn rollout(scene: &Scene, cell: (u32, u32), skill: &Skill, estimate_error: [
                 t.push(x);
             }
             let bottom = c[1] - half_len;
-            if !c.iter().all(|v| v.is_finite()) || c[0].abs() > board_half || c[2].abs() > board_half || c[1] > 0.3 {
+            if !c.iter().all(|v| v.is_finite())
+                || c[0].abs() > board_half
+                || c[2].abs() > board_half
+                || c[1] > 0.3
+            {
                 outcome = Outcome::LeftBoard;
                 break 'outer;
             }
-            if -bottom >= cfg.success_depth && (c[0] - sx).abs() <= SLOT_HALF && (c[2] - sz).abs() <= SLOT_HALF {
+            if -bottom >= cfg.success_depth
+                && (c[0] - sx).abs() <= SLOT_HALF
+                && (c[2] - sz).abs() <= SLOT_HALF
+            {
                 outcome = Outcome::Inserted;
                 break 'outer;
             }

@@ -102,8 +102,21 @@ impl Scene {
     pub fn from_toml_str(name: &str, text: &str) -> Result<Scene, SceneError> {
         let spec: SceneFile = toml::from_str(text).map_err(|e| SceneError::Malformed {
             name: name.to_string(),
-            message: e.message().lines().next().unwrap_or("").trim_end_matches('.').to_string()
-                + &e.span().map(|s| format!(" (line {})", text.get(..s.start).unwrap_or(text).matches('\n').count() + 1)).unwrap_or_default(),
+            message: e
+                .message()
+                .lines()
+                .next()
+                .unwrap_or("")
+                .trim_end_matches('.')
+                .to_string()
+                + &e.span()
+                    .map(|s| {
+                        format!(
+                            " (line {})",
+                            text.get(..s.start).unwrap_or(text).matches('\n').count() + 1
+                        )
+                    })
+                    .unwrap_or_default(),
         })?;
         Scene::new(name, spec)
     }
@@ -116,7 +129,10 @@ impl Scene {
             message: message.to_string(),
         };
         if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(bad("name".into(), "scene names must be non-empty ASCII letters, digits or _"));
+            return Err(bad(
+                "name".into(),
+                "scene names must be non-empty ASCII letters, digits or _",
+            ));
         }
         if !(spec.board_size.is_finite() && spec.board_size > 0.05 && spec.board_size <= 2.0) {
             return Err(bad("board_size".into(), "must be between 0.05 and 2 m"));
@@ -149,11 +165,17 @@ impl Scene {
             for a in 0..2 {
                 let (lo, hi) = (w.center[a] - w.size[a] / 2.0, w.center[a] + w.size[a] / 2.0);
                 if lo < -half - 1e-9 || hi > half + 1e-9 {
-                    return Err(bad(format!("walls[{k}].center"), "wall extends beyond the board"));
+                    return Err(bad(
+                        format!("walls[{k}].center"),
+                        "wall extends beyond the board",
+                    ));
                 }
             }
         }
-        let scene = Scene { name: name.to_string(), spec };
+        let scene = Scene {
+            name: name.to_string(),
+            spec,
+        };
         for (i, j) in scene.slot_cells() {
             let (x, z) = scene.cell_center(i, j);
             for (k, w) in scene.spec.walls.iter().enumerate() {
@@ -161,7 +183,10 @@ impl Scene {
                 if (x - w.center[0]).abs() < w.size[0] / 2.0 + clear
                     && (z - w.center[1]).abs() < w.size[1] / 2.0 + clear
                 {
-                    return Err(bad(format!("walls[{k}]"), &format!("wall covers the slot of cell ({i}, {j})")));
+                    return Err(bad(
+                        format!("walls[{k}]"),
+                        &format!("wall covers the slot of cell ({i}, {j})"),
+                    ));
                 }
             }
         }
@@ -183,7 +208,9 @@ impl Scene {
     /// The cells that hold slots, in a stable order (file order, or row-major when absent).
     pub fn slot_cells(&self) -> Vec<(u32, u32)> {
         if self.spec.slots.is_empty() {
-            (0..self.spec.cells).flat_map(|i| (0..self.spec.cells).map(move |j| (i, j))).collect()
+            (0..self.spec.cells)
+                .flat_map(|i| (0..self.spec.cells).map(move |j| (i, j)))
+                .collect()
         } else {
             self.spec.slots.iter().map(|s| (s[0], s[1])).collect()
         }
@@ -195,10 +222,21 @@ impl Scene {
         let dirs = [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)];
         let mut out = [cap; 4];
         for (d, (dx, dz)) in dirs.iter().enumerate() {
-            let ray = Ray::new(Vector::new(x as f32, 0.005, z as f32), Vector::new(*dx, 0.0, *dz));
+            let ray = Ray::new(
+                Vector::new(x as f32, 0.005, z as f32),
+                Vector::new(*dx, 0.0, *dz),
+            );
             for w in &self.spec.walls {
-                let cub = Cuboid::new(Vector::new(w.size[0] as f32 / 2.0, w.height as f32 / 2.0, w.size[1] as f32 / 2.0));
-                let pose = Pose::from_translation(Vector::new(w.center[0] as f32, w.height as f32 / 2.0, w.center[1] as f32));
+                let cub = Cuboid::new(Vector::new(
+                    w.size[0] as f32 / 2.0,
+                    w.height as f32 / 2.0,
+                    w.size[1] as f32 / 2.0,
+                ));
+                let pose = Pose::from_translation(Vector::new(
+                    w.center[0] as f32,
+                    w.height as f32 / 2.0,
+                    w.center[1] as f32,
+                ));
                 if let Some(t) = cub.cast_ray(&pose, &ray, cap as f32, true) {
                     out[d] = out[d].min(f64::from(t));
                 }
@@ -223,7 +261,11 @@ mod tests {
 
     #[test]
     fn parses_valid_scene_and_casts_rays() {
-        let s = Scene::from_toml_str("t", "[[walls]]\ncenter = [0.0, -0.075]\nsize = [0.004, 0.05]\n").unwrap();
+        let s = Scene::from_toml_str(
+            "t",
+            "[[walls]]\ncenter = [0.0, -0.075]\nsize = [0.004, 0.05]\n",
+        )
+        .unwrap();
         assert_eq!(s.slot_cells().len(), 16);
         let (x, z) = s.cell_center(1, 0);
         assert!((x + 0.025).abs() < 1e-12 && (z + 0.075).abs() < 1e-12);
@@ -234,15 +276,31 @@ mod tests {
 
     #[test]
     fn malformed_scenes_are_clear_errors() {
-        let e = Scene::from_toml_str("t", "walls = 3").unwrap_err().to_string();
+        let e = Scene::from_toml_str("t", "walls = 3")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("scene t: malformed TOML"), "{e}");
-        let e = Scene::from_toml_str("t", "colour = 1").unwrap_err().to_string();
+        let e = Scene::from_toml_str("t", "colour = 1")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("unknown field"), "{e}");
-        let e = Scene::from_toml_str("t", "[[walls]]\ncenter = [0.0, 0.0]\nsize = [0.0, 0.05]\n").unwrap_err();
-        assert_eq!(e.to_string(), "scene t: field walls[0].size: sizes must be positive");
-        let e = Scene::from_toml_str("t", "[[walls]]\ncenter = [0.099, 0.0]\nsize = [0.004, 0.05]\n").unwrap_err();
+        let e = Scene::from_toml_str("t", "[[walls]]\ncenter = [0.0, 0.0]\nsize = [0.0, 0.05]\n")
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "scene t: field walls[0].size: sizes must be positive"
+        );
+        let e = Scene::from_toml_str(
+            "t",
+            "[[walls]]\ncenter = [0.099, 0.0]\nsize = [0.004, 0.05]\n",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("walls[0].center"), "{e}");
-        let e = Scene::from_toml_str("t", "[[walls]]\ncenter = [0.025, 0.025]\nsize = [0.004, 0.05]\n").unwrap_err();
+        let e = Scene::from_toml_str(
+            "t",
+            "[[walls]]\ncenter = [0.025, 0.025]\nsize = [0.004, 0.05]\n",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("covers the slot"), "{e}");
         let e = Scene::from_toml_str("t", "slots = [[4, 0]]").unwrap_err();
         assert!(e.to_string().contains("slots[0]"), "{e}");

@@ -18,12 +18,28 @@ size = [0.05, 0.004]
 
 fn domain() -> BlockInsertion {
     let scene = Scene::from_toml_str("t", SCENE).unwrap();
-    let learn = LearnConfig { iterations: 1, population: 6, elites: 2, eval_seeds: 4, final_seeds: 8, ..LearnConfig::default() };
-    BlockInsertion::with_config(vec![scene], SimConfig::default(), TaskConfig::default(), learn).unwrap()
+    let learn = LearnConfig {
+        iterations: 1,
+        population: 6,
+        elites: 2,
+        eval_seeds: 4,
+        final_seeds: 8,
+        ..LearnConfig::default()
+    };
+    BlockInsertion::with_config(
+        vec![scene],
+        SimConfig::default(),
+        TaskConfig::default(),
+        learn,
+    )
+    .unwrap()
 }
 
 fn rate(d: &BlockInsertion, skill: &Skill, task: &Task, n: u64) -> f64 {
-    (0..n).filter(|&k| d.execute(skill, task, derive_seed(99, &[k]))).count() as f64 / n as f64
+    (0..n)
+        .filter(|&k| d.execute(skill, task, derive_seed(99, &[k])))
+        .count() as f64
+        / n as f64
 }
 
 #[test]
@@ -33,8 +49,18 @@ fn rollout_is_bit_identical_for_the_same_seed() {
     let skill = demonstration(&d.scenes()[0], (1, 0), &d.learn, "demo");
     let a = d.rollout(&skill, &task, 42, true);
     let b = d.rollout(&skill, &task, 42, true);
-    assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap());
-    let bits = |r: &Rollout| r.trajectory.as_ref().unwrap().iter().flat_map(|p| p.map(f64::to_bits)).collect::<Vec<_>>();
+    assert_eq!(
+        serde_json::to_string(&a).unwrap(),
+        serde_json::to_string(&b).unwrap()
+    );
+    let bits = |r: &Rollout| {
+        r.trajectory
+            .as_ref()
+            .unwrap()
+            .iter()
+            .flat_map(|p| p.map(f64::to_bits))
+            .collect::<Vec<_>>()
+    };
     assert_eq!(bits(&a), bits(&b));
     assert_eq!(a.depth.to_bits(), b.depth.to_bits());
     let c = d.rollout(&skill, &task, 43, true);
@@ -45,14 +71,23 @@ fn rollout_is_bit_identical_for_the_same_seed() {
 fn learned_skill_beats_the_naive_one_and_is_thread_count_independent() {
     let d = domain();
     let task = BlockInsertion::task(&d.scenes()[0], 1, 0);
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     let learned = one.install(|| d.learn_skill(&task, 5));
     assert_eq!(learned, two.install(|| d.learn_skill(&task, 5)));
     assert_eq!(learned.id, "skill-t-c1-0");
     let own = rate(&d, &learned, &task, 20);
     let naive = rate(&d, &naive_skill(), &task, 20);
-    assert!(own >= 0.8 && naive <= 0.3 && own > naive, "learned {own}, naive {naive}");
+    assert!(
+        own >= 0.8 && naive <= 0.3 && own > naive,
+        "learned {own}, naive {naive}"
+    );
 }
 
 #[test]
@@ -61,8 +96,11 @@ fn transfer_follows_the_wall_geometry() {
     let s = &d.scenes()[0];
     let corner = demonstration(s, (1, 0), &d.learn, "corner");
     let wall = demonstration(s, (0, 0), &d.learn, "wall");
-    let (t_corner, t_wall, t_open) =
-        (BlockInsertion::task(s, 1, 0), BlockInsertion::task(s, 0, 0), BlockInsertion::task(s, 2, 2));
+    let (t_corner, t_wall, t_open) = (
+        BlockInsertion::task(s, 1, 0),
+        BlockInsertion::task(s, 0, 0),
+        BlockInsertion::task(s, 2, 2),
+    );
     assert_eq!(d.task_family(&t_corner), "mx23-pz23");
     assert_eq!(d.task_family(&t_wall), "px23");
     assert_eq!(d.task_family(&t_open), "open");
@@ -86,8 +124,12 @@ fn domain_tasks_features_and_serde() {
     let json = serde_json::to_string(&t).unwrap();
     assert_eq!(serde_json::from_str::<Task>(&json).unwrap(), t);
     let s = naive_skill();
-    assert_eq!(serde_json::from_str::<Skill>(&serde_json::to_string(&s).unwrap()).unwrap(), s);
-    let distinct: std::collections::BTreeSet<String> = (0..200).map(|k| d.sample_task(k).id).collect();
+    assert_eq!(
+        serde_json::from_str::<Skill>(&serde_json::to_string(&s).unwrap()).unwrap(),
+        s
+    );
+    let distinct: std::collections::BTreeSet<String> =
+        (0..200).map(|k| d.sample_task(k).id).collect();
     assert_eq!(distinct.len(), 16);
 }
 
