@@ -1,29 +1,13 @@
 //! End-to-end tests of `adl gen-data` on the block-insertion simulator: a run killed part-way
 //! and rerun gives the same files as an uninterrupted run; bad flags are one-line errors.
 //!
-//! Like `e2e_plan.rs`, each test runs the binary through `$CARGO run -p adl-cli`.
+//! The binary runs through `adl_e2e::adl` (see `tests/lib.rs`).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Output, Stdio};
+
+use adl_e2e::{adl, adl_command};
 use std::time::{Duration, Instant};
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn adl_command(args: &[&str]) -> Command {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
-    let mut command = Command::new(cargo);
-    command
-        .args(["run", "--quiet", "-p", "adl-cli", "--bin", "adl", "--"])
-        .args(args)
-        .current_dir(workspace());
-    command
-}
-
-fn adl(args: &[&str]) -> Output {
-    adl_command(args).output().expect("cannot run cargo")
-}
 
 /// The files that make up a data set's identity: everything but the manifest's `run` timings.
 fn identity(dir: &Path) -> Vec<Vec<u8>> {

@@ -1,27 +1,11 @@
 //! End-to-end tests of `adl plan`: the example problem plans, `--json` parses, bad files exit
 //! non-zero with a one-line error naming the field.
 //!
-//! A test in this package cannot use `env!("CARGO_BIN_EXE_adl")` (the binary belongs to the
-//! `adl-cli` package), so each test spawns `$CARGO run --quiet -p adl-cli --bin adl -- ...` in
-//! the workspace root, with the cargo that runs the tests (`CARGO`); after the first call the
-//! binary is up to date and cargo only checks freshness.
+//! The binary runs through `adl_e2e::adl` (see `tests/lib.rs`).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn adl(args: &[&str]) -> Output {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
-    Command::new(cargo)
-        .args(["run", "--quiet", "-p", "adl-cli", "--bin", "adl", "--"])
-        .args(args)
-        .current_dir(workspace())
-        .output()
-        .expect("cannot run cargo")
-}
+use adl_e2e::{adl, workspace};
 
 fn example() -> String {
     workspace()

@@ -2,24 +2,9 @@
 //! prints one JSON object with the documented keys and writes the PNGs and report atomically;
 //! a bad scene directory is a one-line error.
 //!
-//! Like `e2e_plan.rs`, each test runs the binary through `$CARGO run -p adl-cli`.
+//! The binary runs through `adl_e2e::adl` (see `tests/lib.rs`).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn adl(args: &[&str]) -> Output {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
-    Command::new(cargo)
-        .args(["run", "--quiet", "-p", "adl-cli", "--bin", "adl", "--"])
-        .args(args)
-        .current_dir(workspace())
-        .output()
-        .expect("cannot run cargo")
-}
+use adl_e2e::adl;
 
 #[test]
 fn sim_report_prints_json_and_writes_figures() {

@@ -1,1 +1,31 @@
-//! End-to-end tests of the `adl` binary live in `tests/e2e_*.rs`; this library is empty.
+//! Shared helpers of the end-to-end tests (`tests/e2e_*.rs`): they run the `adl` binary as a
+//! user would.
+//!
+//! A test in this package cannot use `env!("CARGO_BIN_EXE_adl")` (the binary belongs to the
+//! `adl-cli` package), so the binary is run through `$CARGO run --quiet -p adl-cli --bin adl --`
+//! in the workspace root, with the cargo that runs the tests (`CARGO`); after the first call the
+//! binary is up to date and cargo only checks freshness.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The workspace root.
+pub fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A command that runs `adl <args>` in the workspace root (not started).
+pub fn adl_command(args: &[&str]) -> Command {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    let mut command = Command::new(cargo);
+    command
+        .args(["run", "--quiet", "-p", "adl-cli", "--bin", "adl", "--"])
+        .args(args)
+        .current_dir(workspace());
+    command
+}
+
+/// Run `adl <args>` to completion and capture its output.
+pub fn adl(args: &[&str]) -> Output {
+    adl_command(args).output().expect("cannot run cargo")
+}
