@@ -26,7 +26,9 @@ use crate::dataset::{self, FORMAT_VERSION, Manifest, PairRecord, RunInfo, Summar
 use crate::fsutil;
 use crate::progress::Progress;
 
-/// Default number of test tasks m (see the README for why).
+/// Default number of test tasks m. The block-insertion distribution has 64 tasks (4 scenes x 16
+/// cells): m = n = 64 draws each about once as a test and as a training task, enough for a
+/// validation split by skill to leave every task family in training (README, "Data generation").
 pub const DEFAULT_M: usize = 64;
 /// Default number of training tasks n (learned skills).
 pub const DEFAULT_N: usize = 64;
