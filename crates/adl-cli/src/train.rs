@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use adl_pipeline::train::{self, DEFAULT_DATA_DIR, DEFAULT_MODEL_DIR, TrainOverrides};
+use adl_pipeline::train::{self, DEFAULT_DATA_DIR, DEFAULT_MODEL_DIR, SplitBy, TrainOverrides};
 use anyhow::Result;
 
 /// Flags of `adl train`.
@@ -27,6 +27,10 @@ pub struct Args {
     /// Adam learning rate [default: 0.003]
     #[arg(long)]
     lr: Option<f64>,
+    /// Hold validation pairs out by `skill` (unseen skills) or by `geometry` (skills learned on
+    /// a training-task feature vector no training skill was learned on)
+    #[arg(long, default_value = "skill")]
+    split_by: SplitBy,
 }
 
 /// Flags of `adl bench-train`.
@@ -53,6 +57,7 @@ pub fn run(args: Args) -> Result<()> {
         hidden: args.hidden,
         epochs: args.epochs,
         lr: args.lr,
+        split: args.split_by,
     };
     let outcome = train::train_model(&args.data, &args.out, &overrides, true)?;
     let m = &outcome.metrics;

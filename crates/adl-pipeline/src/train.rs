@@ -56,6 +56,22 @@ pub struct TrainOverrides {
     pub epochs: Option<usize>,
     /// Adam learning rate.
     pub lr: Option<f64>,
+    /// How validation pairs are held out (default: by skill).
+    pub split: SplitBy,
+}
+
+/// How the validation split groups pairs: every pair of a group is on the same side.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SplitBy {
+    /// By skill (`train_idx`): validation pairs come from skills the model has never seen.
+    #[default]
+    Skill,
+    /// By the training task's feature vector: validation skills were learned on task geometry
+    /// that no training skill was learned on (a stricter test of generalisation; with a
+    /// discrete task distribution many skills share a feature vector, and the by-skill split
+    /// lets a lookup of an identical twin do well).
+    Geometry,
 }
 
 impl TrainOverrides {
@@ -78,9 +94,40 @@ impl TrainOverrides {
     }
 }
 
-/// The training set of a data set: one sample per pair, grouped by skill (`train_idx`),
-/// target = success rate.
-pub fn training_set(ds: &Dataset) -> TrainingSet {
+impl std::str::FromStr for SplitBy {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "skill" => Ok(SplitBy::Skill),
+            "geometry" => Ok(SplitBy::Geometry),
+            other => Err(format!(
+                "unknown split {other:?} (expected skill or geometry)"
+            )),
+        }
+    }
+}
+
+/// The training set of a data set: one sample per pair, grouped as `split` says, target =
+/// success rate.
+pub fn training_set(ds: &Dataset, split: SplitBy) -> TrainingSet {
+    // Geometry groups: index of the training feature vector in order of first appearance.
+    let mut classes: Vec<&[f64]> = Vec::new();
+    let mut groups = Vec::with_capacity(ds.pairs.len());
+    for p in &ds.pairs {
+        groups.push(match split {
+            SplitBy::Skill => p.train_idx,
+            SplitBy::Geometry => match classes
+                .iter()
+                .position(|c| *c == p.train_features.as_slice())
+            {
+                Some(k) => k,
+                None => {
+                    classes.push(&p.train_features);
+                    classes.len() - 1
+                }
+            },
+        });
+    }
     TrainingSet {
         domain: ds.manifest.domain.clone(),
         dataset_hash: ds.hash.clone(),
@@ -89,11 +136,12 @@ pub fn training_set(ds: &Dataset) -> TrainingSet {
         samples: ds
             .pairs
             .iter()
-            .map(|p| Sample {
+            .zip(groups)
+            .map(|(p, group)| Sample {
                 a: p.train_features.clone(),
                 b: p.test_features.clone(),
                 target: p.success_rate(),
-                group: p.train_idx,
+                group,
             })
             .collect(),
     }
@@ -110,6 +158,9 @@ pub struct MetricsFile {
     pub dataset_dir: String,
     /// Which labels the metrics use.
     pub label_note: String,
+    /// How the validation split held pairs out.
+    #[serde(default)]
+    pub split_by: SplitBy,
     /// Epoch whose weights were kept.
     pub best_epoch: usize,
     /// Epochs run.
@@ -216,7 +267,7 @@ pub fn train_model(
     progress: bool,
 ) -> Result<TrainOutcome> {
     let ds = Dataset::load(data_dir)?;
-    let set = training_set(&ds);
+    let set = training_set(&ds, overrides.split);
     let config = overrides.config(set.feature_names.len());
     if progress {
         eprintln!(
@@ -236,6 +287,7 @@ pub fn train_model(
         label_note: "roc_auc, accuracy (threshold 0.5) and brier use binary labels y = success_rate >= 0.5; \
                      brier_rate, log_loss and ece (10 equal-width bins) use the success rates"
             .into(),
+        split_by: overrides.split,
         best_epoch: trained.best_epoch,
         epochs_run: trained.history.len(),
         stopped_early: trained.stopped_early,
@@ -520,7 +572,7 @@ pub fn bench(
     batches: usize,
 ) -> Result<BenchReport> {
     let ds = Dataset::load(data_dir)?;
-    let set = training_set(&ds);
+    let set = training_set(&ds, overrides.split);
     let config = overrides.config(set.feature_names.len());
     let mut train_seconds = Vec::new();
     let mut epochs = Vec::new();
@@ -645,6 +697,43 @@ mod tests {
         fsutil::write_atomic(&dir.join(TASKS_FILE), b"[]\n").unwrap();
         fsutil::write_atomic(&dir.join(SKILLS_FILE), b"[]\n").unwrap();
         fsutil::write_json(&dir.join(MANIFEST_FILE), &manifest).unwrap();
+    }
+
+    #[test]
+    fn geometry_split_groups_skills_that_share_a_training_feature_vector() {
+        let tmp = tempfile::tempdir().unwrap();
+        write_dataset(tmp.path());
+        let mut ds = Dataset::load(tmp.path()).unwrap();
+        for p in ds
+            .pairs
+            .iter_mut()
+            .filter(|p| p.train_idx == 0 || p.train_idx == 5)
+        {
+            p.train_features = vec![0.0; 4];
+        }
+        let by_skill = training_set(&ds, SplitBy::Skill);
+        let by_geometry = training_set(&ds, SplitBy::Geometry);
+        for ((p, s), g) in ds
+            .pairs
+            .iter()
+            .zip(&by_skill.samples)
+            .zip(&by_geometry.samples)
+        {
+            assert_eq!(s.group, p.train_idx);
+            for (q, h) in ds.pairs.iter().zip(&by_geometry.samples) {
+                assert_eq!(g.group == h.group, p.train_features == q.train_features);
+            }
+        }
+        let distinct = |set: &TrainingSet| {
+            set.samples
+                .iter()
+                .map(|s| s.group)
+                .collect::<std::collections::BTreeSet<_>>()
+                .len()
+        };
+        assert_eq!((distinct(&by_skill), distinct(&by_geometry)), (12, 11));
+        assert_eq!("geometry".parse::<SplitBy>(), Ok(SplitBy::Geometry));
+        assert!("other".parse::<SplitBy>().is_err());
     }
 
     #[test]
