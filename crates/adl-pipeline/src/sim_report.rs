@@ -274,9 +274,24 @@ pub fn compute(
     }
 }
 
-/// Write `heatmap.png`, `rollout.png` and `report.json` into `out` (atomically).
+/// The success matrix with rows (skills) and columns (tasks) both ordered by task family, then
+/// task id, so that families show as blocks in the heatmap. `report.json` keeps sampling order.
+pub fn success_by_family(report: &SimReport) -> Vec<Vec<f64>> {
+    let mut order: Vec<usize> = (0..report.tasks.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (ta, tb) = (&report.tasks[a], &report.tasks[b]);
+        (&ta.family, &ta.id, a).cmp(&(&tb.family, &tb.id, b))
+    });
+    order
+        .iter()
+        .map(|&r| order.iter().map(|&c| report.success[r][c]).collect())
+        .collect()
+}
+
+/// Write `heatmap.png` (rows: skills, columns: tasks, both ordered by family), `rollout.png` and
+/// `report.json` into `out` (atomically).
 pub fn write_outputs(domain: &BlockInsertion, report: &SimReport, out: &Path) -> Result<()> {
-    let heat = heatmap(&report.success, 12);
+    let heat = heatmap(&success_by_family(report), 12);
     write_atomic(&out.join("heatmap.png"), &heat.to_png())?;
     let (i, j, k) = report.shown_rollout;
     if let (Some(skill), Some(row)) = (report.skills.get(i), report.tasks.get(j)) {
