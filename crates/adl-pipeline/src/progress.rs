@@ -53,22 +53,40 @@ impl Progress {
 
     /// Count `k` more finished units.
     pub fn inc(&self, k: u64) {
-        if let Some(bar) = &self.bar {
-            bar.inc(k);
-            return;
+        match &self.bar {
+            Some(bar) => bar.inc(k),
+            None if k > 0 => self.plain(|done| *done += k, None),
+            None => {}
         }
+    }
+
+    /// Set the number of finished units to `position` and show `message` beside the count
+    /// (e.g. the current losses of a training run).
+    pub fn set_position(&self, position: u64, message: &str) {
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(position);
+                bar.set_message(format!("{} {message}", self.label));
+            }
+            None => self.plain(|done| *done = position, Some(message)),
+        }
+    }
+
+    /// Plain mode: update the count, and print a line if one is due or the work is done.
+    fn plain(&self, update: impl FnOnce(&mut u64), message: Option<&str>) {
         let mut s = self.plain.lock().unwrap_or_else(|p| p.into_inner());
-        s.done += k;
+        update(&mut s.done);
         let due = s.last_print.is_none_or(|t| t.elapsed() >= PLAIN_INTERVAL);
-        if k > 0 && (due || s.done == self.len) {
+        if due || s.done == self.len {
             let elapsed = s.started.elapsed().as_secs_f64();
             let eta = if s.done > 0 {
                 elapsed / s.done as f64 * (self.len - s.done.min(self.len)) as f64
             } else {
                 f64::NAN
             };
+            let message = message.map(|m| format!(": {m}")).unwrap_or_default();
             eprintln!(
-                "{}: {}/{} ({elapsed:.0} s elapsed, ETA {eta:.0} s)",
+                "{}: {}/{}{message} ({elapsed:.0} s elapsed, ETA {eta:.0} s)",
                 self.label, s.done, self.len
             );
             s.last_print = Some(Instant::now());
@@ -83,10 +101,11 @@ impl Progress {
         }
     }
 
-    /// Finish the bar (leaves the final state on screen).
+    /// Stop the bar, leaving its last state on screen (work that ended early, such as an
+    /// early-stopped training run, is not shown as complete).
     pub fn finish(&self) {
         if let Some(bar) = &self.bar {
-            bar.finish();
+            bar.abandon();
         }
     }
 }

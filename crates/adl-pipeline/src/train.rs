@@ -14,7 +14,6 @@
 //! The directory is replaced as a whole: files are written into a temporary sibling directory
 //! that is renamed into place.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -29,6 +28,7 @@ use serde::{Deserialize, Serialize};
 use crate::dataset::Dataset;
 use crate::fsutil;
 use crate::plot::{Canvas, colors};
+use crate::progress::Progress;
 
 /// Default data set directory (`cargo xtask gen-data` output).
 pub const DEFAULT_DATA_DIR: &str = "out/gen-data";
@@ -184,52 +184,6 @@ pub struct TrainOutcome {
     pub metrics: MetricsFile,
 }
 
-/// Reports epochs on stderr: an indicatif bar on a terminal, otherwise a plain line every 10
-/// epochs and at the end.
-struct EpochProgress {
-    bar: Option<indicatif::ProgressBar>,
-}
-
-impl EpochProgress {
-    fn new(max_epochs: usize, enabled: bool) -> Self {
-        let bar = (enabled && std::io::stderr().is_terminal()).then(|| {
-            let bar = indicatif::ProgressBar::new(max_epochs as u64);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "train [{bar:30}] epoch {pos}/{len} {msg} ({elapsed})",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("=> "),
-            );
-            bar
-        });
-        Self { bar }
-    }
-
-    fn report(&self, enabled: bool, r: &EpochReport) {
-        let msg = format!(
-            "train loss {:.4}, val loss {:.4} (best {:.4} at epoch {})",
-            r.train_loss, r.val_loss, r.best_val_loss, r.best_epoch
-        );
-        match &self.bar {
-            Some(bar) => {
-                bar.set_position(r.epoch as u64);
-                bar.set_message(msg);
-            }
-            None if enabled && (r.epoch.is_multiple_of(10) || r.epoch == 1) => {
-                eprintln!("train: epoch {}/{}: {msg}", r.epoch, r.max_epochs)
-            }
-            None => {}
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(bar) = &self.bar {
-            bar.finish();
-        }
-    }
-}
-
 /// Train on `set` with `config`, evaluate against the baselines, with progress on stderr if
 /// `progress`. Nothing is written.
 pub fn train_set(
@@ -237,9 +191,19 @@ pub fn train_set(
     set: &TrainingSet,
     progress: bool,
 ) -> Result<(Trained, Comparison)> {
-    let bar = EpochProgress::new(config.max_epochs, progress);
-    let trained = adl_precond::train(config, set, &mut |r| bar.report(progress, r));
-    bar.finish();
+    let bar = progress.then(|| Progress::new("train: epoch", config.max_epochs as u64));
+    let trained = adl_precond::train(config, set, &mut |r| {
+        if let Some(bar) = &bar {
+            let message = format!(
+                "train loss {:.4}, val loss {:.4} (best {:.4} at epoch {})",
+                r.train_loss, r.val_loss, r.best_val_loss, r.best_epoch
+            );
+            bar.set_position(r.epoch as u64, &message);
+        }
+    });
+    if let Some(bar) = &bar {
+        bar.finish();
+    }
     let trained = trained.context("training failed")?;
     if progress {
         eprintln!(
