@@ -9,7 +9,9 @@ use adl_e2e::workspace;
 fn committed_model_loads_for_the_block_insertion_features_and_separates_families() {
     let root = workspace();
     let (domain, _) = adl_pipeline::domains::block_insertion(&root.join("scenes")).unwrap();
-    let model = adl_pipeline::train::load_model(&root.join("models/precond"), &domain.feature_names()).unwrap();
+    let model =
+        adl_pipeline::train::load_model(&root.join("models/precond"), &domain.feature_names())
+            .unwrap();
 
     let tasks = domain.all_tasks();
     let features: Vec<Vec<f64>> = tasks.iter().map(|t| domain.features(t)).collect();
@@ -22,14 +24,21 @@ fn committed_model_loads_for_the_block_insertion_features_and_separates_families
             if family == "open" || a.id == b.id {
                 continue; // open slots have no wall geometry to share
             }
-            if family == domain.task_family(b) { same.push(p) } else { other.push(p) }
+            if family == domain.task_family(b) {
+                same.push(p)
+            } else {
+                other.push(p)
+            }
         }
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     assert!(!same.is_empty() && !other.is_empty());
     let (same, other) = (mean(&same), mean(&other));
     eprintln!("mean predicted success: same family {same:.3}, other family {other:.3}");
-    assert!(same > 0.5 && other < 0.25 && same > other + 0.4, "same-family {same:.3}, other-family {other:.3}");
+    assert!(
+        same > 0.5 && other < 0.25 && same > other + 0.4,
+        "same-family {same:.3}, other-family {other:.3}"
+    );
 }
 
 #[test]

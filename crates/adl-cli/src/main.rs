@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
 
+mod figure;
 mod gen_data;
 mod plan;
 mod sim_report;
@@ -40,6 +41,9 @@ enum Command {
     Train(train::Args),
     /// Benchmark precondition model training time and inference throughput.
     BenchTrain(train::BenchArgs),
+    /// Reproduce the paper's figure: total cost against pre-trained skills, plans executed in
+    /// the simulator.
+    Figure(figure::Args),
 }
 
 fn main() -> ExitCode {
@@ -68,6 +72,7 @@ fn main() -> ExitCode {
         Command::Merge(args) => gen_data::merge(args),
         Command::Train(args) => train::run(args),
         Command::BenchTrain(args) => train::bench(args),
+        Command::Figure(args) => figure::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

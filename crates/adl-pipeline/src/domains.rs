@@ -34,3 +34,51 @@ pub fn block_insertion_gen_data(
     let (domain, config) = block_insertion(scenes_dir)?;
     gen_data::gen_data(&domain, config, options)
 }
+
+/// Reproduce the paper's block-insertion figure: evaluate the policies of `config` on the
+/// scenes in `scenes_dir` with the model in `model_dir`, and write `figure.svg`, `figure.png`,
+/// `figure.csv` and `report.json` into `out` (atomically). Progress goes to stderr.
+pub fn block_insertion_figure(
+    scenes_dir: &Path,
+    model_dir: &Path,
+    config: &crate::evaluation::EvaluationConfig,
+    out: &Path,
+) -> Result<crate::evaluation::EvaluationReport> {
+    use adl_domain::Domain;
+
+    use crate::evaluation;
+    let (domain, _) = block_insertion(scenes_dir)?;
+    let model = crate::train::load_model(model_dir, &domain.feature_names())?;
+    let bars: std::sync::Mutex<Vec<(String, crate::progress::Progress)>> =
+        std::sync::Mutex::new(Vec::new());
+    let on_progress = |phase: &str, done: u64, total: u64| {
+        let mut bars = bars.lock().unwrap_or_else(|p| p.into_inner());
+        if bars.last().is_none_or(|(p, _)| p != phase) {
+            bars.push((
+                phase.to_string(),
+                crate::progress::Progress::new(&format!("figure: {phase}"), total),
+            ));
+        }
+        if let Some((_, bar)) = bars.last() {
+            bar.set_position(done, "");
+        }
+    };
+    let report = evaluation::evaluate(&domain, &model, config, &on_progress)?;
+    for (_, bar) in bars.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        bar.finish();
+    }
+    crate::fsutil::write_atomic(
+        &out.join("figure.svg"),
+        evaluation::figure_svg(&report.points, config.n_tasks).as_bytes(),
+    )?;
+    crate::fsutil::write_atomic(
+        &out.join("figure.png"),
+        &evaluation::figure_png(&report.points).to_png(),
+    )?;
+    crate::fsutil::write_atomic(
+        &out.join("figure.csv"),
+        &evaluation::points_csv(&report.points)?,
+    )?;
+    crate::fsutil::write_json(&out.join("report.json"), &report)?;
+    Ok(report)
+}

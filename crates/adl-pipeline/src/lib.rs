@@ -7,6 +7,7 @@
 pub mod algorithm1;
 pub mod dataset;
 pub mod domains;
+pub mod evaluation;
 pub mod fsutil;
 pub mod gen_data;
 pub mod plot;

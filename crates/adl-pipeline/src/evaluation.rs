@@ -1,0 +1,745 @@
+//! Evaluation: plans built from the precondition model, executed in the domain's simulator.
+//!
+//! This reproduces the paper's block-insertion experiment (total cost of 20 tasks against the
+//! number of pre-trained skills). For each of `sequences` random task sequences and each
+//! pretraining level k:
+//!
+//! 1. the robot's library holds the skills learned on the first k tasks of a pretraining pool
+//!    sampled from D (levels are nested, so a higher level only adds skills);
+//! 2. the precondition model fills the planning tables: `rho_pre(i)` is the best predicted
+//!    success of a pretrained skill on task i, and `T[j][i]` the predicted success on task i of
+//!    the skill a demonstration on task j would teach;
+//! 3. every policy plans on those tables;
+//! 4. each plan is executed in the simulator: a learn runs the skill learner on the task (and
+//!    costs `demo`), a delegate costs `hum`, an act runs the chosen skill once with fresh
+//!    execution noise and costs `rob`, plus `fail` when it fails.
+//!
+//! Comparisons are paired: all policies and levels see the same sequences, a task learned by two
+//! policies yields the same skill, and acting on task i of a sequence draws the same execution
+//! noise whatever the policy, so differences between policies come from their decisions alone.
+//! Generic over [`Domain`]: a second domain is evaluated by the same code.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+
+use adl_domain::{Domain, derive_seed};
+use adl_planner::{
+    Action, CostOverrides, Costs, PRETRAINED, Plan, Policy, Problem, SolverOptions, Task, plan,
+};
+use adl_precond::Predictor;
+use anyhow::{Context, Result, ensure};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::algorithm1::TaskEntry;
+
+/// Seed streams of the evaluation.
+mod stream {
+    pub const PRETRAIN_TASK: u64 = 10;
+    pub const PRETRAIN_LEARN: u64 = 11;
+    pub const SEQUENCE_TASK: u64 = 12;
+    pub const SEQUENCE_LEARN: u64 = 13;
+    pub const EXECUTE: u64 = 14;
+}
+
+/// Settings of the evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvaluationConfig {
+    /// Numbers of pre-trained skills to compare (default 0, 2, 4, 6, 8, 10).
+    pub pretrained_levels: Vec<usize>,
+    /// Random task sequences per level (default 10).
+    pub sequences: usize,
+    /// Tasks per sequence (default 20, as in the paper).
+    pub n_tasks: usize,
+    /// Costs (default the paper's: rob 10, hum 100, fail 100, demo 200).
+    pub costs: Costs,
+    /// Policies to compare, by name (default adl, ad, cba:0.5, cba:0.2, alm).
+    pub policies: Vec<String>,
+    /// Base seed.
+    pub seed: u64,
+}
+
+impl Default for EvaluationConfig {
+    fn default() -> Self {
+        Self {
+            pretrained_levels: vec![0, 2, 4, 6, 8, 10],
+            sequences: 10,
+            n_tasks: 20,
+            costs: Costs {
+                rob: 10.0,
+                hum: 100.0,
+                fail: 100.0,
+                demo: 200.0,
+            },
+            policies: ["adl", "ad", "cba:0.5", "cba:0.2", "alm"]
+                .map(String::from)
+                .to_vec(),
+            seed: 1,
+        }
+    }
+}
+
+/// The outcome of executing one plan.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Execution {
+    /// Sequence index.
+    pub sequence: usize,
+    /// Number of pre-trained skills.
+    pub pretrained: usize,
+    /// Policy name.
+    pub policy: String,
+    /// The plan's expected cost under the model's tables.
+    pub expected_cost: f64,
+    /// The cost realised in the simulator.
+    pub realised_cost: f64,
+    /// Demonstrations asked for.
+    pub demos: usize,
+    /// Tasks delegated.
+    pub delegations: usize,
+    /// Tasks the robot attempted.
+    pub attempts: usize,
+    /// Attempts that failed (each cost a human fix).
+    pub failures: usize,
+}
+
+/// Mean figures of one policy at one pretraining level, over the sequences.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    /// Number of pre-trained skills.
+    pub pretrained: usize,
+    /// Policy name.
+    pub policy: String,
+    /// Number of sequences averaged.
+    pub sequences: usize,
+    /// Mean realised total cost.
+    pub mean_cost: f64,
+    /// Standard error of the mean realised cost.
+    pub sem_cost: f64,
+    /// Mean expected total cost (model tables).
+    pub mean_expected_cost: f64,
+    /// Mean demonstrations per sequence.
+    pub mean_demos: f64,
+    /// Mean delegations per sequence.
+    pub mean_delegations: f64,
+    /// Mean failed attempts per sequence.
+    pub mean_failures: f64,
+}
+
+/// Everything the evaluation produced.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvaluationReport {
+    /// The settings.
+    pub config: EvaluationConfig,
+    /// Mean figures, by level then policy (the figure's data).
+    pub points: Vec<Point>,
+    /// Every executed plan.
+    pub executions: Vec<Execution>,
+}
+
+/// A sequence with its pretraining pool.
+struct Sequence<D: Domain> {
+    pool: Vec<TaskEntry<D::Task>>,
+    pool_skills: Vec<D::Skill>,
+    tasks: Vec<TaskEntry<D::Task>>,
+}
+
+/// Problem task ids: unique per position (a sequence may draw the same task twice).
+fn position_id(i: usize, task_id: &str) -> String {
+    format!("{:02}:{task_id}", i + 1)
+}
+
+/// The planning problem of `sequence` with its first `k` pool skills pretrained, tables from the
+/// model. Also returns, per task, the index of the pretrained skill attaining `rho_pre`.
+fn problem_for<D: Domain>(
+    seq: &Sequence<D>,
+    k: usize,
+    model: &Predictor,
+    costs: &Costs,
+) -> Result<(Problem, Vec<Option<usize>>)> {
+    let n = seq.tasks.len();
+    let pool: Vec<Vec<f64>> = seq.pool[..k].iter().map(|t| t.features.clone()).collect();
+    let tasks: Vec<Vec<f64>> = seq.tasks.iter().map(|t| t.features.clone()).collect();
+    let pre = if k == 0 {
+        vec![Vec::new(); 0]
+    } else {
+        model.transfer_matrix(&pool, &tasks)?
+    };
+    let transfer = model.transfer_matrix(&tasks, &tasks)?;
+    let mut best_pre = vec![None; n];
+    let mut problem_tasks = Vec::with_capacity(n);
+    for (i, t) in seq.tasks.iter().enumerate() {
+        let (mut rho, mut arg) = (0.0, None);
+        for (p, row) in pre.iter().enumerate() {
+            if row[i] > rho {
+                (rho, arg) = (row[i], Some(p));
+            }
+        }
+        best_pre[i] = arg;
+        problem_tasks.push(Task {
+            id: position_id(i, &t.id),
+            rho_pre: rho,
+            costs: CostOverrides::default(),
+        });
+    }
+    let transfer = transfer
+        .into_iter()
+        .enumerate()
+        .map(|(j, row)| {
+            row.into_iter()
+                .enumerate()
+                .map(|(i, p)| if j < i { p } else { 0.0 })
+                .collect()
+        })
+        .collect();
+    Ok((
+        Problem {
+            costs: costs.clone(),
+            tasks: problem_tasks,
+            transfer,
+        },
+        best_pre,
+    ))
+}
+
+/// Run the evaluation of `policies` for `domain` with `model` filling the tables.
+///
+/// `on_progress(done, total)` is called after each phase step (learning, executing).
+pub fn evaluate<D: Domain>(
+    domain: &D,
+    model: &Predictor,
+    config: &EvaluationConfig,
+    on_progress: &(dyn Fn(&str, u64, u64) + Sync),
+) -> Result<EvaluationReport> {
+    ensure!(config.sequences > 0, "--sequences must be at least 1");
+    ensure!(config.n_tasks > 0, "--tasks must be at least 1");
+    ensure!(
+        !config.pretrained_levels.is_empty(),
+        "--pretrained needs at least one level"
+    );
+    let policies: Vec<Policy> = config
+        .policies
+        .iter()
+        .map(|p| p.parse::<Policy>().map_err(|e| anyhow::anyhow!("{e}")))
+        .collect::<Result<_>>()?;
+    let max_k = *config.pretrained_levels.iter().max().unwrap_or(&0);
+    let seed = config.seed;
+
+    // Sample the sequences and pretraining pools; learn the pool skills (in parallel).
+    let mut sequences: Vec<Sequence<D>> = (0..config.sequences)
+        .map(|s| {
+            let sample = |stream: u64, i: usize| {
+                domain.sample_task(derive_seed(seed, &[stream, s as u64, i as u64]))
+            };
+            Sequence {
+                pool: (0..max_k)
+                    .map(|p| TaskEntry::new(domain, sample(stream::PRETRAIN_TASK, p)))
+                    .collect(),
+                pool_skills: Vec::new(),
+                tasks: (0..config.n_tasks)
+                    .map(|i| TaskEntry::new(domain, sample(stream::SEQUENCE_TASK, i)))
+                    .collect(),
+            }
+        })
+        .collect();
+    let pool_jobs: Vec<(usize, usize)> = (0..config.sequences)
+        .flat_map(|s| (0..max_k).map(move |p| (s, p)))
+        .collect();
+    let total = pool_jobs.len() as u64;
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let pool_skills: Vec<D::Skill> = pool_jobs
+        .par_iter()
+        .map(|&(s, p)| {
+            let skill = domain.learn_skill(
+                &sequences[s].pool[p].task,
+                derive_seed(seed, &[stream::PRETRAIN_LEARN, s as u64, p as u64]),
+            );
+            on_progress(
+                "learn pretrained skills",
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                total,
+            );
+            skill
+        })
+        .collect();
+    for ((s, _), skill) in pool_jobs.iter().zip(pool_skills) {
+        sequences[*s].pool_skills.push(skill);
+    }
+
+    // Plan every (sequence, level, policy).
+    let mut plans: Vec<(usize, usize, Plan, Vec<Option<usize>>)> = Vec::new();
+    for (s, seq) in sequences.iter().enumerate() {
+        for &k in &config.pretrained_levels {
+            let (problem, best_pre) = problem_for(seq, k, model, &config.costs)?;
+            for policy in &policies {
+                let p = plan(&problem, policy, &SolverOptions::default()).with_context(|| {
+                    format!("planning sequence {s} with {k} pretrained skills, policy {policy}")
+                })?;
+                plans.push((s, k, p, best_pre.clone()));
+            }
+        }
+    }
+
+    // Learn every sequence task that some plan asks a demonstration for (once each).
+    let needed: BTreeSet<(usize, usize)> = plans
+        .iter()
+        .flat_map(|(s, _, p, _)| {
+            p.decisions
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| d.action == Action::Learn)
+                .map(move |(i, _)| (*s, i))
+        })
+        .collect();
+    let needed: Vec<(usize, usize)> = needed.into_iter().collect();
+    let total = needed.len() as u64;
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let learned: HashMap<(usize, usize), D::Skill> = needed
+        .par_iter()
+        .map(|&(s, i)| {
+            let skill = domain.learn_skill(
+                &sequences[s].tasks[i].task,
+                derive_seed(seed, &[stream::SEQUENCE_LEARN, s as u64, i as u64]),
+            );
+            on_progress(
+                "learn demonstrated skills",
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                total,
+            );
+            ((s, i), skill)
+        })
+        .collect();
+
+    // Execute every plan.
+    let executions: Vec<Execution> = plans
+        .par_iter()
+        .map(|(s, k, p, best_pre)| {
+            execute_plan(
+                domain,
+                &sequences[*s],
+                *s,
+                *k,
+                p,
+                best_pre,
+                &learned,
+                &config.costs,
+                seed,
+            )
+        })
+        .collect::<Result<_>>()?;
+    Ok(EvaluationReport {
+        config: config.clone(),
+        points: summarize(&executions),
+        executions,
+    })
+}
+
+/// Execute one plan in the domain (see the module docs for the cost of each action).
+#[allow(clippy::too_many_arguments)]
+fn execute_plan<D: Domain>(
+    domain: &D,
+    seq: &Sequence<D>,
+    s: usize,
+    k: usize,
+    p: &Plan,
+    best_pre: &[Option<usize>],
+    learned: &HashMap<(usize, usize), D::Skill>,
+    costs: &Costs,
+    seed: u64,
+) -> Result<Execution> {
+    let index_of: HashMap<String, usize> = seq
+        .tasks
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (position_id(i, &t.id), i))
+        .collect();
+    let mut e = Execution {
+        sequence: s,
+        pretrained: k,
+        policy: p.policy.clone(),
+        expected_cost: p.expected_cost,
+        realised_cost: 0.0,
+        demos: 0,
+        delegations: 0,
+        attempts: 0,
+        failures: 0,
+    };
+    for (i, d) in p.decisions.iter().enumerate() {
+        match d.action {
+            Action::Learn => {
+                e.demos += 1;
+                e.realised_cost += costs.demo;
+            }
+            Action::Delegate => {
+                e.delegations += 1;
+                e.realised_cost += costs.hum;
+            }
+            Action::Act => {
+                e.attempts += 1;
+                e.realised_cost += costs.rob;
+                let skill = match d.skill.as_deref() {
+                    Some(PRETRAINED) => best_pre[i].map(|b| &seq.pool_skills[b]),
+                    Some(id) => {
+                        let j = *index_of
+                            .get(id)
+                            .with_context(|| format!("plan names unknown skill {id}"))?;
+                        Some(
+                            learned
+                                .get(&(s, j))
+                                .with_context(|| format!("skill of task {id} was not learned"))?,
+                        )
+                    }
+                    None => None,
+                };
+                // Acting with an empty library (no pretrained skill, nothing learned) fails.
+                let success = skill.is_some_and(|skill| {
+                    domain.execute(
+                        skill,
+                        &seq.tasks[i].task,
+                        derive_seed(seed, &[stream::EXECUTE, s as u64, i as u64]),
+                    )
+                });
+                if !success {
+                    e.failures += 1;
+                    e.realised_cost += costs.fail;
+                }
+            }
+        }
+    }
+    Ok(e)
+}
+
+fn summarize(executions: &[Execution]) -> Vec<Point> {
+    let mut groups: BTreeMap<(usize, usize), Vec<&Execution>> = BTreeMap::new();
+    let mut policy_order: Vec<&str> = Vec::new();
+    for e in executions {
+        if !policy_order.contains(&e.policy.as_str()) {
+            policy_order.push(&e.policy);
+        }
+        let p = policy_order
+            .iter()
+            .position(|q| *q == e.policy)
+            .unwrap_or(0);
+        groups.entry((e.pretrained, p)).or_default().push(e);
+    }
+    groups
+        .into_iter()
+        .map(|((pretrained, _), es)| {
+            let n = es.len() as f64;
+            let mean = |f: &dyn Fn(&Execution) -> f64| es.iter().map(|e| f(e)).sum::<f64>() / n;
+            let mean_cost = mean(&|e| e.realised_cost);
+            let var = if es.len() > 1 {
+                es.iter()
+                    .map(|e| (e.realised_cost - mean_cost).powi(2))
+                    .sum::<f64>()
+                    / (n - 1.0)
+            } else {
+                0.0
+            };
+            Point {
+                pretrained,
+                policy: es[0].policy.clone(),
+                sequences: es.len(),
+                mean_cost,
+                sem_cost: (var / n).sqrt(),
+                mean_expected_cost: mean(&|e| e.expected_cost),
+                mean_demos: mean(&|e| e.demos as f64),
+                mean_delegations: mean(&|e| e.delegations as f64),
+                mean_failures: mean(&|e| e.failures as f64),
+            }
+        })
+        .collect()
+}
+
+/// The figure's data as CSV with a header row.
+pub fn points_csv(points: &[Point]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for p in points {
+        w.serialize(p)?;
+    }
+    w.into_inner().context("cannot render CSV")
+}
+
+/// The figure as SVG (opens in any browser): mean realised total cost against the number of
+/// pre-trained skills, one line per policy, error bars of one standard error.
+pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
+    use std::fmt::Write;
+    let (w, h, left, right, top, bottom) = (720.0, 440.0, 70.0, 150.0, 30.0, 50.0);
+    let xs: BTreeSet<usize> = points.iter().map(|p| p.pretrained).collect();
+    let (x_min, x_max) = (
+        *xs.first().unwrap_or(&0) as f64,
+        (*xs.last().unwrap_or(&1) as f64).max(1.0),
+    );
+    let y_max = points
+        .iter()
+        .map(|p| p.mean_cost + p.sem_cost)
+        .fold(1.0_f64, f64::max);
+    let step = nice_step(y_max / 5.0);
+    let y_top = (y_max / step).ceil() * step;
+    let px = |x: f64| left + (x - x_min) / (x_max - x_min).max(1e-9) * (w - left - right);
+    let py = |y: f64| h - bottom - y / y_top * (h - top - bottom);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let mut y = 0.0;
+    while y <= y_top + 1e-9 {
+        let _ = writeln!(
+            s,
+            r##"<line x1="{left}" y1="{0:.1}" x2="{1}" y2="{0:.1}" stroke="#ddd"/><text x="{2}" y="{3:.1}" text-anchor="end">{y}</text>"##,
+            py(y),
+            w - right,
+            left - 6.0,
+            py(y) + 4.0
+        );
+        y += step;
+    }
+    for &x in &xs {
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{}" text-anchor="middle">{x}</text>"#,
+            px(x as f64),
+            h - bottom + 18.0
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<line x1="{left}" y1="{0}" x2="{1}" y2="{0}" stroke="black"/><line x1="{left}" y1="{top}" x2="{left}" y2="{0}" stroke="black"/>"#,
+        h - bottom,
+        w - right
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="{}" text-anchor="middle">number of pre-trained skills</text>"#,
+        (left + w - right) / 2.0,
+        h - 12.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="16" y="{:.1}" text-anchor="middle" transform="rotate(-90 16 {:.1})">total cost of {n_tasks} tasks (mean ± s.e.)</text>"#,
+        (top + h - bottom) / 2.0,
+        (top + h - bottom) / 2.0
+    );
+    let mut policies: Vec<&str> = Vec::new();
+    for p in points {
+        if !policies.contains(&p.policy.as_str()) {
+            policies.push(&p.policy);
+        }
+    }
+    for (k, policy) in policies.iter().enumerate() {
+        let [r, g, b] = crate::plot::colors::SERIES[k % 10];
+        let color = format!("rgb({r},{g},{b})");
+        let series: Vec<&Point> = points.iter().filter(|p| p.policy == *policy).collect();
+        let path: Vec<String> = series
+            .iter()
+            .map(|p| format!("{:.1},{:.1}", px(p.pretrained as f64), py(p.mean_cost)))
+            .collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="2"/>"#,
+            path.join(" ")
+        );
+        for p in &series {
+            let (x, y0, y1) = (
+                px(p.pretrained as f64),
+                py(p.mean_cost - p.sem_cost),
+                py(p.mean_cost + p.sem_cost),
+            );
+            let _ = writeln!(
+                s,
+                r#"<line x1="{x:.1}" y1="{y0:.1}" x2="{x:.1}" y2="{y1:.1}" stroke="{color}"/><circle cx="{x:.1}" cy="{:.1}" r="3.5" fill="{color}"/>"#,
+                py(p.mean_cost)
+            );
+        }
+        let ly = top + 10.0 + 20.0 * k as f64;
+        let _ = writeln!(
+            s,
+            r#"<line x1="{0}" y1="{ly}" x2="{1}" y2="{ly}" stroke="{color}" stroke-width="3"/><text x="{2}" y="{3}">{policy}</text>"#,
+            w - right + 15.0,
+            w - right + 40.0,
+            w - right + 46.0,
+            ly + 4.0
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The figure as a PNG raster without text (same layout and colours as [`figure_svg`]; the
+/// legend's colours follow the order of `figure.csv`).
+pub fn figure_png(points: &[Point]) -> crate::plot::Canvas {
+    use crate::plot::{Canvas, colors};
+    let (w, h, left, right, top, bottom) = (720i64, 440i64, 60i64, 120i64, 20i64, 40i64);
+    let mut c = Canvas::new(w as usize, h as usize, colors::WHITE);
+    let xs: BTreeSet<usize> = points.iter().map(|p| p.pretrained).collect();
+    let (x_min, x_max) = (
+        *xs.first().unwrap_or(&0) as f64,
+        (*xs.last().unwrap_or(&1) as f64).max(1.0),
+    );
+    let y_max = points
+        .iter()
+        .map(|p| p.mean_cost + p.sem_cost)
+        .fold(1.0_f64, f64::max);
+    let step = nice_step(y_max / 5.0);
+    let y_top = (y_max / step).ceil() * step;
+    let px = |x: f64| {
+        left + ((x - x_min) / (x_max - x_min).max(1e-9) * (w - left - right) as f64).round() as i64
+    };
+    let py = |y: f64| h - bottom - (y / y_top * (h - top - bottom) as f64).round() as i64;
+    let mut y = 0.0;
+    while y <= y_top + 1e-9 {
+        c.line(left, py(y), w - right, py(y), colors::GREY);
+        y += step;
+    }
+    c.line(left, h - bottom, w - right, h - bottom, colors::BLACK);
+    c.line(left, top, left, h - bottom, colors::BLACK);
+    for &x in &xs {
+        c.line(
+            px(x as f64),
+            h - bottom,
+            px(x as f64),
+            h - bottom + 5,
+            colors::BLACK,
+        );
+    }
+    let mut policies: Vec<&str> = Vec::new();
+    for p in points {
+        if !policies.contains(&p.policy.as_str()) {
+            policies.push(&p.policy);
+        }
+    }
+    for (k, policy) in policies.iter().enumerate() {
+        let color = colors::SERIES[k % 10];
+        let series: Vec<&Point> = points.iter().filter(|p| p.policy == *policy).collect();
+        for pair in series.windows(2) {
+            let (a, b) = (pair[0], pair[1]);
+            c.thick_line(
+                px(a.pretrained as f64),
+                py(a.mean_cost),
+                px(b.pretrained as f64),
+                py(b.mean_cost),
+                3,
+                color,
+            );
+        }
+        for p in &series {
+            let x = px(p.pretrained as f64);
+            c.line(
+                x,
+                py(p.mean_cost - p.sem_cost),
+                x,
+                py(p.mean_cost + p.sem_cost),
+                color,
+            );
+            c.disc(x, py(p.mean_cost), 4, color);
+        }
+        let ly = top + 10 + 20 * k as i64;
+        c.fill_rect(w - right + 15, ly - 2, w - right + 45, ly + 2, color);
+    }
+    c
+}
+
+/// A round axis step (1, 2 or 5 times a power of ten) close to `raw`.
+fn nice_step(raw: f64) -> f64 {
+    let raw = raw.max(1e-9);
+    let magnitude = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * magnitude)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * magnitude)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algorithm1::toy::Toy;
+
+    /// A model trained on the toy domain's own transfer data (features: grid coordinates).
+    fn toy_model() -> Predictor {
+        use adl_precond::{PrecondConfig, Sample, TrainingSet};
+        let tasks: Vec<[u8; 2]> = (0..4).flat_map(|x| (0..4).map(move |y| [x, y])).collect();
+        let mut samples = Vec::new();
+        for (g, a) in tasks.iter().enumerate() {
+            for b in &tasks {
+                let hits = (0..20)
+                    .filter(|&t| Toy.execute(a, b, derive_seed(3, &[g as u64, t])))
+                    .count();
+                samples.push(Sample {
+                    a: Toy.features(a),
+                    b: Toy.features(b),
+                    target: hits as f64 / 20.0,
+                    group: g,
+                });
+            }
+        }
+        let set = TrainingSet {
+            domain: "toy".into(),
+            dataset_hash: "test".into(),
+            feature_names: Toy.feature_names(),
+            feature_ranges: Toy.feature_ranges(),
+            samples,
+        };
+        let config = PrecondConfig {
+            max_epochs: 60,
+            ..PrecondConfig::new(2)
+        };
+        adl_precond::train(&config, &set, &mut |_| {})
+            .unwrap()
+            .predictor
+    }
+
+    #[test]
+    fn evaluation_executes_plans_and_accounts_costs() {
+        let model = toy_model();
+        let config = EvaluationConfig {
+            pretrained_levels: vec![0, 3],
+            sequences: 3,
+            n_tasks: 6,
+            policies: ["adl", "ad", "delegate", "cba:0.5"]
+                .map(String::from)
+                .to_vec(),
+            ..EvaluationConfig::default()
+        };
+        let report = evaluate(&Toy, &model, &config, &|_, _, _| {}).unwrap();
+        assert_eq!(report.executions.len(), 3 * 2 * 4);
+        assert_eq!(report.points.len(), 2 * 4);
+        let c = &config.costs;
+        for e in &report.executions {
+            assert_eq!(e.demos + e.delegations + e.attempts, 6);
+            let cost = e.demos as f64 * c.demo
+                + e.delegations as f64 * c.hum
+                + e.attempts as f64 * c.rob
+                + e.failures as f64 * c.fail;
+            assert!((cost - e.realised_cost).abs() < 1e-9, "{e:?}");
+            match e.policy.as_str() {
+                "delegate" => assert_eq!(e.delegations, 6),
+                "ad" => assert_eq!(e.demos, 0),
+                _ => {}
+            }
+            if e.pretrained == 0 && e.policy == "ad" {
+                // An empty library: acting costs rob + fail > hum, so AD delegates everything.
+                assert_eq!(e.delegations, 6);
+            }
+        }
+        // Same seed, same report (thread count aside, everything is seeded).
+        assert_eq!(
+            report,
+            evaluate(&Toy, &model, &config, &|_, _, _| {}).unwrap()
+        );
+        assert_eq!(figure_png(&report.points).width(), 720);
+        let svg = figure_svg(&report.points, 6);
+        assert!(
+            svg.starts_with("<svg") && svg.contains("adl") && svg.trim_end().ends_with("</svg>")
+        );
+        let csv = String::from_utf8(points_csv(&report.points).unwrap()).unwrap();
+        assert!(csv.starts_with("pretrained,policy,sequences,mean_cost"));
+    }
+
+    #[test]
+    fn nice_steps_are_round() {
+        assert_eq!(nice_step(0.7), 1.0);
+        assert_eq!(nice_step(130.0), 200.0);
+        assert_eq!(nice_step(400.0), 500.0);
+    }
+}
