@@ -16,6 +16,7 @@ cargo xtask <command> [args]
 
 Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --help` for flags):
   figure        reproduce the paper's block-insertion figure with the committed model
+                (plans from the model, executed in the simulator; writes out/figure/)
   plan          plan a task sequence from a problem file (see scenes/example-problem.json)
   gen-data      Algorithm 1: labelled (train task, test task) pairs from the simulator
   merge         join the shards of a sharded gen-data run
