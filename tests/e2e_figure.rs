@@ -9,7 +9,18 @@ use adl_e2e::adl;
 fn small_figure_writes_files_and_adl_is_never_worse_in_expectation() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("fig");
-    let o = adl(&["figure", "--pretrained", "0,3", "--sequences", "2", "--tasks", "6", "--json", "--out", out.to_str().unwrap()]);
+    let o = adl(&[
+        "figure",
+        "--pretrained",
+        "0,3",
+        "--sequences",
+        "2",
+        "--tasks",
+        "6",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let points: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
     let points = points.as_array().unwrap();
@@ -20,10 +31,16 @@ fn small_figure_writes_files_and_adl_is_never_worse_in_expectation() {
     // The MIP minimises expected cost on the model's tables, so ADL's mean expected cost is
     // never above any baseline's at the same level (realised costs include execution noise).
     for level in [0, 3] {
-        let at: Vec<&serde_json::Value> = points.iter().filter(|p| p["pretrained"] == level).collect();
-        let adl = at.iter().find(|p| p["policy"] == "adl").unwrap()["mean_expected_cost"].as_f64().unwrap();
+        let at: Vec<&serde_json::Value> =
+            points.iter().filter(|p| p["pretrained"] == level).collect();
+        let adl = at.iter().find(|p| p["policy"] == "adl").unwrap()["mean_expected_cost"]
+            .as_f64()
+            .unwrap();
         for p in &at {
-            assert!(adl <= p["mean_expected_cost"].as_f64().unwrap() + 1e-6, "level {level}: {p}");
+            assert!(
+                adl <= p["mean_expected_cost"].as_f64().unwrap() + 1e-6,
+                "level {level}: {p}"
+            );
         }
     }
 }
@@ -39,12 +56,24 @@ fn bad_figure_flags_are_one_line_errors() {
         (vec!["--model", "/nonexistent/model"], "/nonexistent/model"),
         (vec!["--sequences", "0"], "--sequences"),
     ] {
-        let mut args = vec!["figure", "--out", out.as_str(), "--pretrained", "0", "--tasks", "2"];
+        let mut args = vec![
+            "figure",
+            "--out",
+            out.as_str(),
+            "--pretrained",
+            "0",
+            "--tasks",
+            "2",
+        ];
         args.extend(flags.iter().copied());
         let o = adl(&args);
         assert!(!o.status.success(), "{flags:?} should fail");
         let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(err.trim().lines().count(), 1, "{flags:?}: not one line: {err}");
+        assert_eq!(
+            err.trim().lines().count(),
+            1,
+            "{flags:?}: not one line: {err}"
+        );
         assert!(err.contains(needle), "{flags:?}: {err}");
     }
 }

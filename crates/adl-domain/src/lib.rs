@@ -57,7 +57,7 @@ pub trait Domain: Sync {
 /// (SplitMix64 finaliser applied along the path). Stable across platforms and releases:
 /// data sets depend on it.
 pub fn derive_seed(base: u64, path: &[u64]) -> u64 {
-    let mut state = splitmix64(base ^ 0x5EED_0F_AD1_u64);
+    let mut state = splitmix64(base ^ 0x5_EED0_FAD1_u64);
     for &p in path {
         state = splitmix64(state ^ splitmix64(p.wrapping_add(0x9E37_79B9_7F4A_7C15)));
     }

@@ -159,7 +159,7 @@ fn problem_for<D: Domain>(
     let pool: Vec<Vec<f64>> = seq.pool[..k].iter().map(|t| t.features.clone()).collect();
     let tasks: Vec<Vec<f64>> = seq.tasks.iter().map(|t| t.features.clone()).collect();
     let pre = if k == 0 {
-        vec![Vec::new(); 0]
+        Vec::new()
     } else {
         model.transfer_matrix(&pool, &tasks)?
     };
@@ -192,7 +192,7 @@ fn problem_for<D: Domain>(
         .collect();
     Ok((
         Problem {
-            costs: costs.clone(),
+            costs: *costs,
             tasks: problem_tasks,
             transfer,
         },

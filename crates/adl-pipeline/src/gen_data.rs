@@ -249,7 +249,7 @@ pub fn gen_data<D: Domain>(
         )?;
 
         let manifest = if finished_iterations(out, params.n)?.len() == params.n {
-            Some(assemble(out, &[out.clone()])?)
+            Some(assemble(out, std::slice::from_ref(out))?)
         } else {
             None
         };

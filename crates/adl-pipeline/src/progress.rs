@@ -84,7 +84,10 @@ impl Progress {
             } else {
                 f64::NAN
             };
-            let message = message.filter(|m| !m.is_empty()).map(|m| format!(": {m}")).unwrap_or_default();
+            let message = message
+                .filter(|m| !m.is_empty())
+                .map(|m| format!(": {m}"))
+                .unwrap_or_default();
             eprintln!(
                 "{}: {}/{}{message} ({elapsed:.0} s elapsed, ETA {eta:.0} s)",
                 self.label, s.done, self.len
