@@ -176,6 +176,9 @@ pub fn iteration<D: Domain>(
     }
 }
 
+/// Called as each outer iteration finishes (from a worker thread).
+pub type OnDone<T, S> = dyn Fn(&Iteration<T, S>) + Sync;
+
 /// `GetTrainingData(m, n)` restricted to the outer iterations `indices` (all of `0..n` for a
 /// whole run; a shard's or the unfinished ones' otherwise). Iterations run in parallel;
 /// `on_done` is called as each finishes (from a worker thread, in any order), and the result is
@@ -185,7 +188,7 @@ pub fn get_training_data<D: Domain>(
     params: &Params,
     test_tasks: &[TaskEntry<D::Task>],
     indices: &[usize],
-    on_done: &(dyn Fn(&Iteration<D::Task, D::Skill>) + Sync),
+    on_done: &OnDone<D::Task, D::Skill>,
 ) -> Vec<Iteration<D::Task, D::Skill>> {
     indices
         .par_iter()
