@@ -177,7 +177,7 @@ pub fn iteration<D: Domain>(
 }
 
 /// Called as each outer iteration finishes (from a worker thread).
-pub type OnDone<T, S> = dyn Fn(&Iteration<T, S>) + Sync;
+pub type OnDone<'a, T, S> = dyn Fn(&Iteration<T, S>) + Sync + 'a;
 
 /// `GetTrainingData(m, n)` restricted to the outer iterations `indices` (all of `0..n` for a
 /// whole run; a shard's or the unfinished ones' otherwise). Iterations run in parallel;
@@ -188,7 +188,7 @@ pub fn get_training_data<D: Domain>(
     params: &Params,
     test_tasks: &[TaskEntry<D::Task>],
     indices: &[usize],
-    on_done: &OnDone<D::Task, D::Skill>,
+    on_done: &OnDone<'_, D::Task, D::Skill>,
 ) -> Vec<Iteration<D::Task, D::Skill>> {
     indices
         .par_iter()
