@@ -9,18 +9,8 @@ use std::process::{Output, Stdio};
 use adl_e2e::{adl, adl_command};
 use std::time::{Duration, Instant};
 
-/// The files that make up a data set's identity: everything but the manifest's `run` timings.
 fn identity(dir: &Path) -> Vec<Vec<u8>> {
-    let mut manifest: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).expect("manifest.json"))
-            .unwrap();
-    manifest.as_object_mut().unwrap().remove("run");
-    let mut files: Vec<Vec<u8>> = ["pairs.csv", "tasks.json", "skills.json"]
-        .iter()
-        .map(|f| std::fs::read(dir.join(f)).unwrap())
-        .collect();
-    files.push(serde_json::to_vec(&manifest).unwrap());
-    files
+    adl_pipeline::dataset::identity(dir).unwrap()
 }
 
 const SMALL: [&str; 8] = ["--m", "4", "--n", "4", "--trials", "2", "--seed", "7"];

@@ -81,12 +81,15 @@ fn assert_one_line_error(args: &[&str], needle: &str) {
     assert!(!lines[0].ends_with('.'), "{err}");
 }
 
+/// A change that breaks a valid problem file.
+type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+
 #[test]
 fn bad_problem_files_fail_naming_the_field() {
     let dir = tempfile::tempdir().unwrap();
     let good: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(example()).unwrap()).unwrap();
-    let cases: Vec<(Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+    let cases: Vec<(Edit, &str)> = vec![
         (
             Box::new(|v| v["tasks"][3]["rho_pre"] = 1.2.into()),
             "tasks[3].rho_pre: 1.2 is outside [0, 1]",

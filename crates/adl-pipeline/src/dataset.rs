@@ -173,6 +173,27 @@ impl Dataset {
     }
 }
 
+/// The bytes that define a data set directory: `pairs.csv`, `tasks.json`, `skills.json` and the
+/// manifest without its `run` section (timings and thread count, which vary between runs of the
+/// same parameters). Two directories hold the same data set exactly when these are equal; used
+/// to check determinism across threads, sharding and resumption.
+pub fn identity(dir: &Path) -> Result<Vec<Vec<u8>>> {
+    let manifest_path = dir.join(MANIFEST_FILE);
+    let mut manifest: serde_json::Value = fsutil::read_json(&manifest_path)?;
+    match manifest.as_object_mut() {
+        Some(fields) => fields.remove("run"),
+        None => bail!("{}: not a JSON object", manifest_path.display()),
+    };
+    let mut files = Vec::with_capacity(4);
+    for name in [PAIRS_FILE, TASKS_FILE, SKILLS_FILE] {
+        let path = dir.join(name);
+        files
+            .push(std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?);
+    }
+    files.push(serde_json::to_vec(&manifest)?);
+    Ok(files)
+}
+
 /// Hex SHA-256 of the concatenation of `parts`.
 pub fn sha256_hex(parts: &[&[u8]]) -> String {
     use sha2::{Digest, Sha256};

@@ -458,22 +458,48 @@ pub fn points_csv(points: &[Point]) -> Result<Vec<u8>> {
     w.into_inner().context("cannot render CSV")
 }
 
+/// The axes shared by [`figure_svg`] and [`figure_png`]: x from the smallest to the largest
+/// number of pre-trained skills, y from 0 to a round number above the highest error bar, with
+/// gridlines every `step`.
+struct Scale {
+    /// The distinct numbers of pre-trained skills, ascending (tick positions).
+    xs: BTreeSet<usize>,
+    x_min: f64,
+    x_max: f64,
+    step: f64,
+    y_top: f64,
+}
+
+impl Scale {
+    fn of(points: &[Point]) -> Self {
+        let xs: BTreeSet<usize> = points.iter().map(|p| p.pretrained).collect();
+        let y_max = points
+            .iter()
+            .map(|p| p.mean_cost + p.sem_cost)
+            .fold(1.0_f64, f64::max);
+        let step = nice_step(y_max / 5.0);
+        Scale {
+            x_min: *xs.first().unwrap_or(&0) as f64,
+            x_max: (*xs.last().unwrap_or(&1) as f64).max(1.0),
+            xs,
+            step,
+            y_top: (y_max / step).ceil() * step,
+        }
+    }
+}
+
 /// The figure as SVG (opens in any browser): mean realised total cost against the number of
 /// pre-trained skills, one line per policy, error bars of one standard error.
 pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
     use std::fmt::Write;
     let (w, h, left, right, top, bottom) = (720.0, 440.0, 70.0, 150.0, 30.0, 50.0);
-    let xs: BTreeSet<usize> = points.iter().map(|p| p.pretrained).collect();
-    let (x_min, x_max) = (
-        *xs.first().unwrap_or(&0) as f64,
-        (*xs.last().unwrap_or(&1) as f64).max(1.0),
-    );
-    let y_max = points
-        .iter()
-        .map(|p| p.mean_cost + p.sem_cost)
-        .fold(1.0_f64, f64::max);
-    let step = nice_step(y_max / 5.0);
-    let y_top = (y_max / step).ceil() * step;
+    let Scale {
+        xs,
+        x_min,
+        x_max,
+        step,
+        y_top,
+    } = Scale::of(points);
     let px = |x: f64| left + (x - x_min) / (x_max - x_min).max(1e-9) * (w - left - right);
     let py = |y: f64| h - bottom - y / y_top * (h - top - bottom);
     let mut s = String::new();
@@ -571,17 +597,13 @@ pub fn figure_png(points: &[Point]) -> crate::plot::Canvas {
     use crate::plot::{Canvas, colors};
     let (w, h, left, right, top, bottom) = (720i64, 440i64, 60i64, 120i64, 20i64, 40i64);
     let mut c = Canvas::new(w as usize, h as usize, colors::WHITE);
-    let xs: BTreeSet<usize> = points.iter().map(|p| p.pretrained).collect();
-    let (x_min, x_max) = (
-        *xs.first().unwrap_or(&0) as f64,
-        (*xs.last().unwrap_or(&1) as f64).max(1.0),
-    );
-    let y_max = points
-        .iter()
-        .map(|p| p.mean_cost + p.sem_cost)
-        .fold(1.0_f64, f64::max);
-    let step = nice_step(y_max / 5.0);
-    let y_top = (y_max / step).ceil() * step;
+    let Scale {
+        xs,
+        x_min,
+        x_max,
+        step,
+        y_top,
+    } = Scale::of(points);
     let px = |x: f64| {
         left + ((x - x_min) / (x_max - x_min).max(1e-9) * (w - left - right) as f64).round() as i64
     };

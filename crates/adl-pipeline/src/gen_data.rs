@@ -552,17 +552,8 @@ mod tests {
         }
     }
 
-    /// The files that make up the data set's identity (the manifest without its `run` timings).
     fn identity(dir: &Path) -> Vec<Vec<u8>> {
-        let mut manifest: Value =
-            serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap();
-        manifest.as_object_mut().unwrap().remove("run");
-        let mut files: Vec<Vec<u8>> = ["pairs.csv", "tasks.json", "skills.json"]
-            .iter()
-            .map(|f| std::fs::read(dir.join(f)).unwrap())
-            .collect();
-        files.push(serde_json::to_vec(&manifest).unwrap());
-        files
+        crate::dataset::identity(dir).unwrap()
     }
 
     #[test]
