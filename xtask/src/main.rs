@@ -119,7 +119,8 @@ fn ensure_prerequisites() -> Result<(), String> {
         .unwrap_or(false);
     if !(is_root && on_path("apt-get")) {
         return Err(format!(
-            "HiGHS builds from source and needs {}; install them with: sudo {command}",
+            "HiGHS builds from source and needs {}; install them with: \
+             sudo apt-get update && sudo apt-get install -y {packages}",
             missing.join(" and ")
         ));
     }
