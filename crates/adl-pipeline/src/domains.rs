@@ -73,7 +73,7 @@ pub fn block_insertion_figure(
     )?;
     crate::fsutil::write_atomic(
         &out.join("figure.png"),
-        &evaluation::figure_png(&report.points).to_png(),
+        &evaluation::figure_png(&report.points, config.n_tasks).to_png(),
     )?;
     crate::fsutil::write_atomic(
         &out.join("figure.csv"),

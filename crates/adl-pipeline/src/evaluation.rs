@@ -591,11 +591,12 @@ pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
     s
 }
 
-/// The figure as a PNG raster without text (same layout and colours as [`figure_svg`]; the
-/// legend's colours follow the order of `figure.csv`).
-pub fn figure_png(points: &[Point]) -> crate::plot::Canvas {
-    use crate::plot::{Canvas, colors};
-    let (w, h, left, right, top, bottom) = (720i64, 440i64, 60i64, 120i64, 20i64, 40i64);
+/// The figure as a PNG raster (same content and colours as [`figure_svg`], in an 8-pixel
+/// bitmap font): mean realised cost against the number of pre-trained skills, one line per
+/// policy with one-standard-error bars, axis labels and a legend.
+pub fn figure_png(points: &[Point], n_tasks: usize) -> crate::plot::Canvas {
+    use crate::plot::{Canvas, GLYPH, colors};
+    let (w, h, left, right, top, bottom) = (720i64, 440i64, 76i64, 130i64, 30i64, 52i64);
     let mut c = Canvas::new(w as usize, h as usize, colors::WHITE);
     let Scale {
         xs,
@@ -611,6 +612,13 @@ pub fn figure_png(points: &[Point]) -> crate::plot::Canvas {
     let mut y = 0.0;
     while y <= y_top + 1e-9 {
         c.line(left, py(y), w - right, py(y), colors::GREY);
+        c.text_right(
+            left - 6,
+            py(y) - GLYPH / 2,
+            &format!("{y}"),
+            1,
+            colors::BLACK,
+        );
         y += step;
     }
     c.line(left, h - bottom, w - right, h - bottom, colors::BLACK);
@@ -623,7 +631,29 @@ pub fn figure_png(points: &[Point]) -> crate::plot::Canvas {
             h - bottom + 5,
             colors::BLACK,
         );
+        c.text_centred(
+            px(x as f64),
+            h - bottom + 9,
+            &x.to_string(),
+            1,
+            colors::BLACK,
+        );
     }
+    let plot_centre_x = (left + w - right) / 2;
+    c.text_centred(
+        plot_centre_x,
+        h - bottom + 28,
+        "number of pre-trained skills",
+        1,
+        colors::BLACK,
+    );
+    c.text_vertical(
+        8,
+        (top + h - bottom) / 2,
+        &format!("total cost of {n_tasks} tasks (mean +- s.e.)"),
+        1,
+        colors::BLACK,
+    );
     let mut policies: Vec<&str> = Vec::new();
     for p in points {
         if !policies.contains(&p.policy.as_str()) {
@@ -656,7 +686,8 @@ pub fn figure_png(points: &[Point]) -> crate::plot::Canvas {
             c.disc(x, py(p.mean_cost), 4, color);
         }
         let ly = top + 10 + 20 * k as i64;
-        c.fill_rect(w - right + 15, ly - 2, w - right + 45, ly + 2, color);
+        c.fill_rect(w - right + 12, ly - 2, w - right + 36, ly + 2, color);
+        c.text(w - right + 42, ly - GLYPH / 2, policy, 1, colors::BLACK);
     }
     c
 }
@@ -749,7 +780,7 @@ mod tests {
             report,
             evaluate(&Toy, &model, &config, &|_, _, _| {}).unwrap()
         );
-        assert_eq!(figure_png(&report.points).width(), 720);
+        assert_eq!(figure_png(&report.points, 6).width(), 720);
         let svg = figure_svg(&report.points, 6);
         assert!(
             svg.starts_with("<svg") && svg.contains("adl") && svg.trim_end().ends_with("</svg>")

@@ -153,6 +153,60 @@ impl Canvas {
         }
     }
 
+    /// Draw `text` with its top-left corner at (`x`, `y`) in the 8 x 8 pixel glyphs of the
+    /// public-domain VGA font (`font8x8`), each glyph pixel drawn as a `scale` x `scale` square.
+    /// Characters outside Basic Latin are drawn as `?`.
+    pub fn text(&mut self, x: i64, y: i64, text: &str, scale: i64, color: Rgb) {
+        use font8x8::UnicodeFonts;
+        let scale = scale.max(1);
+        for (k, ch) in text.chars().enumerate() {
+            let glyph = font8x8::BASIC_FONTS
+                .get(ch)
+                .or_else(|| font8x8::BASIC_FONTS.get('?'))
+                .unwrap_or([0; 8]);
+            let gx = x + k as i64 * GLYPH * scale;
+            for (row, bits) in glyph.iter().enumerate() {
+                for col in 0..8 {
+                    // Bit 0 is the leftmost column.
+                    if bits & (1 << col) != 0 {
+                        let (px, py) = (gx + col * scale, y + row as i64 * scale);
+                        self.fill_rect(px, py, px + scale - 1, py + scale - 1, color);
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`Canvas::text`] centred horizontally on `cx`.
+    pub fn text_centred(&mut self, cx: i64, y: i64, text: &str, scale: i64, color: Rgb) {
+        self.text(cx - text_width(text, scale) / 2, y, text, scale, color);
+    }
+
+    /// [`Canvas::text`] ending at `right` (right-aligned).
+    pub fn text_right(&mut self, right: i64, y: i64, text: &str, scale: i64, color: Rgb) {
+        self.text(right - text_width(text, scale), y, text, scale, color);
+    }
+
+    /// `text` read bottom to top (rotated a quarter turn counter-clockwise), centred vertically
+    /// on `cy`, its glyph tops at column `x` (for a y-axis title).
+    pub fn text_vertical(&mut self, x: i64, cy: i64, text: &str, scale: i64, color: Rgb) {
+        let mut flat = Canvas::new(
+            text_width(text, scale).max(1) as usize,
+            (GLYPH * scale.max(1)) as usize,
+            [0, 0, 0],
+        );
+        flat.text(0, 0, text, scale, [255, 255, 255]);
+        let length = flat.width as i64;
+        for fy in 0..flat.height {
+            for fx in 0..flat.width {
+                if flat.pixel(fx, fy) == Some([255, 255, 255]) {
+                    // (fx, fy) -> (x + fy, cy + length / 2 - fx)
+                    self.set(x + fy as i64, cy + length / 2 - fx as i64, color);
+                }
+            }
+        }
+    }
+
     /// Encode as an 8-bit RGB PNG.
     pub fn to_png(&self) -> Vec<u8> {
         let mut out = Vec::new();
@@ -168,6 +222,14 @@ impl Canvas {
         }
         out
     }
+}
+
+/// Width and height of one glyph of [`Canvas::text`] at scale 1, pixels.
+pub const GLYPH: i64 = 8;
+
+/// Width in pixels of `text` drawn by [`Canvas::text`] at `scale`.
+pub fn text_width(text: &str, scale: i64) -> i64 {
+    text.chars().count() as i64 * GLYPH * scale.max(1)
 }
 
 /// Map a value in [0, 1] to a colour of the "viridis"-like ramp used by heatmaps
@@ -230,6 +292,43 @@ mod tests {
         assert_eq!(c.pixel(10, 0), None);
         let png = c.to_png();
         assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    }
+
+    #[test]
+    fn text_draws_glyphs_where_expected() {
+        let mut c = Canvas::new(40, 20, colors::WHITE);
+        c.text(2, 3, "L", 1, colors::BLACK);
+        let inked = |c: &Canvas, x0: usize, x1: usize, y0: usize, y1: usize| {
+            (x0..x1)
+                .flat_map(|x| (y0..y1).map(move |y| (x, y)))
+                .filter(|&(x, y)| c.pixel(x, y) == Some(colors::BLACK))
+                .count()
+        };
+        // "L": a stem on the left half for all rows of the glyph, a foot only in the last rows.
+        assert!(inked(&c, 2, 6, 3, 9) >= 6, "stem missing");
+        assert_eq!(
+            inked(&c, 6, 10, 3, 7),
+            0,
+            "ink right of the stem at the top"
+        );
+        assert!(inked(&c, 6, 10, 8, 10) > 0, "foot missing");
+        // Nothing outside the glyph box.
+        assert_eq!(inked(&c, 10, 40, 0, 20), 0);
+        assert_eq!(text_width("abc", 2), 48);
+        // Vertical text occupies a tall, narrow box.
+        let mut v = Canvas::new(20, 60, colors::WHITE);
+        v.text_vertical(2, 30, "LL", 1, colors::BLACK);
+        assert!(inked(&v, 0, 20, 0, 60) > 0);
+        assert_eq!(
+            inked(&v, 10, 20, 0, 60),
+            0,
+            "vertical text wider than a glyph"
+        );
+        assert_eq!(
+            inked(&v, 0, 20, 0, 13),
+            0,
+            "vertical text longer than two glyphs"
+        );
     }
 
     #[test]

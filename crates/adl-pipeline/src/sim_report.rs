@@ -315,7 +315,8 @@ pub fn write_outputs(domain: &BlockInsertion, report: &SimReport, out: &Path) ->
 /// A top-down picture (x to the right, z down) of a rollout: board, walls (black), slot (grey,
 /// true position), estimated slot (red outline), trajectory of the end-effector (blue),
 /// waypoint ends (orange discs), waypoint targets (green circles) and the final block footprint
-/// (blue square); a green (inserted) or red (failed) swatch top-left. 3 px per mm.
+/// (blue square); a green (inserted) or red (failed) swatch and the word top-left; a legend
+/// along the bottom edge. 3 px per mm.
 pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas {
     let scene = domain.scene_of(task);
     let size = scene.spec.board_size;
@@ -413,6 +414,31 @@ pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas
         colors::SERIES[3]
     };
     c.fill_rect(4, 4, 24, 24, col);
+    let outcome = if r.success { "inserted" } else { "failed" };
+    c.fill_rect(
+        28,
+        6,
+        32 + crate::plot::text_width(outcome, 2),
+        24,
+        colors::WHITE,
+    );
+    c.text(30, 7, outcome, 2, colors::BLACK);
+    // Legend along the bottom edge, on white.
+    let legend: [(&str, Rgb); 5] = [
+        ("true slot", [120, 120, 120]),
+        ("estimate", colors::SERIES[3]),
+        ("path", colors::SERIES[0]),
+        ("waypoint ends", colors::SERIES[1]),
+        ("targets", colors::SERIES[2]),
+    ];
+    let y = n as i64 - 14;
+    c.fill_rect(0, y - 4, n as i64 - 1, n as i64 - 1, colors::WHITE);
+    let mut x = 6;
+    for (label, col) in legend {
+        c.fill_rect(x, y, x + 7, y + 7, col);
+        c.text(x + 11, y, label, 1, colors::BLACK);
+        x += 11 + crate::plot::text_width(label, 1) + 14;
+    }
     c
 }
 

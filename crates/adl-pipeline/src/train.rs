@@ -408,10 +408,12 @@ pub fn calibration_csv(series: &[(&str, &Vec<CalibrationBin>)]) -> String {
 
 /// The reliability diagram: x = mean predicted success, y = mean observed success rate, per bin;
 /// one polyline with discs (radius growing with the bin count) per series in the palette order,
-/// the diagonal in grey, a 0.1 grid, and the first series' bin counts as bars along the bottom.
+/// the diagonal in grey, a 0.1 grid, the first series' bin counts as bars along the bottom, axis
+/// labels and a legend with the series names.
 pub fn calibration_plot(series: &[(&str, &Vec<CalibrationBin>)]) -> Canvas {
+    use crate::plot::GLYPH;
     const SIZE: i64 = 480;
-    const MARGIN: i64 = 40;
+    const MARGIN: i64 = 56;
     let span = SIZE - 2 * MARGIN;
     let mut c = Canvas::new(SIZE as usize, SIZE as usize, colors::WHITE);
     let px = |v: f64| MARGIN + (v.clamp(0.0, 1.0) * span as f64).round() as i64;
@@ -445,7 +447,27 @@ pub fn calibration_plot(series: &[(&str, &Vec<CalibrationBin>)]) -> Canvas {
         let len = if t % 5 == 0 { 8 } else { 4 };
         c.line(px(v), py(0.0), px(v), py(0.0) + len, colors::BLACK);
         c.line(px(0.0) - len, py(v), px(0.0), py(v), colors::BLACK);
+        if t % 5 == 0 {
+            let label = format!("{v}");
+            c.text_centred(px(v), py(0.0) + 12, &label, 1, colors::BLACK);
+            c.text_right(px(0.0) - 12, py(v) - GLYPH / 2, &label, 1, colors::BLACK);
+        }
     }
+    c.text_centred(
+        SIZE / 2,
+        SIZE - MARGIN + 30,
+        "predicted success probability",
+        1,
+        colors::BLACK,
+    );
+    c.text_vertical(8, SIZE / 2, "observed success rate", 1, colors::BLACK);
+    c.text_centred(
+        SIZE / 2,
+        MARGIN / 2 - GLYPH / 2,
+        "calibration on the validation split",
+        1,
+        colors::BLACK,
+    );
     for (s, (_, bins)) in series.iter().enumerate() {
         let color = colors::SERIES[s % colors::SERIES.len()];
         let total: usize = bins.iter().map(|b| b.count).sum::<usize>().max(1);
@@ -464,6 +486,7 @@ pub fn calibration_plot(series: &[(&str, &Vec<CalibrationBin>)]) -> Canvas {
         // Legend swatch, top-left inside the axes, in series order.
         let y0 = py(1.0) + 10 + 16 * s as i64;
         c.fill_rect(px(0.0) + 10, y0, px(0.0) + 30, y0 + 8, color);
+        c.text(px(0.0) + 36, y0, series[s].0, 1, colors::BLACK);
     }
     c
 }
