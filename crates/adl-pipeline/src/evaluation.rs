@@ -486,6 +486,27 @@ impl Scale {
             y_top: (y_max / step).ceil() * step,
         }
     }
+
+    /// Position of `x` along the x axis, 0 at the left end, 1 at the right.
+    fn x_frac(&self, x: f64) -> f64 {
+        (x - self.x_min) / (self.x_max - self.x_min).max(1e-9)
+    }
+
+    /// Position of cost `y` up the y axis, 0 at the bottom, 1 at the top.
+    fn y_frac(&self, y: f64) -> f64 {
+        y / self.y_top
+    }
+
+    /// The gridline values 0, step, 2 step, ... up to the top.
+    fn y_ticks(&self) -> Vec<f64> {
+        let mut ticks = Vec::new();
+        let mut y = 0.0;
+        while y <= self.y_top + 1e-9 {
+            ticks.push(y);
+            y += self.step;
+        }
+        ticks
+    }
 }
 
 /// The figure as SVG (opens in any browser): mean realised total cost against the number of
@@ -493,23 +514,16 @@ impl Scale {
 pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
     use std::fmt::Write;
     let (w, h, left, right, top, bottom) = (720.0, 440.0, 70.0, 150.0, 30.0, 50.0);
-    let Scale {
-        xs,
-        x_min,
-        x_max,
-        step,
-        y_top,
-    } = Scale::of(points);
-    let px = |x: f64| left + (x - x_min) / (x_max - x_min).max(1e-9) * (w - left - right);
-    let py = |y: f64| h - bottom - y / y_top * (h - top - bottom);
+    let scale = Scale::of(points);
+    let px = |x: f64| left + scale.x_frac(x) * (w - left - right);
+    let py = |y: f64| h - bottom - scale.y_frac(y) * (h - top - bottom);
     let mut s = String::new();
     let _ = writeln!(
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#
     );
     let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let mut y = 0.0;
-    while y <= y_top + 1e-9 {
+    for y in scale.y_ticks() {
         let _ = writeln!(
             s,
             r##"<line x1="{left}" y1="{0:.1}" x2="{1}" y2="{0:.1}" stroke="#ddd"/><text x="{2}" y="{3:.1}" text-anchor="end">{y}</text>"##,
@@ -518,9 +532,8 @@ pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
             left - 6.0,
             py(y) + 4.0
         );
-        y += step;
     }
-    for &x in &xs {
+    for &x in &scale.xs {
         let _ = writeln!(
             s,
             r#"<text x="{:.1}" y="{}" text-anchor="middle">{x}</text>"#,
@@ -598,19 +611,10 @@ pub fn figure_png(points: &[Point], n_tasks: usize) -> crate::plot::Canvas {
     use crate::plot::{Canvas, GLYPH, colors};
     let (w, h, left, right, top, bottom) = (720i64, 440i64, 76i64, 130i64, 30i64, 52i64);
     let mut c = Canvas::new(w as usize, h as usize, colors::WHITE);
-    let Scale {
-        xs,
-        x_min,
-        x_max,
-        step,
-        y_top,
-    } = Scale::of(points);
-    let px = |x: f64| {
-        left + ((x - x_min) / (x_max - x_min).max(1e-9) * (w - left - right) as f64).round() as i64
-    };
-    let py = |y: f64| h - bottom - (y / y_top * (h - top - bottom) as f64).round() as i64;
-    let mut y = 0.0;
-    while y <= y_top + 1e-9 {
+    let scale = Scale::of(points);
+    let px = |x: f64| left + (scale.x_frac(x) * (w - left - right) as f64).round() as i64;
+    let py = |y: f64| h - bottom - (scale.y_frac(y) * (h - top - bottom) as f64).round() as i64;
+    for y in scale.y_ticks() {
         c.line(left, py(y), w - right, py(y), colors::GREY);
         c.text_right(
             left - 6,
@@ -619,11 +623,10 @@ pub fn figure_png(points: &[Point], n_tasks: usize) -> crate::plot::Canvas {
             1,
             colors::BLACK,
         );
-        y += step;
     }
     c.line(left, h - bottom, w - right, h - bottom, colors::BLACK);
     c.line(left, top, left, h - bottom, colors::BLACK);
-    for &x in &xs {
+    for &x in &scale.xs {
         c.line(
             px(x as f64),
             h - bottom,

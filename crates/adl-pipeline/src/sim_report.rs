@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::fsutil::{write_atomic, write_json};
-use crate::plot::{Canvas, Rgb, colors, heatmap};
+use crate::plot::{Canvas, Rgb, colors, heatmap, text_width};
 use crate::progress::Progress;
 
 /// One task of the report.
@@ -415,13 +415,7 @@ pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas
     };
     c.fill_rect(4, 4, 24, 24, col);
     let outcome = if r.success { "inserted" } else { "failed" };
-    c.fill_rect(
-        28,
-        6,
-        32 + crate::plot::text_width(outcome, 2),
-        24,
-        colors::WHITE,
-    );
+    c.fill_rect(28, 6, 32 + text_width(outcome, 2), 24, colors::WHITE);
     c.text(30, 7, outcome, 2, colors::BLACK);
     // Legend along the bottom edge, on white.
     let legend: [(&str, Rgb); 5] = [
@@ -437,7 +431,7 @@ pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas
     for (label, col) in legend {
         c.fill_rect(x, y, x + 7, y + 7, col);
         c.text(x + 11, y, label, 1, colors::BLACK);
-        x += 11 + crate::plot::text_width(label, 1) + 14;
+        x += 11 + text_width(label, 1) + 14;
     }
     c
 }

@@ -468,7 +468,7 @@ pub fn calibration_plot(series: &[(&str, &Vec<CalibrationBin>)]) -> Canvas {
         1,
         colors::BLACK,
     );
-    for (s, (_, bins)) in series.iter().enumerate() {
+    for (s, (name, bins)) in series.iter().enumerate() {
         let color = colors::SERIES[s % colors::SERIES.len()];
         let total: usize = bins.iter().map(|b| b.count).sum::<usize>().max(1);
         let points: Vec<(i64, i64, usize)> = bins
@@ -486,7 +486,7 @@ pub fn calibration_plot(series: &[(&str, &Vec<CalibrationBin>)]) -> Canvas {
         // Legend swatch, top-left inside the axes, in series order.
         let y0 = py(1.0) + 10 + 16 * s as i64;
         c.fill_rect(px(0.0) + 10, y0, px(0.0) + 30, y0 + 8, color);
-        c.text(px(0.0) + 36, y0, series[s].0, 1, colors::BLACK);
+        c.text(px(0.0) + 36, y0, name, 1, colors::BLACK);
     }
     c
 }
