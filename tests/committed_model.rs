@@ -1,43 +1,53 @@
 //! The committed default model (`models/precond/`) is usable as the commands will use it: it
-//! loads against the block-insertion domain's features and has learned the transfer structure
-//! of the simulator (same-family pairs predicted far above other-family pairs).
+//! loads against the block-insertion domain's features and has learned the graded transfer of
+//! the simulator (a skill that localises against a wall is predicted to work on tasks whose
+//! features are close to its own and to fail on distant ones).
 
-use adl_domain::Domain;
+use adl_domain::{Domain, derive_seed};
 use adl_e2e::workspace;
 
 #[test]
-fn committed_model_loads_for_the_block_insertion_features_and_separates_families() {
+fn committed_model_predicts_transfer_falling_with_feature_distance() {
     let root = workspace();
     let (domain, _) = adl_pipeline::domains::block_insertion(&root.join("scenes")).unwrap();
     let model =
         adl_pipeline::train::load_model(&root.join("models/precond"), &domain.feature_names())
             .unwrap();
 
-    let tasks = domain.all_tasks();
-    let features: Vec<Vec<f64>> = tasks.iter().map(|t| domain.features(t)).collect();
-    let matrix = model.transfer_matrix(&features, &features).unwrap();
-    let (mut same, mut other) = (Vec::new(), Vec::new());
-    for (a, row) in tasks.iter().zip(&matrix) {
-        for (b, &p) in tasks.iter().zip(row) {
-            assert!((0.0..=1.0).contains(&p), "prediction {p} outside [0, 1]");
-            let family = domain.task_family(a);
-            if family == "open" || a.id == b.id {
-                continue; // open slots have no wall geometry to share
+    // Localising skills' tasks, each with a neighbour 1 mm away, and other sampled tasks.
+    let tasks: Vec<_> = (0..80)
+        .map(|k| domain.sample_task(derive_seed(77, &[k])))
+        .collect();
+    let (mut near, mut far) = (Vec::new(), Vec::new());
+    for a in tasks.iter().filter(|t| domain.has_wall_within_reach(t)) {
+        let fa = domain.features(a);
+        let scene = domain.scene_of(a);
+        let neighbours = [[0.001, 0.0], [-0.001, 0.0], [0.0, 0.001], [0.0, -0.001]]
+            .into_iter()
+            .filter_map(|[dx, dz]| domain.task_at(scene, a.slot[0] + dx, a.slot[1] + dz));
+        for b in neighbours.chain(tasks.iter().cloned()) {
+            if b.id == a.id {
+                continue;
             }
-            if family == domain.task_family(b) {
-                same.push(p)
-            } else {
-                other.push(p)
+            let fb = domain.features(&b);
+            let linf = fa.iter().zip(&fb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            let p = model.transfer_matrix(&[fa.clone()], &[fb]).unwrap()[0][0];
+            assert!((0.0..=1.0).contains(&p), "prediction {p} outside [0, 1]");
+            if linf < 0.004 {
+                near.push(p)
+            } else if linf >= 0.016 {
+                far.push(p)
             }
         }
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    assert!(!same.is_empty() && !other.is_empty());
-    let (same, other) = (mean(&same), mean(&other));
-    eprintln!("mean predicted success: same family {same:.3}, other family {other:.3}");
+    assert!(near.len() >= 20 && far.len() >= 200, "{} {}", near.len(), far.len());
+    let (near, far) = (mean(&near), mean(&far));
+    eprintln!("mean predicted success of localising skills: L-inf < 4 mm {near:.3}, >= 16 mm {far:.3}");
+    // The simulator gives about 0.99 below 4 mm and 0.2 to 0.35 beyond 16 mm (sim-report).
     assert!(
-        same > 0.5 && other < 0.25 && same > other + 0.4,
-        "same-family {same:.3}, other-family {other:.3}"
+        near >= 0.7 && far <= 0.4,
+        "near {near:.3}, far {far:.3}"
     );
 }
 

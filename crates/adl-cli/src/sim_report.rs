@@ -70,12 +70,12 @@ pub fn run(args: Args) -> Result<()> {
         );
     } else {
         println!(
-            "{:<16} {:<18} {:>6} {:>6}",
+            "{:<22} {:<12} {:>6} {:>6}",
             "task", "family", "own", "naive"
         );
         for t in &report.tasks {
             println!(
-                "{:<16} {:<18} {:>6.2} {:>6.2}",
+                "{:<22} {:<12} {:>6.2} {:>6.2}",
                 t.id, t.family, t.own_success, t.naive_success
             );
         }
@@ -95,6 +95,31 @@ pub fn run(args: Args) -> Result<()> {
         );
         println!("transfer_high_fraction  {:.3}", s.transfer_high_fraction);
         println!("transfer_zero_fraction  {:.3}", s.transfer_zero_fraction);
+        println!("transfer_graded_fraction {:.3}", s.transfer_graded_fraction);
+        println!();
+        println!("cross-task success by L-infinity feature distance (mm): all skills | localising skills");
+        for (b, l) in s.success_by_distance.iter().zip(&s.success_by_distance_localising) {
+            let to = b.to_m.map_or("inf".to_string(), |v| format!("{:.0}", v * 1000.0));
+            println!(
+                "  [{:>2.0}, {:>3})  {:>5} pairs  mean {:.3} | {:>5} pairs  mean {:.3}",
+                b.from_m * 1000.0,
+                to,
+                b.pairs,
+                b.mean_success,
+                l.pairs,
+                l.mean_success
+            );
+        }
+        let st = &s.settings;
+        println!(
+            "settings: lock_rotations {}, stiffness {}/{} N/m, wrist {}/{} N m/rad, hand inertia {} kg m^2",
+            st.lock_rotations,
+            st.stiffness_stiff,
+            st.stiffness_soft,
+            st.rot_stiffness_stiff,
+            st.rot_stiffness_soft,
+            st.hand_inertia
+        );
         println!("rollout_ms_median       {:.2}", s.rollout_ms_median);
         println!("steps_per_second        {:.0}", s.steps_per_second);
         println!("learn_ms_median         {:.0}", s.learn_ms_median);

@@ -48,7 +48,7 @@ mod tests {
     fn loads_sorted_and_names_the_bad_file() {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("b.toml"), "").unwrap();
-        std::fs::write(dir.path().join("a.toml"), "cells = 2").unwrap();
+        std::fs::write(dir.path().join("a.toml"), "board_size = 0.3").unwrap();
         std::fs::write(dir.path().join("notes.txt"), "x").unwrap();
         let s = load_scenes(dir.path()).unwrap();
         assert_eq!(

@@ -23,7 +23,7 @@ use crate::progress::Progress;
 /// One task of the report.
 #[derive(Clone, Debug, Serialize)]
 pub struct TaskRow {
-    /// Task id, e.g. `env2-c3-1`.
+    /// Task id, e.g. `env2@0.0734,-0.0412`.
     pub id: String,
     /// Family (local wall geometry).
     pub family: String,
@@ -39,9 +39,103 @@ pub struct TaskRow {
     pub learn_ms: f64,
 }
 
+/// The simulator settings a report was made with (the rest are in [`adl_sim::SimConfig`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct SimSettings {
+    /// Whether the end-effector's rotations were locked (3-D skills) or free (6-D).
+    pub lock_rotations: bool,
+    /// Stiff translational stiffness of the demonstrations, N/m.
+    pub stiffness_stiff: f64,
+    /// Compliant translational stiffness of the demonstrations, N/m.
+    pub stiffness_soft: f64,
+    /// Rotational stiffness of a stiff wrist (localising, moving), N m/rad.
+    pub rot_stiffness_stiff: f64,
+    /// Rotational stiffness of a compliant wrist (inserting), N m/rad.
+    pub rot_stiffness_soft: f64,
+    /// Hand inertia added to the block's, kg m^2.
+    pub hand_inertia: f64,
+    /// Control and physics step, s.
+    pub dt: f64,
+    /// Slot-estimate noise per horizontal axis, m.
+    pub noise_sigma: f64,
+}
+
+impl SimSettings {
+    /// The settings of a domain.
+    pub fn of(domain: &BlockInsertion) -> SimSettings {
+        SimSettings {
+            lock_rotations: domain.sim.lock_rotations,
+            stiffness_stiff: adl_sim::skill::STIFF,
+            stiffness_soft: adl_sim::skill::SOFT,
+            rot_stiffness_stiff: adl_sim::skill::WRIST_STIFF,
+            rot_stiffness_soft: adl_sim::skill::WRIST_SOFT,
+            hand_inertia: domain.sim.hand_inertia,
+            dt: domain.sim.dt,
+            noise_sigma: domain.task.noise_sigma,
+        }
+    }
+}
+
+/// Mean cross-task success in one bin of the L-infinity distance between the feature vectors of
+/// the skill's training task and the test task.
+#[derive(Clone, Debug, Serialize)]
+pub struct DistanceBin {
+    /// Lower edge of the bin, m (inclusive).
+    pub from_m: f64,
+    /// Upper edge of the bin, m (exclusive); `None` for the last, open-ended bin.
+    pub to_m: Option<f64>,
+    /// Cross-task (skill, task) pairs in the bin.
+    pub pairs: usize,
+    /// Their mean success rate.
+    pub mean_success: f64,
+}
+
+/// Upper edges of the L-infinity distance bins, m (the last bin is `[0.064, inf)`).
+pub const DISTANCE_BIN_EDGES: [f64; 6] = [0.002, 0.004, 0.008, 0.016, 0.032, 0.064];
+
+/// Mean success of cross-task pairs binned by the L-infinity distance of their feature vectors,
+/// over the skills whose training task passes `skill_filter`.
+pub fn success_by_distance(
+    rows: &[TaskRow],
+    success: &[Vec<f64>],
+    skill_filter: impl Fn(&TaskRow) -> bool,
+) -> Vec<DistanceBin> {
+    let mut sums = vec![(0usize, 0.0); DISTANCE_BIN_EDGES.len() + 1];
+    for (i, a) in rows.iter().enumerate() {
+        if !skill_filter(a) {
+            continue;
+        }
+        for (j, b) in rows.iter().enumerate() {
+            if a.id == b.id {
+                continue;
+            }
+            let d = a
+                .features
+                .iter()
+                .zip(&b.features)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            let k = DISTANCE_BIN_EDGES.partition_point(|e| *e <= d);
+            sums[k].0 += 1;
+            sums[k].1 += success[i][j];
+        }
+    }
+    sums.iter()
+        .enumerate()
+        .map(|(k, &(n, s))| DistanceBin {
+            from_m: if k == 0 { 0.0 } else { DISTANCE_BIN_EDGES[k - 1] },
+            to_m: DISTANCE_BIN_EDGES.get(k).copied(),
+            pairs: n,
+            mean_success: if n == 0 { 0.0 } else { s / n as f64 },
+        })
+        .collect()
+}
+
 /// The summary printed by `adl sim-report --json` (the matrix goes to `report.json` only).
 #[derive(Clone, Debug, Serialize)]
 pub struct SimSummary {
+    /// The simulator settings used.
+    pub settings: SimSettings,
     /// Tasks sampled.
     pub tasks: usize,
     /// Distinct task ids among them.
@@ -66,6 +160,13 @@ pub struct SimSummary {
     pub transfer_high_fraction: f64,
     /// Fraction of those pairs whose success is <= 0.1.
     pub transfer_zero_fraction: f64,
+    /// Fraction of those pairs whose success lies strictly between 0.2 and 0.8.
+    pub transfer_graded_fraction: f64,
+    /// Mean success of those pairs by L-infinity feature distance.
+    pub success_by_distance: Vec<DistanceBin>,
+    /// The same over the skills that localise against a wall (training task with a wall within
+    /// reach).
+    pub success_by_distance_localising: Vec<DistanceBin>,
     /// Median wall time of one rollout during cross-evaluation, ms.
     pub rollout_ms_median: f64,
     /// Physics steps per second of rollout time (per core).
@@ -226,16 +327,19 @@ pub fn compute(
         .filter(|r| !r.wall_within_reach)
         .map(|r| r.own_success)
         .collect();
-    let (mut high, mut zero, mut n) = (0usize, 0usize, 0usize);
+    let (mut high, mut zero, mut graded, mut n) = (0usize, 0usize, 0usize, 0usize);
     for i in 0..n_tasks {
         for j in 0..n_tasks {
             if tasks[i].id != tasks[j].id {
+                let s = success[i][j];
                 n += 1;
-                high += usize::from(success[i][j] >= 0.8);
-                zero += usize::from(success[i][j] <= 0.1);
+                high += usize::from(s >= 0.8);
+                zero += usize::from(s <= 0.1);
+                graded += usize::from(s > 0.2 && s < 0.8);
             }
         }
     }
+    let fraction = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
     let mut ids: Vec<&str> = tasks.iter().map(|t| t.id.as_str()).collect();
     ids.sort_unstable();
     ids.dedup();
@@ -244,6 +348,7 @@ pub fn compute(
         .find(|&k| rows[k].wall_within_reach)
         .unwrap_or(0);
     let summary = SimSummary {
+        settings: SimSettings::of(domain),
         tasks: n_tasks,
         distinct_tasks: ids.len(),
         trials,
@@ -254,8 +359,13 @@ pub fn compute(
         own_task_success_open: mean(&own_open),
         wall_tasks: own_wall.len(),
         open_tasks: own_open.len(),
-        transfer_high_fraction: if n == 0 { 0.0 } else { high as f64 / n as f64 },
-        transfer_zero_fraction: if n == 0 { 0.0 } else { zero as f64 / n as f64 },
+        transfer_high_fraction: fraction(high),
+        transfer_zero_fraction: fraction(zero),
+        transfer_graded_fraction: fraction(graded),
+        success_by_distance: success_by_distance(&rows, &success, |_| true),
+        success_by_distance_localising: success_by_distance(&rows, &success, |r| {
+            r.wall_within_reach
+        }),
         rollout_ms_median: median(&all_ms),
         steps_per_second: if total_ms > 0.0 {
             total_steps as f64 / (total_ms / 1000.0)
@@ -275,12 +385,23 @@ pub fn compute(
 }
 
 /// The success matrix with rows (skills) and columns (tasks) both ordered by task family, then
-/// task id, so that families show as blocks in the heatmap. `report.json` keeps sampling order.
+/// by feature vector, so that families show as blocks and similar tasks sit side by side in the
+/// heatmap. `report.json` keeps sampling order.
 pub fn success_by_family(report: &SimReport) -> Vec<Vec<f64>> {
     let mut order: Vec<usize> = (0..report.tasks.len()).collect();
     order.sort_by(|&a, &b| {
         let (ta, tb) = (&report.tasks[a], &report.tasks[b]);
-        (&ta.family, &ta.id, a).cmp(&(&tb.family, &tb.id, b))
+        ta.family
+            .cmp(&tb.family)
+            .then_with(|| {
+                ta.features
+                    .iter()
+                    .zip(&tb.features)
+                    .map(|(x, y)| x.total_cmp(y))
+                    .find(|o| o.is_ne())
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            })
+            .then(a.cmp(&b))
     });
     order
         .iter()
@@ -296,10 +417,8 @@ pub fn write_outputs(domain: &BlockInsertion, report: &SimReport, out: &Path) ->
     let (i, j, k) = report.shown_rollout;
     if let (Some(skill), Some(row)) = (report.skills.get(i), report.tasks.get(j)) {
         let task = domain
-            .all_tasks()
-            .into_iter()
-            .find(|t| t.id == row.id)
-            .expect("task of the report");
+            .task_from_id(&row.id)
+            .expect("the report's tasks belong to its domain");
         let r = domain.rollout(
             skill,
             &task,
@@ -338,14 +457,6 @@ pub fn draw_rollout(domain: &BlockInsertion, task: &Task, r: &Rollout) -> Canvas
             c.rect(a, b, p, q, col)
         }
     };
-    // Grid cells.
-    let cell = scene.cell_size();
-    for k in 1..scene.spec.cells {
-        let v = -size / 2.0 + cell * f64::from(k);
-        let (a, _) = to_px(v, 0.0);
-        c.line(a, 0, a, n as i64 - 1, colors::GREY);
-        c.line(0, a, n as i64 - 1, a, colors::GREY);
-    }
     for w in &scene.spec.walls {
         rect(
             &mut c,

@@ -8,7 +8,7 @@
 //! - `metrics.json`: [`MetricsFile`]: validation metrics of the MLP and both baselines, the
 //!   split, the best epoch and the loss history;
 //! - `calibration.csv` and `calibration.png`: the reliability diagram on the validation split
-//!   (predicted vs observed success; MLP blue, logistic regression orange, nearest neighbour
+//!   (predicted vs observed success; MLP blue, logistic regression orange, k-nearest neighbours
 //!   green, the diagonal grey; bars along the bottom are the MLP's bin counts).
 //!
 //! The directory is replaced as a whole: files are written into a temporary sibling directory
@@ -274,7 +274,7 @@ pub fn write_model_dir(out_dir: &Path, predictor: &Predictor, metrics: &MetricsF
     let series = [
         ("mlp", &curves.mlp),
         ("logistic", &curves.logistic),
-        ("nearest_neighbour", &curves.nearest_neighbour),
+        ("knn", &curves.knn),
     ];
     let files: Vec<(&str, Vec<u8>)> = vec![
         (CONFIG_FILE, config_json.into_bytes()),
@@ -505,10 +505,11 @@ pub fn metrics_table(cmp: &Comparison) -> String {
         "{:<18} {:>8} {:>9} {:>8} {:>11} {:>8} {:>8}\n",
         "model", "ROC AUC", "acc@0.5", "Brier", "Brier(rate)", "ECE", "logloss"
     ));
+    let knn_name = format!("k-NN (k = {})", cmp.knn_k);
     for (name, m) in [
         ("MLP", &cmp.mlp),
         ("logistic", &cmp.logistic),
-        ("nearest-neighbour", &cmp.nearest_neighbour),
+        (knn_name.as_str(), &cmp.knn),
     ] {
         out.push_str(&format!(
             "{:<18} {:>8.4} {:>9.4} {:>8.4} {:>11.4} {:>8.4} {:>8.4}\n",

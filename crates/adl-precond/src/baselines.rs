@@ -4,11 +4,12 @@
 //!   (`[a, b, |a - b|]`, normalised), fitted to the success rates by Newton's method (IRLS) on
 //!   the binary cross-entropy with a tiny ridge penalty, i.e. to the optimum, not to an early
 //!   stop.
-//! - [`NearestNeighbour`]: "same feature vector" nearest neighbour. For a query (a, b) it finds
-//!   the training pairs (a', b') minimising `||a - a'|| + ||b - b'||` (Euclidean, on normalised
-//!   features) and predicts the mean success rate of all pairs at that minimal distance (ties
-//!   within 1e-9). When the training data holds pairs with exactly the query's feature vectors
-//!   it therefore predicts their mean observed success.
+//! - [`KNearestNeighbours`]: k-nearest neighbours in the joint (training task, test task)
+//!   feature space. For a query (a, b) it takes the `k` training pairs (a', b') nearest in the
+//!   Euclidean distance between the concatenations `[a, b]` and `[a', b']` of the normalised
+//!   features (ties by training order) and predicts their mean success rate. `k` is chosen on
+//!   the training split alone, by grouped cross-validation (folds never separate a training
+//!   task's pairs) on the Brier score, among [`KNN_CANDIDATES`].
 
 /// Ridge penalty of the logistic regression (on the weights, not the intercept).
 const RIDGE: f64 = 1e-4;
@@ -124,56 +125,117 @@ fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
-/// Nearest neighbour in (training task, test task) feature space.
+/// The values of `k` that [`KNearestNeighbours::fit`] chooses among.
+pub const KNN_CANDIDATES: [usize; 9] = [1, 2, 4, 8, 16, 32, 64, 128, 256];
+
+/// Folds of the grouped cross-validation that chooses `k`.
+const KNN_FOLDS: usize = 5;
+
+/// k-nearest neighbours in the joint (training task, test task) feature space.
 #[derive(Clone, Debug, PartialEq)]
-pub struct NearestNeighbour {
-    train_a: Vec<Vec<f64>>,
-    train_b: Vec<Vec<f64>>,
+pub struct KNearestNeighbours {
+    points: Vec<Vec<f64>>,
     targets: Vec<f64>,
+    /// The number of neighbours averaged, chosen on the training data.
+    pub k: usize,
 }
 
-fn dist(x: &[f64], y: &[f64]) -> f64 {
-    x.iter()
-        .zip(y)
-        .map(|(a, b)| (a - b) * (a - b))
-        .sum::<f64>()
-        .sqrt()
+fn sq_dist(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| (a - b) * (a - b)).sum()
 }
 
-impl NearestNeighbour {
-    /// Remember the training pairs `(a', b')` (normalised features) and their success rates.
-    pub fn fit(train_a: Vec<Vec<f64>>, train_b: Vec<Vec<f64>>, targets: Vec<f64>) -> Self {
+/// Mean target of the `k` points nearest to `q` for each `k` of `ks` (ascending), one pass.
+fn knn_means(points: &[&[f64]], targets: &[f64], q: &[f64], ks: &[usize]) -> Vec<f64> {
+    let mut d: Vec<(f64, usize)> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (sq_dist(p, q), i))
+        .collect();
+    let kmax = ks.last().copied().unwrap_or(1).min(d.len()).max(1);
+    if kmax < d.len() {
+        d.select_nth_unstable_by(kmax - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        d.truncate(kmax);
+    }
+    d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut out = Vec::with_capacity(ks.len());
+    let (mut sum, mut taken) = (0.0, 0usize);
+    for &k in ks {
+        while taken < k.min(d.len()) {
+            sum += targets[d[taken].1];
+            taken += 1;
+        }
+        out.push(if taken == 0 { f64::NAN } else { sum / taken as f64 });
+    }
+    out
+}
+
+impl KNearestNeighbours {
+    /// Remember the training pairs as points `[a', b']` (normalised features) with their success
+    /// rates and choose `k` by grouped cross-validation: pairs of one `group` (training task)
+    /// are never split across folds; the `k` of [`KNN_CANDIDATES`] with the lowest mean squared
+    /// error over the held-out folds wins (the smaller on ties).
+    pub fn fit(
+        train_a: &[Vec<f64>],
+        train_b: &[Vec<f64>],
+        targets: Vec<f64>,
+        groups: &[usize],
+    ) -> Self {
         assert!(
-            train_a.len() == targets.len() && train_b.len() == targets.len(),
+            train_a.len() == targets.len()
+                && train_b.len() == targets.len()
+                && groups.len() == targets.len(),
             "inputs differ in length"
         );
-        Self {
-            train_a,
-            train_b,
-            targets,
-        }
-    }
-
-    /// Mean success rate of the training pairs nearest to (a, b); `NaN` without training pairs.
-    pub fn predict_one(&self, a: &[f64], b: &[f64]) -> f64 {
-        let mut best = f64::INFINITY;
-        let (mut sum, mut count) = (0.0, 0usize);
-        for ((ta, tb), &t) in self.train_a.iter().zip(&self.train_b).zip(&self.targets) {
-            let d = dist(a, ta) + dist(b, tb);
-            if d < best - 1e-9 {
-                best = d;
-                sum = t;
-                count = 1;
-            } else if d <= best + 1e-9 {
-                sum += t;
-                count += 1;
+        let points: Vec<Vec<f64>> = train_a
+            .iter()
+            .zip(train_b)
+            .map(|(a, b)| a.iter().chain(b).copied().collect())
+            .collect();
+        let mut distinct: Vec<usize> = groups.to_vec();
+        distinct.sort_unstable();
+        distinct.dedup();
+        let fold_of = |g: usize| distinct.binary_search(&g).unwrap_or(0) % KNN_FOLDS;
+        let mut sq_err = vec![0.0; KNN_CANDIDATES.len()];
+        let mut n = 0usize;
+        for fold in 0..KNN_FOLDS.min(distinct.len()) {
+            let (mut fit_pts, mut fit_t) = (Vec::new(), Vec::new());
+            let mut held = Vec::new();
+            for (i, p) in points.iter().enumerate() {
+                if fold_of(groups[i]) == fold {
+                    held.push(i);
+                } else {
+                    fit_pts.push(p.as_slice());
+                    fit_t.push(targets[i]);
+                }
+            }
+            if fit_pts.is_empty() {
+                continue;
+            }
+            for &i in &held {
+                let means = knn_means(&fit_pts, &fit_t, &points[i], &KNN_CANDIDATES);
+                for (e, m) in sq_err.iter_mut().zip(means) {
+                    *e += (m - targets[i]).powi(2);
+                }
+                n += 1;
             }
         }
-        if count == 0 {
-            f64::NAN
+        let k = if n == 0 {
+            1
         } else {
-            sum / count as f64
-        }
+            let best = (0..KNN_CANDIDATES.len())
+                .min_by(|&a, &b| sq_err[a].total_cmp(&sq_err[b]).then(a.cmp(&b)))
+                .unwrap_or(0);
+            KNN_CANDIDATES[best]
+        };
+        Self { points, targets, k }
+    }
+
+    /// Mean success rate of the `k` training pairs nearest to (a, b); `NaN` without training
+    /// pairs.
+    pub fn predict_one(&self, a: &[f64], b: &[f64]) -> f64 {
+        let q: Vec<f64> = a.iter().chain(b).copied().collect();
+        let pts: Vec<&[f64]> = self.points.iter().map(Vec::as_slice).collect();
+        knn_means(&pts, &self.targets, &q, &[self.k])[0]
     }
 
     /// Predictions for many queries (normalised features).
@@ -200,13 +262,41 @@ mod tests {
     }
 
     #[test]
-    fn nearest_neighbour_averages_exact_matches() {
-        let nn = NearestNeighbour::fit(
-            vec![vec![0.0], vec![0.0], vec![1.0]],
-            vec![vec![0.0], vec![0.0], vec![1.0]],
-            vec![0.2, 0.4, 1.0],
-        );
-        assert!((nn.predict_one(&[0.0], &[0.1]) - 0.3).abs() < 1e-12);
-        assert_eq!(nn.predict_one(&[0.9], &[0.9]), 1.0);
+    fn knn_averages_the_k_nearest_pairs() {
+        let nn = KNearestNeighbours {
+            points: vec![vec![0.0, 0.0], vec![0.0, 0.1], vec![1.0, 1.0]],
+            targets: vec![0.2, 0.4, 1.0],
+            k: 2,
+        };
+        assert!((nn.predict_one(&[0.0], &[0.05]) - 0.3).abs() < 1e-12);
+        assert!((nn.predict_one(&[0.9], &[0.9]) - 0.7).abs() < 1e-12);
+    }
+
+    #[test]
+    fn knn_chooses_a_large_k_for_noise_and_a_small_k_for_a_sharp_rule() {
+        // Sharp rule: success iff b > a, exact targets; neighbours far away only blur it.
+        let mut s = 7u64;
+        let mut r = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut a, mut b, mut sharp, mut noisy, mut groups) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for g in 0..40 {
+            let x = r();
+            for _ in 0..20 {
+                let y = r();
+                a.push(vec![x]);
+                b.push(vec![y]);
+                sharp.push(f64::from(u8::from(y > x)));
+                // Pure noise around a constant 0.5: more neighbours always help.
+                noisy.push(f64::from(u8::from(r() < 0.5)));
+                groups.push(g);
+            }
+        }
+        let k_sharp = KNearestNeighbours::fit(&a, &b, sharp, &groups).k;
+        let k_noisy = KNearestNeighbours::fit(&a, &b, noisy, &groups).k;
+        assert!(k_sharp <= 16, "{k_sharp}");
+        assert_eq!(k_noisy, 256);
     }
 }

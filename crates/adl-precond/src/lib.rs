@@ -12,7 +12,7 @@
 //! - [`Predictor`]: a trained model on the NdArray backend with a batched inference API, and its
 //!   (de)serialization to bytes ([`Predictor::to_bytes`], [`Predictor::from_bytes`]).
 //! - [`metrics`] (ROC AUC, accuracy, Brier, ECE, calibration bins) and [`baselines`] (logistic
-//!   regression and nearest neighbour on the same split).
+//!   regression and k-nearest neighbours on the same split).
 //!
 //! The crate is pure: it does no file IO. `adl-pipeline` reads data sets and writes model
 //! directories.

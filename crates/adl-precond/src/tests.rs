@@ -83,13 +83,13 @@ fn training_on_a_known_rule_reaches_high_auc_and_beats_baselines() {
         trained.seconds,
         cmp.mlp,
         cmp.logistic,
-        cmp.nearest_neighbour
+        cmp.knn
     );
     assert!(cmp.mlp.roc_auc > 0.9, "{:?}", cmp.mlp);
     assert!(cmp.mlp.roc_auc > cmp.logistic.roc_auc && cmp.mlp.brier < cmp.logistic.brier);
     assert!(
-        cmp.mlp.roc_auc > cmp.nearest_neighbour.roc_auc
-            && cmp.mlp.brier < cmp.nearest_neighbour.brier
+        cmp.mlp.roc_auc > cmp.knn.roc_auc
+            && cmp.mlp.brier < cmp.knn.brier
     );
     assert_eq!(cmp.validation_skills, 8);
     assert_eq!(cmp.validation_pairs, 8 * 40);

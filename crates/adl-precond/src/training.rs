@@ -14,7 +14,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::baselines::{LogisticRegression, NearestNeighbour};
+use crate::baselines::{KNearestNeighbours, LogisticRegression};
 use crate::metrics::{CALIBRATION_BINS, CalibrationBin, Metrics, calibration_bins};
 use crate::predictor::cpu_device;
 use crate::{
@@ -291,8 +291,8 @@ pub struct CalibrationCurves {
     pub mlp: Vec<CalibrationBin>,
     /// Logistic regression.
     pub logistic: Vec<CalibrationBin>,
-    /// Nearest neighbour.
-    pub nearest_neighbour: Vec<CalibrationBin>,
+    /// k-nearest neighbours.
+    pub knn: Vec<CalibrationBin>,
 }
 
 /// Validation metrics of the MLP and the two baselines, fitted on the same training split.
@@ -310,8 +310,10 @@ pub struct Comparison {
     pub mlp: Metrics,
     /// Logistic regression on the same inputs ([`LogisticRegression`]).
     pub logistic: Metrics,
-    /// Nearest neighbour ([`NearestNeighbour`]).
-    pub nearest_neighbour: Metrics,
+    /// k-nearest neighbours ([`KNearestNeighbours`]).
+    pub knn: Metrics,
+    /// The `k` chosen on the training split.
+    pub knn_k: usize,
     /// Reliability bins (10, equal width) of each predictor.
     pub calibration: CalibrationCurves,
 }
@@ -342,10 +344,17 @@ pub fn compare_on_validation(
     );
     let logistic = logistic_model.predict(&encode(&val)?);
 
-    let nn = NearestNeighbour::fit(
-        train.iter().map(|s| encoder.normalise(&s.a)).collect(),
-        train.iter().map(|s| encoder.normalise(&s.b)).collect(),
+    let nn = KNearestNeighbours::fit(
+        &train
+            .iter()
+            .map(|s| encoder.normalise(&s.a))
+            .collect::<Vec<_>>(),
+        &train
+            .iter()
+            .map(|s| encoder.normalise(&s.b))
+            .collect::<Vec<_>>(),
         train.iter().map(|s| s.target).collect(),
+        &train.iter().map(|s| s.group).collect::<Vec<_>>(),
     );
     let queries: Vec<(Vec<f64>, Vec<f64>)> = val
         .iter()
@@ -360,11 +369,12 @@ pub fn compare_on_validation(
         validation_skills: split.validation_groups.len(),
         mlp: Metrics::compute(&mlp, &rates),
         logistic: Metrics::compute(&logistic, &rates),
-        nearest_neighbour: Metrics::compute(&nearest, &rates),
+        knn: Metrics::compute(&nearest, &rates),
+        knn_k: nn.k,
         calibration: CalibrationCurves {
             mlp: calibration_bins(&mlp, &rates, CALIBRATION_BINS),
             logistic: calibration_bins(&logistic, &rates, CALIBRATION_BINS),
-            nearest_neighbour: calibration_bins(&nearest, &rates, CALIBRATION_BINS),
+            knn: calibration_bins(&nearest, &rates, CALIBRATION_BINS),
         },
     })
 }

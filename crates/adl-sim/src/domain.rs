@@ -11,16 +11,71 @@ use crate::rollout::{Rollout, SimConfig, rollout};
 use crate::scene::Scene;
 use crate::skill::Skill;
 
-/// A task: an environment (scene) and a slot location (a grid cell) on its board.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq, Hash)]
-#[serde(deny_unknown_fields)]
+/// A task: an environment (scene) and the true slot centre on its board.
+///
+/// Slot coordinates are multiples of 0.1 mm, so the id `<scene>@<x>,<z>` (metres, four
+/// decimals, e.g. `env2@0.0734,-0.0412`) names the position exactly; [`Task::new`] rounds and
+/// [`Task::from_id`] parses. Serialized as its three fields; deserializing checks that the id
+/// matches the scene and slot.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, try_from = "TaskFields")]
 pub struct Task {
-    /// Stable id `<scene>-c<i>-<j>`, e.g. `env2-c3-1`.
+    /// Stable id `<scene>@<x>,<z>`, e.g. `env2@0.0734,-0.0412`.
     pub id: String,
     /// Scene name, e.g. `env2`.
     pub scene: String,
-    /// Grid cell `[i, j]` (i along x, j along z) whose centre is the slot.
-    pub cell: [u32; 2],
+    /// True slot centre `[x, z]`, metres, board frame (multiples of 0.1 mm).
+    pub slot: [f64; 2],
+}
+
+/// The serialized form of a [`Task`], checked on the way in.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TaskFields {
+    id: String,
+    scene: String,
+    slot: [f64; 2],
+}
+
+impl TryFrom<TaskFields> for Task {
+    type Error = String;
+    fn try_from(f: TaskFields) -> Result<Task, String> {
+        let t = Task::new(&f.scene, f.slot[0], f.slot[1]);
+        if t.id != f.id {
+            return Err(format!(
+                "task id {} does not match scene {} and slot {:?} (expected {})",
+                f.id, f.scene, f.slot, t.id
+            ));
+        }
+        Ok(t)
+    }
+}
+
+impl Task {
+    /// The task with its slot at `(x, z)` (metres, rounded to 0.1 mm) on scene `scene`.
+    pub fn new(scene: &str, x: f64, z: f64) -> Task {
+        // Round to 0.1 mm through the printed form, so that id and slot agree bit for bit.
+        let fmt = |v: f64| format!("{:.4}", (v * 1e4).round() / 1e4 + 0.0);
+        let (sx, sz) = (fmt(x), fmt(z));
+        let parse = |s: &str| s.parse::<f64>().unwrap_or(0.0) + 0.0;
+        Task {
+            id: format!("{scene}@{sx},{sz}"),
+            scene: scene.to_string(),
+            slot: [parse(&sx), parse(&sz)],
+        }
+    }
+
+    /// Parse an id `<scene>@<x>,<z>` (metres) into a task; `None` when malformed.
+    pub fn from_id(id: &str) -> Option<Task> {
+        let (scene, pos) = id.split_once('@')?;
+        let (x, z) = pos.split_once(',')?;
+        let (x, z) = (x.parse::<f64>().ok()?, z.parse::<f64>().ok()?);
+        if scene.is_empty() || !x.is_finite() || !z.is_finite() {
+            return None;
+        }
+        let t = Task::new(scene, x, z);
+        (t.id == id).then_some(t)
+    }
 }
 
 /// Settings of the task distribution and the features. Defaults in parentheses.
@@ -31,8 +86,15 @@ pub struct TaskConfig {
     pub noise_sigma: f64,
     /// Ray-cast distances are capped at this value, metres (default 0.1); features lie in `[0, cap]`.
     pub feature_cap: f64,
-    /// Walls within this distance of the slot count for the task family, metres (default 0.03).
+    /// Walls within this distance of the slot count for the task family, metres (default 0.05,
+    /// the demonstrator's reach [`LearnConfig::reach`]).
     pub family_reach: f64,
+    /// Smallest gap between the slot opening and any wall footprint, metres (default 0.002): the
+    /// slot centre stays at least 8 mm (6 mm half opening + 2 mm) from a wall face.
+    pub wall_margin: f64,
+    /// Smallest distance from the slot centre to the board edge, metres (default 0.02), so that
+    /// the sliding strategies stay on the board.
+    pub edge_margin: f64,
 }
 
 impl Default for TaskConfig {
@@ -40,7 +102,9 @@ impl Default for TaskConfig {
         TaskConfig {
             noise_sigma: 0.003,
             feature_cap: 0.1,
-            family_reach: 0.03,
+            family_reach: 0.05,
+            wall_margin: 0.002,
+            edge_margin: 0.02,
         }
     }
 }
@@ -54,11 +118,16 @@ pub enum DomainError {
     /// Two scenes share a name.
     #[error("duplicate scene name {0}")]
     DuplicateScene(String),
+    /// A scene leaves no room for a slot within the margins.
+    #[error("scene {0}: no position on the board fits a slot within the margins")]
+    NoSlotSpace(String),
 }
 
 /// The block-insertion domain over a set of scenes.
 ///
-/// D: pick a scene uniformly, then one of its slot cells uniformly.
+/// D: pick a scene uniformly, then a slot centre uniformly among the positions of that board
+/// where the slot fits ([`Scene::slot_fits`] with [`TaskConfig::wall_margin`] and
+/// [`TaskConfig::edge_margin`]), rounded to 0.1 mm.
 #[derive(Clone, Debug)]
 pub struct BlockInsertion {
     scenes: Vec<Scene>,
@@ -95,6 +164,9 @@ impl BlockInsertion {
             if scenes[..k].iter().any(|o| o.name == s.name) {
                 return Err(DomainError::DuplicateScene(s.name.clone()));
             }
+            if s.slot_area_fraction(task.wall_margin, task.edge_margin) == 0.0 {
+                return Err(DomainError::NoSlotSpace(s.name.clone()));
+            }
         }
         Ok(BlockInsertion {
             scenes,
@@ -117,31 +189,21 @@ impl BlockInsertion {
             .unwrap_or_else(|| panic!("task {} refers to unknown scene {}", task.id, task.scene))
     }
 
-    /// The task for cell `(i, j)` of scene `scene`.
-    pub fn task(scene: &Scene, i: u32, j: u32) -> Task {
-        Task {
-            id: format!("{}-c{i}-{j}", scene.name),
-            scene: scene.name.clone(),
-            cell: [i, j],
-        }
+    /// The task with its slot at `(x, z)` of scene `scene` (see [`Task::new`]); `None` when the
+    /// slot does not fit there.
+    pub fn task_at(&self, scene: &Scene, x: f64, z: f64) -> Option<Task> {
+        let t = Task::new(&scene.name, x, z);
+        let [x, z] = t.slot;
+        scene
+            .slot_fits(x, z, self.task.wall_margin, self.task.edge_margin)
+            .then_some(t)
     }
 
-    /// Every task of the distribution's support, scene by scene.
-    pub fn all_tasks(&self) -> Vec<Task> {
-        self.scenes
-            .iter()
-            .flat_map(|s| {
-                s.slot_cells()
-                    .into_iter()
-                    .map(move |(i, j)| Self::task(s, i, j))
-            })
-            .collect()
-    }
-
-    /// True slot centre `(x, z)` of a task, metres.
-    pub fn slot_of(&self, task: &Task) -> [f64; 2] {
-        let (x, z) = self.scene_of(task).cell_center(task.cell[0], task.cell[1]);
-        [x, z]
+    /// The task of an id, if its scene is one of this domain's and its slot fits.
+    pub fn task_from_id(&self, id: &str) -> Option<Task> {
+        let t = Task::from_id(id)?;
+        let scene = self.scenes.iter().find(|s| s.name == t.scene)?;
+        self.task_at(scene, t.slot[0], t.slot[1])
     }
 
     /// Slot-estimate error drawn for an execution seed, metres `(x, z)`.
@@ -153,7 +215,7 @@ impl BlockInsertion {
     pub fn rollout(&self, skill: &Skill, task: &Task, seed: u64, record: bool) -> Rollout {
         rollout(
             self.scene_of(task),
-            (task.cell[0], task.cell[1]),
+            task.slot,
             skill,
             self.noise(seed),
             &self.sim,
@@ -190,23 +252,30 @@ impl Domain for BlockInsertion {
     fn sample_task(&self, seed: u64) -> Task {
         let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[0x7a5c]));
         let scene = &self.scenes[rng.random_range(0..self.scenes.len())];
-        let cells = scene.slot_cells();
-        let (i, j) = cells[rng.random_range(0..cells.len())];
-        Self::task(scene, i, j)
+        let h = scene.spec.board_size / 2.0 - self.task.edge_margin;
+        // Rejection sampling: the construction checked that the scene has room for a slot.
+        loop {
+            let x = rng.random_range(-h..=h);
+            let z = rng.random_range(-h..=h);
+            if let Some(t) = self.task_at(scene, x, z) {
+                return t;
+            }
+        }
     }
 
     fn task_id(&self, task: &Task) -> String {
         task.id.clone()
     }
 
-    /// Walls within `family_reach`, by direction and distance in mm, e.g. `px23-mz23`, or `open`.
+    /// The directions with a wall face within `family_reach`, e.g. `px-mz`, or `open`: the
+    /// demonstrator's strategy (corner, wall + slide or slide) depends on this only.
     fn task_family(&self, task: &Task) -> String {
         let f = self.features(task);
-        let parts: Vec<String> = ["px", "mx", "pz", "mz"]
-            .iter()
+        let parts: Vec<&str> = ["px", "mx", "pz", "mz"]
+            .into_iter()
             .zip(&f)
             .filter(|(_, d)| **d <= self.task.family_reach)
-            .map(|(n, d)| format!("{n}{}", (d * 1000.0).round() as i64))
+            .map(|(n, _)| n)
             .collect();
         if parts.is_empty() {
             "open".to_string()
@@ -216,7 +285,7 @@ impl Domain for BlockInsertion {
     }
 
     fn features(&self, task: &Task) -> Vec<f64> {
-        let [x, z] = self.slot_of(task);
+        let [x, z] = task.slot;
         self.scene_of(task)
             .wall_distances(x, z, self.task.feature_cap)
             .to_vec()
@@ -225,7 +294,7 @@ impl Domain for BlockInsertion {
     fn learn_skill(&self, task: &Task, seed: u64) -> Skill {
         learn(
             self.scene_of(task),
-            (task.cell[0], task.cell[1]),
+            task.slot,
             &format!("skill-{}", task.id),
             seed,
             self.task.noise_sigma,

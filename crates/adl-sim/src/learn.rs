@@ -1,19 +1,21 @@
 //! Learning a skill for a task: a scripted demonstrator that knows the task's true geometry
 //! proposes a contact strategy, and the cross-entropy method (CEM) refines it under slot noise.
 //!
-//! Demonstrator strategies (wall faces within `reach` of the slot centre, per axis):
-//! * **corner** (walls along one x and one z direction): push diagonally into the corner with low
-//!   stiffness (overshooting by `overshoot`), move back stiffly by the known wall-to-slot offset,
-//!   descend compliantly and press;
-//! * **wall + slide** (a wall along one axis only): push into the wall while stepping 1 cm to one
-//!   side along the other axis, move back by the known offset and put the block down on the board,
-//!   then slide 2 cm across the slot with downward pressure (it drops in when it passes over the
-//!   hole), and press;
-//! * **slide** (no wall within reach): the same slide without the localising push.
+//! The demonstrator ([`demonstration`]) uses the tilted, corner-first insertion of peg-in-hole
+//! practice, a 6-D strategy: it tilts the block by [`TILT`] about a horizontal axis so that the
+//! corner leading along a diagonal is lowest, puts it down beside the slot, slides it along
+//! the diagonal with downward pressure until the corner drops into the opening and seats in its
+//! far corner (the opening's two walls funnel it there), rights the block about that corner with
+//! compliant translation and presses it in with a compliant wrist ([`WRIST_SOFT`]). Where a wall
+//! face lies within `reach` of the slot along an axis, it first pushes into the nearest such wall
+//! with low stiffness (overshooting by `overshoot`) and backs off by the known wall-to-slot
+//! offset while putting the block down, which removes the estimate error along that axis: the
+//! skill then carries that offset, so it works on tasks whose wall is at a similar distance and
+//! fails as the distance differs more than the search can absorb.
 //!
-//! CEM: a Gaussian over the 24 parameters (per waypoint: translation and log-stiffness), mean
-//! initialised at the demonstration. Each iteration samples `population` candidates (candidate 0
-//! is the current mean), evaluates every candidate on the same `eval_seeds` noise draws (common
+//! CEM: a Gaussian over the 36 parameters (per waypoint: translation, rotation vector and
+//! log-stiffness), mean initialised at the demonstration. Each iteration samples `population`
+//! candidates (candidate 0 is the current mean), evaluates every candidate on the same `eval_seeds` noise draws (common
 //! random numbers), keeps the `elites` best (ties broken by index) and refits. Candidates are
 //! evaluated in parallel with rayon and collected in index order, so the result does not depend
 //! on the thread count. Finally the refined skill and the demonstration are compared on
@@ -27,15 +29,16 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::rollout::{Rollout, SimConfig, rollout};
-use crate::scene::{BLOCK_HALF, Scene};
-use crate::skill::{SOFT, STIFF, Skill, Waypoint};
+use crate::control::{conj, from_rotvec, rotate};
+use crate::scene::{BLOCK_HALF, BLOCK_LENGTH, Scene};
+use crate::skill::{SOFT, STIFF, Skill, WRIST_SOFT, Waypoint};
 
 /// Settings of skill learning. Defaults in parentheses.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct LearnConfig {
     /// Walls whose face is within this distance of the slot centre are used by the
-    /// demonstrator, metres (default 0.03).
+    /// demonstrator, metres (default 0.05).
     pub reach: f64,
     /// How far past the expected wall contact a push aims, metres (default 0.012 = 4 sigma).
     pub overshoot: f64,
@@ -53,12 +56,14 @@ pub struct LearnConfig {
     pub sigma_translation: f64,
     /// Initial CEM standard deviation of log-stiffness (default 0.25).
     pub sigma_log_stiffness: f64,
+    /// Initial CEM standard deviation of each rotation-vector component, radians (default 0.02).
+    pub sigma_rotation: f64,
 }
 
 impl Default for LearnConfig {
     fn default() -> Self {
         LearnConfig {
-            reach: 0.03,
+            reach: 0.05,
             overshoot: 0.012,
             iterations: 3,
             population: 12,
@@ -67,65 +72,104 @@ impl Default for LearnConfig {
             final_seeds: 16,
             sigma_translation: 0.0015,
             sigma_log_stiffness: 0.25,
+            sigma_rotation: 0.02,
         }
     }
 }
 
-/// The demonstrator's strategy for a task.
-pub fn demonstration(scene: &Scene, cell: (u32, u32), cfg: &LearnConfig, id: &str) -> Skill {
-    let (x, z) = scene.cell_center(cell.0, cell.1);
+/// The demonstrator's strategy for the slot centred at `slot` (metres, `(x, z)`): where a wall
+/// face lies within `reach` along an axis, first push into the nearest such wall (compliantly,
+/// overshooting by `overshoot`) to remove the estimate error along that axis, then insert with
+/// the tilted, corner-first strategy of [`tilt_demonstration`], starting from the slot position
+/// implied by the known wall-to-slot offsets.
+pub fn demonstration(scene: &Scene, slot: [f64; 2], cfg: &LearnConfig, id: &str) -> Skill {
+    let [x, z] = slot;
     let d = scene.wall_distances(x, z, 1.0);
     // Nearest wall per axis within reach: (sign, distance of the block centre at contact).
     let pick = |p: f64, m: f64| -> Option<(f64, f64)> {
         let (s, dist) = if p <= m { (1.0, p) } else { (-1.0, m) };
         (dist <= cfg.reach).then_some((s, dist - BLOCK_HALF))
     };
-    let wx = pick(d[0], d[1]);
-    let wz = pick(d[2], d[3]);
-    let o = cfg.overshoot;
-    let push = 40.0;
-    let wps = match (wx, wz) {
-        (Some((sx, ax)), Some((sz, az))) => vec![
-            Waypoint::new([sx * (ax + o), 0.0, sz * (az + o)], [push, STIFF, push]),
-            Waypoint::new([-sx * ax, 0.0, -sz * az], [STIFF, STIFF, STIFF]),
-            Waypoint::new([0.0, -0.035, 0.0], [STIFF, SOFT, STIFF]),
-            Waypoint::new([0.0, -0.01, 0.0], [STIFF, SOFT, STIFF]),
-        ],
-        (wx, wz) => {
-            // Localise along the wall axis (if any), slide along the other one.
-            let (wall, slide_axis) = match (wx, wz) {
-                (Some(w), None) => (Some((0usize, w)), 2usize),
-                (None, Some(w)) => (Some((2usize, w)), 0usize),
-                _ => (None, 2usize),
-            };
-            let mut w1 = [0.0; 3];
-            let mut k1 = [STIFF; 3];
-            let mut w2 = [0.0, -0.012, 0.0];
-            if let Some((axis, (s, a))) = wall {
-                w1[axis] = s * (a + o);
-                k1[axis] = push;
-                w2[axis] = -s * a;
-            }
-            w1[slide_axis] = -0.01;
-            let mut w3 = [0.0, -0.02, 0.0];
-            w3[slide_axis] = 0.022;
-            let mut k2 = [STIFF, SOFT, STIFF];
-            k2[slide_axis] = STIFF;
-            let mut k3 = [STIFF, SOFT, STIFF];
-            k3[slide_axis] = 150.0;
-            let mut slide = Waypoint::new(w3, k3);
-            slide.duration = 0.6;
-            vec![
-                Waypoint::new(w1, k1),
-                Waypoint::new(w2, k2),
-                slide,
-                Waypoint::new([0.0, -0.01, 0.0], [STIFF, SOFT, STIFF]),
-            ]
+    let walls = [(0usize, pick(d[0], d[1])), (2usize, pick(d[2], d[3]))];
+    let tilt = tilt_demonstration(&d, id);
+    if walls.iter().all(|(_, w)| w.is_none()) {
+        return tilt;
+    }
+    let mut push = [0.0; 3];
+    let mut push_k = [STIFF; 3];
+    let mut back = [0.0; 3];
+    for (axis, w) in walls {
+        if let Some((s, a)) = w {
+            push[axis] = s * (a + cfg.overshoot);
+            push_k[axis] = PUSH;
+            back[axis] = -s * a;
         }
-    };
+    }
+    // Four waypoints: the push, then the tilt strategy with the back-off folded into putting the
+    // block down and the final press folded into righting it.
+    let [put_down, slide, right, press] = <[Waypoint; 4]>::try_from(tilt.waypoints)
+        .unwrap_or_else(|_| unreachable!("the tilt strategy has four waypoints"));
+    let mut put_down = put_down;
+    put_down.translation[0] += back[0];
+    put_down.translation[2] += back[2];
+    let mut right = right;
+    right.translation[1] += press.translation[1];
     Skill {
         id: id.to_string(),
-        waypoints: wps,
+        waypoints: vec![Waypoint::new(push, push_k), put_down, slide, right],
+    }
+}
+
+/// Stiffness of a localising push into a wall, N/m.
+const PUSH: f64 = 40.0;
+
+/// Tilt of the block in the tilted-insertion strategy, radians (about 11 degrees).
+pub const TILT: f64 = 0.2;
+
+/// The tilted, corner-first insertion for a slot with no wall within reach (`d`: wall
+/// distances `+x, -x, +z, -z`): tilt the block so that its corner leading along a diagonal `u`
+/// is lowest (which swings the block bottom back along `-u`) and put it down, slide it along
+/// `u` pressing down until the corner drops into the opening and the push seats it in the
+/// opening's far corner, right the block about that corner, press it in. The diagonal is the
+/// one with the most room behind the slot.
+fn tilt_demonstration(d: &[f64], id: &str) -> Skill {
+    let diagonals = [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)];
+    // Room behind the slot along -u: the wall distance on the -x side (index 1) for u_x > 0, ...
+    let room = |(sx, sz): (f64, f64)| {
+        let bx = if sx > 0.0 { d[1] } else { d[0] };
+        let bz = if sz > 0.0 { d[3] } else { d[2] };
+        bx.min(bz)
+    };
+    let (sx, sz) = diagonals
+        .into_iter()
+        .fold(None, |best: Option<(f64, f64)>, u| match best {
+            Some(b) if room(b) >= room(u) => Some(b),
+            _ => Some(u),
+        })
+        .unwrap_or((1.0, 1.0));
+    let u = [sx / 2f64.sqrt(), sz / 2f64.sqrt()];
+    let tilt = [TILT * u[1], 0.0, -TILT * u[0]];
+    let q_tilt = from_rotvec(tilt);
+    // World-frame translations expressed in the tilted end-effector frame.
+    let in_tilted = |w: [f64; 3]| rotate(conj(q_tilt), w);
+    let swing = BLOCK_LENGTH * TILT.sin();
+    let slide = 0.02;
+    let mut put_down = Waypoint::new([0.0, -0.012, 0.0], [STIFF, SOFT, STIFF]);
+    put_down.rotation = tilt;
+    let mut push = Waypoint::new(
+        in_tilted([slide * u[0], -0.006, slide * u[1]]),
+        [150.0, SOFT, 150.0],
+    );
+    push.duration = 0.6;
+    let mut right = Waypoint::new(
+        in_tilted([-swing * u[0], -0.004, -swing * u[1]]),
+        [150.0, SOFT, 150.0],
+    );
+    right.rotation = tilt.map(|c| -c);
+    let press = Waypoint::new([0.0, -0.015, 0.0], [SOFT, SOFT, SOFT]).wrist(WRIST_SOFT);
+    Skill {
+        id: id.to_string(),
+        waypoints: vec![put_down, push, right, press],
     }
 }
 
@@ -146,12 +190,32 @@ pub fn score(r: &Rollout, sim: &SimConfig) -> f64 {
     }
 }
 
+/// CEM parameters per waypoint: translation (3), rotation vector (3), log-stiffness (3).
+const PARAMS_PER_WAYPOINT: usize = 9;
+
+/// The kind of CEM parameter `d` (translation, rotation or log-stiffness).
+#[derive(Clone, Copy, PartialEq)]
+enum Param {
+    Translation,
+    Rotation,
+    LogStiffness,
+}
+
+fn param_kind(d: usize) -> Param {
+    match d % PARAMS_PER_WAYPOINT {
+        0..3 => Param::Translation,
+        3..6 => Param::Rotation,
+        _ => Param::LogStiffness,
+    }
+}
+
 fn to_params(s: &Skill) -> Vec<f64> {
     s.waypoints
         .iter()
         .flat_map(|w| {
             w.translation
                 .into_iter()
+                .chain(w.rotation)
                 .chain(w.stiffness.iter().map(|k| k.max(1.0).ln()))
         })
         .collect()
@@ -160,12 +224,13 @@ fn to_params(s: &Skill) -> Vec<f64> {
 fn from_params(template: &Skill, p: &[f64]) -> Skill {
     let mut s = template.clone();
     for (i, w) in s.waypoints.iter_mut().enumerate() {
-        let b = &p[i * 6..i * 6 + 6];
+        let b = &p[i * PARAMS_PER_WAYPOINT..(i + 1) * PARAMS_PER_WAYPOINT];
         w.translation = [b[0], b[1], b[2]];
+        w.rotation = [b[3], b[4], b[5]];
         w.stiffness = [
-            b[3].exp().clamp(5.0, 3000.0),
-            b[4].exp().clamp(5.0, 3000.0),
-            b[5].exp().clamp(5.0, 3000.0),
+            b[6].exp().clamp(5.0, 3000.0),
+            b[7].exp().clamp(5.0, 3000.0),
+            b[8].exp().clamp(5.0, 3000.0),
         ];
     }
     s
@@ -173,7 +238,7 @@ fn from_params(template: &Skill, p: &[f64]) -> Skill {
 
 fn mean_score(
     scene: &Scene,
-    cell: (u32, u32),
+    slot: [f64; 2],
     skill: &Skill,
     seeds: &[u64],
     sigma: f64,
@@ -182,7 +247,7 @@ fn mean_score(
     let mut total = 0.0;
     let mut succ = 0.0;
     for &s in seeds {
-        let r = rollout(scene, cell, skill, execution_noise(s, sigma), sim, false);
+        let r = rollout(scene, slot, skill, execution_noise(s, sigma), sim, false);
         total += score(&r, sim);
         succ += f64::from(u8::from(r.success));
     }
@@ -190,29 +255,27 @@ fn mean_score(
     (total / n, succ / n)
 }
 
-/// Learn a skill for the slot of `cell` in `scene`: demonstration + CEM, deterministic from
-/// `seed` whatever the rayon thread count. `sigma` is the slot-estimate noise (m per axis).
+/// Learn a skill for the slot centred at `slot` in `scene`: demonstration + CEM, deterministic
+/// from `seed` whatever the rayon thread count. `sigma` is the slot-estimate noise (m per axis).
 pub fn learn(
     scene: &Scene,
-    cell: (u32, u32),
+    slot: [f64; 2],
     id: &str,
     seed: u64,
     sigma: f64,
     sim: &SimConfig,
     cfg: &LearnConfig,
 ) -> Skill {
-    let demo = demonstration(scene, cell, cfg, id);
+    let demo = demonstration(scene, slot, cfg, id);
     if cfg.iterations == 0 {
         return demo;
     }
     let mut mean = to_params(&demo);
     let mut std: Vec<f64> = (0..mean.len())
-        .map(|i| {
-            if i % 6 < 3 {
-                cfg.sigma_translation
-            } else {
-                cfg.sigma_log_stiffness
-            }
+        .map(|d| match param_kind(d) {
+            Param::Translation => cfg.sigma_translation,
+            Param::Rotation => cfg.sigma_rotation,
+            Param::LogStiffness => cfg.sigma_log_stiffness,
         })
         .collect();
     let pop = cfg.population.max(2);
@@ -237,7 +300,7 @@ pub fn learn(
             .collect();
         let scores: Vec<f64> = cands
             .par_iter()
-            .map(|p| mean_score(scene, cell, &from_params(&demo, p), &seeds, sigma, sim).0)
+            .map(|p| mean_score(scene, slot, &from_params(&demo, p), &seeds, sigma, sim).0)
             .collect();
         let mut order: Vec<usize> = (0..pop).collect();
         order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
@@ -248,7 +311,11 @@ pub fn learn(
         for d in 0..mean.len() {
             let m = el.iter().map(|p| p[d]).sum::<f64>() / elites as f64;
             let v = el.iter().map(|p| (p[d] - m).powi(2)).sum::<f64>() / elites as f64;
-            let floor = if d % 6 < 3 { 0.2e-3 } else { 0.05 };
+            let floor = match param_kind(d) {
+                Param::Translation => 0.2e-3,
+                Param::Rotation => 0.002,
+                Param::LogStiffness => 0.05,
+            };
             mean[d] = m;
             std[d] = v.sqrt().max(floor);
         }
@@ -260,7 +327,7 @@ pub fn learn(
     let pair = [&demo, &refined];
     let res: Vec<(f64, f64)> = pair
         .par_iter()
-        .map(|s| mean_score(scene, cell, s, &seeds, sigma, sim))
+        .map(|s| mean_score(scene, slot, s, &seeds, sigma, sim))
         .collect();
     if res[1].0 > res[0].0 { refined } else { demo }
 }

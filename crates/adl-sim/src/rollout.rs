@@ -4,7 +4,8 @@
 //! World (SI units, `y` up, board top at `y = 0`): the board is four static cuboids around the
 //! 1.2 cm x 1.2 cm hole plus a floor at the slot bottom (`y = -0.02`); walls are static cuboids;
 //! the end-effector holding the block is one dynamic 1 x 6 x 1 cm cuboid with gravity scale 0
-//! (gravity compensated) and locked rotations by default. `length_unit = 0.01` scales rapier's
+//! (gravity compensated), free to translate and rotate (6-D), whose rotational inertia includes
+//! the hand's ([`SimConfig::hand_inertia`]). `length_unit = 0.01` scales rapier's
 //! tolerances to the centimetre: allowed penetration 0.05 mm, prediction distance 0.2 mm
 //! (at the default `length_unit = 1` they would be 5 mm and 2 cm, larger than the 1 mm clearance).
 
@@ -43,11 +44,14 @@ pub struct SimConfig {
     pub start_height: f64,
     /// Insertion depth (block bottom below the board top) that counts as success, metres (default 0.015).
     pub success_depth: f64,
-    /// Lock the body's rotations (the torque law is still computed and applied) (default true).
-    /// `false` is experimental: the simulation stays stable (per-axis critical rotational
-    /// damping), but the block tilts under wall contact and the demonstrations, tuned for locked
-    /// rotations, then fail.
+    /// Lock the body's rotations, turning the 6-D skill into a 3-D one (default false: the
+    /// block rotates under the rotational impedance and can tilt against a wall and jam).
     pub lock_rotations: bool,
+    /// Rotational inertia of the hand holding the block, added to the block's own about each
+    /// axis through the body centre, kg m^2 (default 1e-3, the order of a parallel gripper of
+    /// 0.7 kg with its fingers). It keeps the rotational impedance loop well damped at the 2 ms
+    /// step: the 1 x 6 x 1 cm block alone has 3e-5 kg m^2.
+    pub hand_inertia: f64,
     /// rapier `length_unit` (default 0.01).
     pub length_unit: f64,
     /// rapier solver iterations (default 4).
@@ -74,7 +78,8 @@ impl Default for SimConfig {
             friction: 0.3,
             start_height: 0.005,
             success_depth: 0.015,
-            lock_rotations: true,
+            lock_rotations: false,
+            hand_inertia: 1e-3,
             length_unit: 0.01,
             solver_iterations: 4,
             record_every: 5,
@@ -132,7 +137,7 @@ fn vr(a: [f64; 3]) -> Vector {
     Vector::new(a[0] as f32, a[1] as f32, a[2] as f32)
 }
 
-/// Build the static world for a slot at `(sx, sz)` of `scene` (board, floor, walls).
+/// Build the static world for a slot centred at `(sx, sz)` of `scene` (board, floor, walls).
 fn build_static(world: &mut PhysicsWorld, scene: &Scene, sx: f64, sz: f64, friction: f32) {
     let h = scene.spec.board_size / 2.0;
     let s = SLOT_HALF;
@@ -162,18 +167,18 @@ fn build_static(world: &mut PhysicsWorld, scene: &Scene, sx: f64, sz: f64, frict
     }
 }
 
-/// Execute `skill` on the slot of cell `cell` of `scene`, starting above the estimated slot
-/// position `true + estimate_error` (metres, `(x, z)`). Pure and deterministic: the same inputs
+/// Execute `skill` on the slot centred at `slot` (metres, `(x, z)`) of `scene`, starting above
+/// the estimated slot position `slot + estimate_error`. Pure and deterministic: the same inputs
 /// give a bit-identical result. Records the trajectory when `record`.
 pub fn rollout(
     scene: &Scene,
-    cell: (u32, u32),
+    slot: [f64; 2],
     skill: &Skill,
     estimate_error: [f64; 2],
     cfg: &SimConfig,
     record: bool,
 ) -> Rollout {
-    let (sx, sz) = scene.cell_center(cell.0, cell.1);
+    let [sx, sz] = slot;
     let est = [sx + estimate_error[0], sz + estimate_error[1]];
     let mut world = PhysicsWorld::new();
     world.gravity = Vector::new(0.0, -9.81, 0.0);
@@ -191,17 +196,24 @@ pub fn rollout(
     if cfg.lock_rotations {
         rb = rb.lock_rotations();
     }
+    // Principal inertia of the block about its centre (x, y, z; the block is long along y) plus
+    // the hand's.
+    let hand = cfg.hand_inertia.max(0.0);
+    let i_side =
+        cfg.mass * (4.0 * BLOCK_HALF * BLOCK_HALF + BLOCK_LENGTH * BLOCK_LENGTH) / 12.0 + hand;
+    let i_axis = cfg.mass * (8.0 * BLOCK_HALF * BLOCK_HALF) / 12.0 + hand;
+    let inertia = [i_side, i_axis, i_side];
     let block = ColliderBuilder::cuboid(BLOCK_HALF as f32, half_len as f32, BLOCK_HALF as f32)
-        .mass(cfg.mass as f32)
+        .mass_properties(MassProperties::new(
+            Vector::ZERO,
+            cfg.mass as f32,
+            vr(inertia),
+        ))
         .friction(cfg.friction as f32);
     let (body, _) = world.insert(rb, block);
 
     // End-effector offset from the body centre, body frame: the top of the block.
     let ee_local = [0.0, half_len, 0.0];
-    // Principal inertia of the block about its centre (x, y, z); the block is long along y.
-    let i_side = cfg.mass * (4.0 * BLOCK_HALF * BLOCK_HALF + BLOCK_LENGTH * BLOCK_LENGTH) / 12.0;
-    let i_axis = cfg.mass * (8.0 * BLOCK_HALF * BLOCK_HALF) / 12.0;
-    let inertia = [i_side, i_axis, i_side];
     let ee_state = |world: &PhysicsWorld| {
         let b = &world.bodies[body];
         let r = b.rotation();

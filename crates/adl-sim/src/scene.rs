@@ -1,8 +1,8 @@
-//! Scenes: a 20 cm x 20 cm board with one slot location per grid cell and walls, parsed from TOML.
+//! Scenes: a 20 cm x 20 cm board with walls, parsed from TOML. A task's slot may sit anywhere
+//! on the board where it fits ([`Scene::slot_fits`]); the scene fixes only the walls.
 //!
 //! Coordinates (SI, metres): rapier's `y` axis points up; the board top surface is the plane
-//! `y = 0`; the board spans `x, z` in `[-size/2, size/2]`. Grid cell `(i, j)` has its centre at
-//! `x = -size/2 + cell * (i + 0.5)`, `z = -size/2 + cell * (j + 0.5)`. Slots sit at cell centres.
+//! `y = 0`; the board spans `x, z` in `[-size/2, size/2]`.
 
 use parry3d::math::{Pose, Vector};
 use parry3d::query::{Ray, RayCast};
@@ -37,8 +37,6 @@ pub enum SceneError {
 /// ```toml
 /// description = "two walls"
 /// board_size = 0.2        # m, side of the square board (default 0.2)
-/// cells = 4               # grid cells per side (default 4); cell side = board_size / cells
-/// slots = [[0, 1], [2, 3]] # optional: cells that hold task slots (default: every cell)
 /// [[walls]]
 /// center = [0.0, -0.075]  # m, (x, z) of the wall centre on the board
 /// size = [0.004, 0.05]    # m, (x, z) extent of the wall footprint
@@ -53,13 +51,6 @@ pub struct SceneFile {
     /// Side length of the square board in metres (default 0.2 = 20 cm).
     #[serde(default = "default_board_size")]
     pub board_size: f64,
-    /// Number of grid cells per side (default 4, i.e. 5 cm cells on a 20 cm board).
-    #[serde(default = "default_cells")]
-    pub cells: u32,
-    /// Grid cells `[i, j]` that hold a slot location of the task distribution; empty or absent
-    /// means every cell.
-    #[serde(default)]
-    pub slots: Vec<[u32; 2]>,
     /// The walls: axis-aligned boxes standing on the board.
     #[serde(default)]
     pub walls: Vec<WallSpec>,
@@ -80,9 +71,6 @@ pub struct WallSpec {
 
 fn default_board_size() -> f64 {
     0.2
-}
-fn default_cells() -> u32 {
-    4
 }
 fn default_wall_height() -> f64 {
     0.03
@@ -137,20 +125,6 @@ impl Scene {
         if !(spec.board_size.is_finite() && spec.board_size > 0.05 && spec.board_size <= 2.0) {
             return Err(bad("board_size".into(), "must be between 0.05 and 2 m"));
         }
-        if spec.cells == 0 || spec.cells > 64 {
-            return Err(bad("cells".into(), "must be between 1 and 64"));
-        }
-        if spec.board_size / f64::from(spec.cells) < 0.02 {
-            return Err(bad("cells".into(), "cells must be at least 2 cm wide"));
-        }
-        for (k, s) in spec.slots.iter().enumerate() {
-            if s[0] >= spec.cells || s[1] >= spec.cells {
-                return Err(bad(format!("slots[{k}]"), "cell index outside the grid"));
-            }
-            if spec.slots[..k].contains(s) {
-                return Err(bad(format!("slots[{k}]"), "duplicate cell"));
-            }
-        }
         let half = spec.board_size / 2.0;
         for (k, w) in spec.walls.iter().enumerate() {
             if !(w.size.iter().all(|v| v.is_finite() && *v > 0.0)) {
@@ -172,48 +146,41 @@ impl Scene {
                 }
             }
         }
-        let scene = Scene {
+        Ok(Scene {
             name: name.to_string(),
             spec,
-        };
-        for (i, j) in scene.slot_cells() {
-            let (x, z) = scene.cell_center(i, j);
-            for (k, w) in scene.spec.walls.iter().enumerate() {
-                let clear = SLOT_HALF + 0.001;
-                if (x - w.center[0]).abs() < w.size[0] / 2.0 + clear
-                    && (z - w.center[1]).abs() < w.size[1] / 2.0 + clear
-                {
-                    return Err(bad(
-                        format!("walls[{k}]"),
-                        &format!("wall covers the slot of cell ({i}, {j})"),
-                    ));
-                }
+        })
+    }
+
+    /// Whether a slot centred at `(x, z)` fits: its opening (1.2 cm square) keeps `wall_margin`
+    /// metres from every wall footprint and its centre keeps `edge_margin` metres from the board
+    /// edge.
+    pub fn slot_fits(&self, x: f64, z: f64, wall_margin: f64, edge_margin: f64) -> bool {
+        let h = self.spec.board_size / 2.0 - edge_margin;
+        if x.abs() > h || z.abs() > h {
+            return false;
+        }
+        let clear = SLOT_HALF + wall_margin;
+        !self.spec.walls.iter().any(|w| {
+            (x - w.center[0]).abs() < w.size[0] / 2.0 + clear
+                && (z - w.center[1]).abs() < w.size[1] / 2.0 + clear
+        })
+    }
+
+    /// Fraction of the board area where a slot fits (see [`Scene::slot_fits`]), estimated on a
+    /// 1 mm lattice; 0 means the scene admits no task.
+    pub fn slot_area_fraction(&self, wall_margin: f64, edge_margin: f64) -> f64 {
+        let n = (self.spec.board_size / 0.001).round().max(1.0) as usize;
+        let h = self.spec.board_size / 2.0;
+        let step = self.spec.board_size / n as f64;
+        let mut fits = 0usize;
+        for i in 0..n {
+            for j in 0..n {
+                let (x, z) = (-h + step * (i as f64 + 0.5), -h + step * (j as f64 + 0.5));
+                fits += usize::from(self.slot_fits(x, z, wall_margin, edge_margin));
             }
         }
-        Ok(scene)
-    }
-
-    /// Side of one grid cell, metres.
-    pub fn cell_size(&self) -> f64 {
-        self.spec.board_size / f64::from(self.spec.cells)
-    }
-
-    /// Centre `(x, z)` of grid cell `(i, j)`, metres.
-    pub fn cell_center(&self, i: u32, j: u32) -> (f64, f64) {
-        let c = self.cell_size();
-        let h = self.spec.board_size / 2.0;
-        (-h + c * (f64::from(i) + 0.5), -h + c * (f64::from(j) + 0.5))
-    }
-
-    /// The cells that hold slots, in a stable order (file order, or row-major when absent).
-    pub fn slot_cells(&self) -> Vec<(u32, u32)> {
-        if self.spec.slots.is_empty() {
-            (0..self.spec.cells)
-                .flat_map(|i| (0..self.spec.cells).map(move |j| (i, j)))
-                .collect()
-        } else {
-            self.spec.slots.iter().map(|s| (s[0], s[1])).collect()
-        }
+        fits as f64 / (n * n) as f64
     }
 
     /// Distance from `(x, z)` (at half the wall height range, 5 mm above the board) to the nearest
@@ -266,12 +233,16 @@ mod tests {
             "[[walls]]\ncenter = [0.0, -0.075]\nsize = [0.004, 0.05]\n",
         )
         .unwrap();
-        assert_eq!(s.slot_cells().len(), 16);
-        let (x, z) = s.cell_center(1, 0);
-        assert!((x + 0.025).abs() < 1e-12 && (z + 0.075).abs() < 1e-12);
+        let (x, z) = (-0.0137, -0.075);
         let d = s.wall_distances(x, z, 0.1);
-        assert!((d[0] - 0.023).abs() < 1e-5, "{d:?}");
+        assert!((d[0] - 0.0117).abs() < 1e-5, "{d:?}");
         assert_eq!(d[1], 0.1);
+        assert!(s.slot_fits(x, z, 0.002, 0.02));
+        // Opening 1.2 cm square: centre 7.9 mm from the wall face leaves 1.9 mm < 2 mm.
+        assert!(!s.slot_fits(-0.0099, -0.075, 0.002, 0.02));
+        assert!(!s.slot_fits(-0.0137, -0.0801, 0.002, 0.02), "too close to the edge");
+        let f = s.slot_area_fraction(0.002, 0.02);
+        assert!(f > 0.5 && f < 0.64, "{f}");
     }
 
     #[test]
@@ -296,13 +267,7 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("walls[0].center"), "{e}");
-        let e = Scene::from_toml_str(
-            "t",
-            "[[walls]]\ncenter = [0.025, 0.025]\nsize = [0.004, 0.05]\n",
-        )
-        .unwrap_err();
-        assert!(e.to_string().contains("covers the slot"), "{e}");
-        let e = Scene::from_toml_str("t", "slots = [[4, 0]]").unwrap_err();
-        assert!(e.to_string().contains("slots[0]"), "{e}");
+        let e = Scene::from_toml_str("t", "cells = 4").unwrap_err();
+        assert!(e.to_string().contains("unknown field"), "{e}");
     }
 }

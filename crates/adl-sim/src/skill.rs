@@ -5,9 +5,9 @@ use serde::{Deserialize, Serialize};
 /// One waypoint of a skill.
 ///
 /// The target is relative to the end-effector pose reached at the end of the previous waypoint
-/// (the actual pose, not the previous target), expressed in that end-effector frame. With the
-/// default rotation lock the end-effector frame is the world frame: `x` and `z` horizontal,
-/// `y` up.
+/// (the actual pose, not the previous target), expressed in that end-effector frame; the
+/// rotation target likewise composes with the actual orientation. With the block upright the
+/// end-effector frame is the world frame: `x` and `z` horizontal, `y` up.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
@@ -18,7 +18,7 @@ pub struct Waypoint {
     pub rotation: [f64; 3],
     /// Translational stiffness per end-effector axis while tracking this waypoint, N/m.
     pub stiffness: [f64; 3],
-    /// Rotational stiffness (all axes), N m/rad (default 2).
+    /// Rotational stiffness (all axes), N m/rad (default 10, [`WRIST_STIFF`]).
     #[serde(default = "default_rot_stiffness")]
     pub rot_stiffness: f64,
     /// Time spent tracking this waypoint, seconds (default 0.35; clamped to `[0.05, 2]`).
@@ -27,7 +27,7 @@ pub struct Waypoint {
 }
 
 fn default_rot_stiffness() -> f64 {
-    2.0
+    WRIST_STIFF
 }
 fn default_duration() -> f64 {
     0.35
@@ -50,6 +50,12 @@ pub const NUM_WAYPOINTS: usize = 4;
 pub const STIFF: f64 = 600.0;
 /// Stiffness used for compliant motion (pushing into walls, descending), N/m.
 pub const SOFT: f64 = 60.0;
+/// Rotational stiffness of a stiff wrist, N m/rad: the default of the Cartesian impedance
+/// example controller of `franka_ros` for the Franka Emika Panda (10 N m/rad; its
+/// reconfigurable range is 0 to 30). The FZI `cartesian_controllers` examples use 50 to 100.
+pub const WRIST_STIFF: f64 = 10.0;
+/// Rotational stiffness of a compliant wrist while inserting, N m/rad (0.3 x [`WRIST_STIFF`]).
+pub const WRIST_SOFT: f64 = 3.0;
 
 impl Waypoint {
     /// A waypoint with no rotation and the default rotational stiffness and duration.
@@ -61,6 +67,12 @@ impl Waypoint {
             rot_stiffness: default_rot_stiffness(),
             duration: default_duration(),
         }
+    }
+
+    /// The same waypoint with rotational stiffness `k_rot` (N m/rad).
+    pub fn wrist(mut self, k_rot: f64) -> Waypoint {
+        self.rot_stiffness = k_rot;
+        self
     }
 }
 

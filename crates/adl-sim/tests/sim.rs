@@ -1,12 +1,14 @@
 //! Integration tests of the simulator: determinism, learning beats the naive skill, transfer
-//! follows the wall geometry, the committed scenes parse, serde round trips.
+//! follows the wall geometry and falls with the feature distance, the committed scenes parse,
+//! task ids and serde round trips.
 
 use adl_domain::{Domain, derive_seed};
 use adl_sim::*;
 
-/// One cell (1, 0) with walls on its -x... layout: a wall on the x-edge between cells (0,0) and
-/// (1,0) and on the z-edge between cells (1,0) and (1,1): cell (1,0) has a -x/+z corner, cell
-/// (0,0) has a +x wall only, cell (2,2) is open.
+/// Two walls: one with its +x face... layout: wall A spans x in [-0.052, -0.048], z in
+/// [-0.1, -0.05]; wall B spans x in [-0.05, 0], z in [-0.052, -0.048]. The slot at
+/// (-0.025, -0.075) has a -x/+z corner (both faces 23 mm away), the slot at (-0.075, -0.075) a
+/// +x wall only (23 mm), the slot at (0.025, 0.025) is open.
 const SCENE: &str = "
 [[walls]]
 center = [-0.05, -0.075]
@@ -35,6 +37,15 @@ fn domain() -> BlockInsertion {
     .unwrap()
 }
 
+/// Slot positions of the scene above, metres.
+const CORNER: [f64; 2] = [-0.025, -0.075];
+const WALL: [f64; 2] = [-0.075, -0.075];
+const OPEN: [f64; 2] = [0.025, 0.025];
+
+fn at(d: &BlockInsertion, p: [f64; 2]) -> Task {
+    d.task_at(&d.scenes()[0], p[0], p[1]).expect("slot fits")
+}
+
 fn rate(d: &BlockInsertion, skill: &Skill, task: &Task, n: u64) -> f64 {
     (0..n)
         .filter(|&k| d.execute(skill, task, derive_seed(99, &[k])))
@@ -45,8 +56,8 @@ fn rate(d: &BlockInsertion, skill: &Skill, task: &Task, n: u64) -> f64 {
 #[test]
 fn rollout_is_bit_identical_for_the_same_seed() {
     let d = domain();
-    let task = BlockInsertion::task(&d.scenes()[0], 1, 0);
-    let skill = demonstration(&d.scenes()[0], (1, 0), &d.learn, "demo");
+    let task = at(&d, CORNER);
+    let skill = demonstration(&d.scenes()[0], CORNER, &d.learn, "demo");
     let a = d.rollout(&skill, &task, 42, true);
     let b = d.rollout(&skill, &task, 42, true);
     assert_eq!(
@@ -70,7 +81,7 @@ fn rollout_is_bit_identical_for_the_same_seed() {
 #[test]
 fn learned_skill_beats_the_naive_one_and_is_thread_count_independent() {
     let d = domain();
-    let task = BlockInsertion::task(&d.scenes()[0], 1, 0);
+    let task = at(&d, [-0.0312, -0.0647]);
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -81,7 +92,7 @@ fn learned_skill_beats_the_naive_one_and_is_thread_count_independent() {
         .unwrap();
     let learned = one.install(|| d.learn_skill(&task, 5));
     assert_eq!(learned, two.install(|| d.learn_skill(&task, 5)));
-    assert_eq!(learned.id, "skill-t-c1-0");
+    assert_eq!(learned.id, "skill-t@-0.0312,-0.0647");
     let own = rate(&d, &learned, &task, 20);
     let naive = rate(&d, &naive_skill(), &task, 20);
     assert!(
@@ -94,15 +105,11 @@ fn learned_skill_beats_the_naive_one_and_is_thread_count_independent() {
 fn transfer_follows_the_wall_geometry() {
     let d = domain();
     let s = &d.scenes()[0];
-    let corner = demonstration(s, (1, 0), &d.learn, "corner");
-    let wall = demonstration(s, (0, 0), &d.learn, "wall");
-    let (t_corner, t_wall, t_open) = (
-        BlockInsertion::task(s, 1, 0),
-        BlockInsertion::task(s, 0, 0),
-        BlockInsertion::task(s, 2, 2),
-    );
-    assert_eq!(d.task_family(&t_corner), "mx23-pz23");
-    assert_eq!(d.task_family(&t_wall), "px23");
+    let corner = demonstration(s, CORNER, &d.learn, "corner");
+    let wall = demonstration(s, WALL, &d.learn, "wall");
+    let (t_corner, t_wall, t_open) = (at(&d, CORNER), at(&d, WALL), at(&d, OPEN));
+    assert_eq!(d.task_family(&t_corner), "mx-pz");
+    assert_eq!(d.task_family(&t_wall), "px");
     assert_eq!(d.task_family(&t_open), "open");
     assert!(rate(&d, &wall, &t_wall, 10) >= 0.9);
     // The corner skill needs both walls: the push overshoots where they are missing.
@@ -111,12 +118,30 @@ fn transfer_follows_the_wall_geometry() {
 }
 
 #[test]
+fn transfer_falls_with_the_difference_in_wall_distance() {
+    let d = domain();
+    let s = &d.scenes()[0];
+    // Localises against the +x wall 23 mm away; tasks further left see that wall further away.
+    let wall = demonstration(s, WALL, &d.learn, "wall");
+    let shifted = |dx: f64| at(&d, [WALL[0] + dx, WALL[1]]);
+    assert!((d.features(&shifted(-0.002))[0] - 0.025).abs() < 1e-6);
+    assert!(rate(&d, &wall, &shifted(-0.002), 20) >= 0.8);
+    assert!(rate(&d, &wall, &shifted(0.002), 20) >= 0.8);
+    // The back-off then lands 12 mm short of the slot, beyond what the tilted search absorbs.
+    assert!(rate(&d, &wall, &shifted(0.012), 20) <= 0.2);
+    // The tilted corner-first insertion needs no wall.
+    let open = demonstration(s, OPEN, &d.learn, "open");
+    assert!(rate(&d, &open, &at(&d, OPEN), 20) >= 0.9);
+    assert!(rate(&d, &naive_skill(), &at(&d, OPEN), 20) <= 0.3);
+}
+
+#[test]
 fn domain_tasks_features_and_serde() {
     let d = domain();
     let t = d.sample_task(7);
     assert_eq!(t, d.sample_task(7));
-    assert!(t.id.starts_with("t-c"), "{}", t.id);
-    let f = d.features(&d.all_tasks()[4]);
+    assert!(t.id.starts_with("t@"), "{}", t.id);
+    let f = d.features(&t);
     assert_eq!(f.len(), d.feature_names().len());
     for (v, (lo, hi)) in f.iter().zip(d.feature_ranges()) {
         assert!(*v >= lo && *v <= hi);
@@ -128,9 +153,43 @@ fn domain_tasks_features_and_serde() {
         serde_json::from_str::<Skill>(&serde_json::to_string(&s).unwrap()).unwrap(),
         s
     );
-    let distinct: std::collections::BTreeSet<String> =
-        (0..200).map(|k| d.sample_task(k).id).collect();
-    assert_eq!(distinct.len(), 16);
+    let tasks: Vec<Task> = (0..200).map(|k| d.sample_task(k)).collect();
+    let distinct: std::collections::BTreeSet<&str> = tasks.iter().map(|t| t.id.as_str()).collect();
+    assert_eq!(distinct.len(), 200, "a continuous D repeats no task");
+    let s = &d.scenes()[0];
+    for t in &tasks {
+        assert!(s.slot_fits(t.slot[0], t.slot[1], 0.002, 0.02), "{}", t.id);
+        assert_eq!(d.task_from_id(&t.id).as_ref(), Some(t));
+    }
+    // Features take many values: no lattice of 3 values per direction any more.
+    let nearest: std::collections::BTreeSet<u64> = tasks
+        .iter()
+        .map(|t| d.features(t).into_iter().fold(1.0, f64::min))
+        .filter(|v| *v < 0.1)
+        .map(f64::to_bits)
+        .collect();
+    assert!(nearest.len() > 50, "{}", nearest.len());
+}
+
+#[test]
+fn task_ids_encode_the_slot_and_round_trip() {
+    let t = Task::new("env2", 0.07341, -0.04119);
+    assert_eq!(t.id, "env2@0.0734,-0.0412");
+    assert_eq!(t.slot, [0.0734, -0.0412]);
+    assert_eq!(Task::from_id("env2@0.0734,-0.0412"), Some(t.clone()));
+    assert_eq!(Task::new("e", -0.00001, 0.0).id, "e@0.0000,0.0000");
+    assert_eq!(Task::from_id("env2@0.07341,-0.0412"), None, "not a canonical id");
+    assert_eq!(Task::from_id("env2-c3-1"), None);
+    let json = serde_json::to_string(&t).unwrap();
+    assert_eq!(serde_json::from_str::<Task>(&json).unwrap(), t);
+    let bad = json.replace("[0.0734,", "[0.0735,");
+    assert_ne!(bad, json);
+    let e = serde_json::from_str::<Task>(&bad).unwrap_err().to_string();
+    assert!(e.contains("does not match"), "{e}");
+    let d = domain();
+    assert_eq!(d.task_from_id("t@-0.0490,-0.0750"), None, "inside wall A's margin");
+    assert_eq!(d.task_from_id("other@0.0250,0.0250"), None, "unknown scene");
+    assert!(d.task_at(&d.scenes()[0], WALL[0], WALL[1]).is_some());
 }
 
 #[test]
