@@ -26,12 +26,13 @@ use crate::dataset::{self, FORMAT_VERSION, Manifest, PairRecord, RunInfo, Summar
 use crate::fsutil;
 use crate::progress::Progress;
 
-/// Default number of test tasks m. The block-insertion distribution has 64 tasks (4 scenes x 16
-/// cells): m = n = 64 draws each about once as a test and as a training task, enough for a
-/// validation split by skill to leave every task family in training (README, "Data generation").
+/// Default number of test tasks m: 64 slot positions per skill trace each skill's transfer basin
+/// (README, "Data generation").
 pub const DEFAULT_M: usize = 64;
-/// Default number of training tasks n (learned skills).
-pub const DEFAULT_N: usize = 64;
+/// Default number of training tasks n (learned skills): the block-insertion distribution is
+/// continuous, so every skill is new; 96 skills cover the environments' wall geometries at many
+/// distances and leave 19 unseen skills for a validation split by skill.
+pub const DEFAULT_N: usize = 96;
 /// Default executions per pair.
 pub const DEFAULT_TRIALS: u32 = 10;
 /// Default base seed.
