@@ -25,14 +25,21 @@ fn committed_model_predicts_transfer_falling_with_feature_distance() {
         let neighbours = [[0.001, 0.0], [-0.001, 0.0], [0.0, 0.001], [0.0, -0.001]]
             .into_iter()
             .filter_map(|[dx, dz]| domain.task_at(scene, a.slot[0] + dx, a.slot[1] + dz));
-        for b in neighbours.chain(tasks.iter().cloned()) {
-            if b.id == a.id {
-                continue;
-            }
-            let fb = domain.features(&b);
-            let linf = fa.iter().zip(&fb).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-            let p = model.transfer_matrix(&[fa.clone()], &[fb]).unwrap()[0][0];
+        let others: Vec<Vec<f64>> = neighbours
+            .chain(tasks.iter().cloned())
+            .filter(|b| b.id != a.id)
+            .map(|b| domain.features(&b))
+            .collect();
+        let predicted = model
+            .transfer_matrix(std::slice::from_ref(&fa), &others)
+            .unwrap();
+        for (fb, &p) in others.iter().zip(&predicted[0]) {
             assert!((0.0..=1.0).contains(&p), "prediction {p} outside [0, 1]");
+            let linf = fa
+                .iter()
+                .zip(fb)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
             if linf < 0.004 {
                 near.push(p)
             } else if linf >= 0.016 {
@@ -41,14 +48,18 @@ fn committed_model_predicts_transfer_falling_with_feature_distance() {
         }
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    assert!(near.len() >= 20 && far.len() >= 200, "{} {}", near.len(), far.len());
-    let (near, far) = (mean(&near), mean(&far));
-    eprintln!("mean predicted success of localising skills: L-inf < 4 mm {near:.3}, >= 16 mm {far:.3}");
-    // The simulator gives about 0.99 below 4 mm and 0.2 to 0.35 beyond 16 mm (sim-report).
     assert!(
-        near >= 0.7 && far <= 0.4,
-        "near {near:.3}, far {far:.3}"
+        near.len() >= 20 && far.len() >= 200,
+        "{} {}",
+        near.len(),
+        far.len()
     );
+    let (near, far) = (mean(&near), mean(&far));
+    eprintln!(
+        "mean predicted success of localising skills: L-inf < 4 mm {near:.3}, >= 16 mm {far:.3}"
+    );
+    // The simulator gives about 0.99 below 4 mm and 0.2 to 0.35 beyond 16 mm (sim-report).
+    assert!(near >= 0.7 && far <= 0.4, "near {near:.3}, far {far:.3}");
 }
 
 #[test]

@@ -31,12 +31,21 @@ fn sim_report_prints_json_and_writes_figures() {
         "own_task_success",
         "transfer_high_fraction",
         "transfer_zero_fraction",
+        "transfer_graded_fraction",
         "rollout_ms_median",
         "steps_per_second",
     ] {
         let x = v[key].as_f64().unwrap_or_else(|| panic!("missing {key}"));
         assert!(x.is_finite() && x >= 0.0, "{key} = {x}");
     }
+    assert_eq!(
+        v["settings"]["lock_rotations"],
+        serde_json::Value::Bool(false)
+    );
+    assert_eq!(v["settings"]["rot_stiffness_stiff"].as_f64(), Some(10.0));
+    let bins = v["success_by_distance"].as_array().unwrap();
+    let pairs: u64 = bins.iter().map(|b| b["pairs"].as_u64().unwrap()).sum();
+    assert_eq!(pairs, 3 * 2, "every cross-task pair falls in one bin");
     for f in ["heatmap.png", "rollout.png"] {
         assert_eq!(&std::fs::read(out.join(f)).unwrap()[..4], b"\x89PNG");
     }

@@ -97,9 +97,17 @@ pub fn run(args: Args) -> Result<()> {
         println!("transfer_zero_fraction  {:.3}", s.transfer_zero_fraction);
         println!("transfer_graded_fraction {:.3}", s.transfer_graded_fraction);
         println!();
-        println!("cross-task success by L-infinity feature distance (mm): all skills | localising skills");
-        for (b, l) in s.success_by_distance.iter().zip(&s.success_by_distance_localising) {
-            let to = b.to_m.map_or("inf".to_string(), |v| format!("{:.0}", v * 1000.0));
+        println!(
+            "cross-task success by L-infinity feature distance (mm): all skills | localising skills"
+        );
+        for (b, l) in s
+            .success_by_distance
+            .iter()
+            .zip(&s.success_by_distance_localising)
+        {
+            let to = b
+                .to_m
+                .map_or("inf".to_string(), |v| format!("{:.0}", v * 1000.0));
             println!(
                 "  [{:>2.0}, {:>3})  {:>5} pairs  mean {:.3} | {:>5} pairs  mean {:.3}",
                 b.from_m * 1000.0,

@@ -123,7 +123,11 @@ pub fn success_by_distance(
     sums.iter()
         .enumerate()
         .map(|(k, &(n, s))| DistanceBin {
-            from_m: if k == 0 { 0.0 } else { DISTANCE_BIN_EDGES[k - 1] },
+            from_m: if k == 0 {
+                0.0
+            } else {
+                DISTANCE_BIN_EDGES[k - 1]
+            },
             to_m: DISTANCE_BIN_EDGES.get(k).copied(),
             pairs: n,
             mean_success: if n == 0 { 0.0 } else { s / n as f64 },

@@ -164,7 +164,11 @@ fn knn_means(points: &[&[f64]], targets: &[f64], q: &[f64], ks: &[usize]) -> Vec
             sum += targets[d[taken].1];
             taken += 1;
         }
-        out.push(if taken == 0 { f64::NAN } else { sum / taken as f64 });
+        out.push(if taken == 0 {
+            f64::NAN
+        } else {
+            sum / taken as f64
+        });
     }
     out
 }
@@ -277,7 +281,9 @@ mod tests {
         // Sharp rule: success iff b > a, exact targets; neighbours far away only blur it.
         let mut s = 7u64;
         let mut r = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         let (mut a, mut b, mut sharp, mut noisy, mut groups) =

@@ -87,10 +87,7 @@ fn training_on_a_known_rule_reaches_high_auc_and_beats_baselines() {
     );
     assert!(cmp.mlp.roc_auc > 0.9, "{:?}", cmp.mlp);
     assert!(cmp.mlp.roc_auc > cmp.logistic.roc_auc && cmp.mlp.brier < cmp.logistic.brier);
-    assert!(
-        cmp.mlp.roc_auc > cmp.knn.roc_auc
-            && cmp.mlp.brier < cmp.knn.brier
-    );
+    assert!(cmp.mlp.roc_auc > cmp.knn.roc_auc && cmp.mlp.brier < cmp.knn.brier);
     assert_eq!(cmp.validation_skills, 8);
     assert_eq!(cmp.validation_pairs, 8 * 40);
 }

@@ -28,8 +28,8 @@ use rand_distr::{Distribution, Normal, StandardNormal};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::rollout::{Rollout, SimConfig, rollout};
 use crate::control::{conj, from_rotvec, rotate};
+use crate::rollout::{Rollout, SimConfig, rollout};
 use crate::scene::{BLOCK_HALF, BLOCK_LENGTH, Scene};
 use crate::skill::{SOFT, STIFF, Skill, WRIST_SOFT, Waypoint};
 

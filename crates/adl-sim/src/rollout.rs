@@ -46,6 +46,7 @@ pub struct SimConfig {
     pub success_depth: f64,
     /// Lock the body's rotations, turning the 6-D skill into a 3-D one (default false: the
     /// block rotates under the rotational impedance and can tilt against a wall and jam).
+    /// Locked, the demonstrations' tilted insertion cannot tilt and mostly fails.
     pub lock_rotations: bool,
     /// Rotational inertia of the hand holding the block, added to the block's own about each
     /// axis through the body centre, kg m^2 (default 1e-3, the order of a parallel gripper of

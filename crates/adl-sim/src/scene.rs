@@ -240,7 +240,10 @@ mod tests {
         assert!(s.slot_fits(x, z, 0.002, 0.02));
         // Opening 1.2 cm square: centre 7.9 mm from the wall face leaves 1.9 mm < 2 mm.
         assert!(!s.slot_fits(-0.0099, -0.075, 0.002, 0.02));
-        assert!(!s.slot_fits(-0.0137, -0.0801, 0.002, 0.02), "too close to the edge");
+        assert!(
+            !s.slot_fits(-0.0137, -0.0801, 0.002, 0.02),
+            "too close to the edge"
+        );
         let f = s.slot_area_fraction(0.002, 0.02);
         assert!(f > 0.5 && f < 0.64, "{f}");
     }

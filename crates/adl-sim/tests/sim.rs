@@ -178,7 +178,11 @@ fn task_ids_encode_the_slot_and_round_trip() {
     assert_eq!(t.slot, [0.0734, -0.0412]);
     assert_eq!(Task::from_id("env2@0.0734,-0.0412"), Some(t.clone()));
     assert_eq!(Task::new("e", -0.00001, 0.0).id, "e@0.0000,0.0000");
-    assert_eq!(Task::from_id("env2@0.07341,-0.0412"), None, "not a canonical id");
+    assert_eq!(
+        Task::from_id("env2@0.07341,-0.0412"),
+        None,
+        "not a canonical id"
+    );
     assert_eq!(Task::from_id("env2-c3-1"), None);
     let json = serde_json::to_string(&t).unwrap();
     assert_eq!(serde_json::from_str::<Task>(&json).unwrap(), t);
@@ -187,7 +191,11 @@ fn task_ids_encode_the_slot_and_round_trip() {
     let e = serde_json::from_str::<Task>(&bad).unwrap_err().to_string();
     assert!(e.contains("does not match"), "{e}");
     let d = domain();
-    assert_eq!(d.task_from_id("t@-0.0490,-0.0750"), None, "inside wall A's margin");
+    assert_eq!(
+        d.task_from_id("t@-0.0490,-0.0750"),
+        None,
+        "inside wall A's margin"
+    );
     assert_eq!(d.task_from_id("other@0.0250,0.0250"), None, "unknown scene");
     assert!(d.task_at(&d.scenes()[0], WALL[0], WALL[1]).is_some());
 }
