@@ -5,8 +5,28 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
+/// Permissions asked for on creation of files (0666) and directories (0777) meant for the user
+/// to keep; the process umask then applies, as for any ordinary file (0644 and 0755 under the
+/// usual umask 022), instead of the 0600/0700 a temporary file would keep after its rename.
+#[cfg(unix)]
+pub fn ordinary(dir: bool) -> std::fs::Permissions {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::Permissions::from_mode(if dir { 0o777 } else { 0o666 })
+}
+
+/// A `tempfile` builder that creates with [`ordinary`] permissions.
+pub fn ordinary_builder<'a, 'b>(dir: bool) -> tempfile::Builder<'a, 'b> {
+    let mut b = tempfile::Builder::new();
+    #[cfg(unix)]
+    b.permissions(ordinary(dir));
+    #[cfg(not(unix))]
+    let _ = dir;
+    b
+}
+
 /// Write `bytes` to `path` atomically: write a temporary file in the same directory, flush it to
 /// disk, then rename it over `path`. A crash or interrupt never leaves a half-written `path`.
+/// The file gets ordinary permissions (0666 less the umask), like one written in place.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path
         .parent()
@@ -14,7 +34,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create directory {}", dir.display()))?;
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
+    let mut tmp = ordinary_builder(false)
+        .tempfile_in(dir)
         .with_context(|| format!("cannot write in directory {}", dir.display()))?;
     tmp.write_all(bytes)
         .with_context(|| format!("cannot write {}", path.display()))?;
@@ -61,5 +82,25 @@ mod tests {
             .flatten()
             .collect();
         assert_eq!(names.len(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn atomic_writes_get_the_permissions_of_an_ordinary_file() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let (atomic, plain) = (dir.path().join("atomic"), dir.path().join("plain"));
+        write_atomic(&atomic, b"x").unwrap();
+        std::fs::write(&plain, b"x").unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(
+            mode(&atomic),
+            mode(&plain),
+            "not the 0600 of a temporary file"
+        );
+        let sub = ordinary_builder(true).tempdir_in(dir.path()).unwrap();
+        let plain_dir = dir.path().join("d");
+        std::fs::create_dir(&plain_dir).unwrap();
+        assert_eq!(mode(sub.path()), mode(&plain_dir));
     }
 }

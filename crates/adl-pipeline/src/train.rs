@@ -298,14 +298,13 @@ fn replace_dir(out_dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "model".into());
-    let tmp = tempfile::Builder::new()
+    let tmp = fsutil::ordinary_builder(true)
         .prefix(&format!(".{name}.new-"))
         .tempdir_in(parent)
         .with_context(|| format!("cannot write in directory {}", parent.display()))?;
     for (file, bytes) in files {
         fsutil::write_atomic(&tmp.path().join(file), bytes)?;
     }
-    make_readable(tmp.path(), files)?;
     let old: Option<PathBuf> = if out_dir.exists() {
         if !out_dir.is_dir() {
             bail!("{} exists and is not a directory", out_dir.display());
@@ -329,26 +328,6 @@ fn replace_dir(out_dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
         std::fs::remove_dir_all(&old)
             .with_context(|| format!("cannot remove {}", old.display()))?;
     }
-    Ok(())
-}
-
-/// Temporary files and directories are private (0600/0700); a model directory is meant to be
-/// shared and committed, so make it world-readable like any checked-out file.
-#[cfg(unix)]
-fn make_readable(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
-    use std::os::unix::fs::PermissionsExt;
-    let set = |p: &Path, mode: u32| {
-        std::fs::set_permissions(p, std::fs::Permissions::from_mode(mode))
-            .with_context(|| format!("cannot set permissions of {}", p.display()))
-    };
-    for (file, _) in files {
-        set(&dir.join(file), 0o644)?;
-    }
-    set(dir, 0o755)
-}
-
-#[cfg(not(unix))]
-fn make_readable(_dir: &Path, _files: &[(&str, Vec<u8>)]) -> Result<()> {
     Ok(())
 }
 

@@ -15,8 +15,9 @@
 //!
 //! CEM: a Gaussian over the 36 parameters (per waypoint: translation, rotation vector and
 //! log-stiffness), mean initialised at the demonstration. Each iteration samples `population`
-//! candidates (candidate 0 is the current mean), evaluates every candidate on the same `eval_seeds` noise draws (common
-//! random numbers), keeps the `elites` best (ties broken by index) and refits. Candidates are
+//! candidates (candidate 0 is the current mean), evaluates every candidate on the same
+//! `eval_seeds` noise draws (common random numbers), keeps the `elites` best (ties broken by
+//! index) and refits. Candidates are
 //! evaluated in parallel with rayon and collected in index order, so the result does not depend
 //! on the thread count. Finally the refined skill and the demonstration are compared on
 //! `final_seeds` fresh noise draws and the better one (demonstration on ties) is returned.
@@ -80,8 +81,8 @@ impl Default for LearnConfig {
 /// The demonstrator's strategy for the slot centred at `slot` (metres, `(x, z)`): where a wall
 /// face lies within `reach` along an axis, first push into the nearest such wall (compliantly,
 /// overshooting by `overshoot`) to remove the estimate error along that axis, then insert with
-/// the tilted, corner-first strategy of [`tilt_demonstration`], starting from the slot position
-/// implied by the known wall-to-slot offsets.
+/// the tilted, corner-first strategy (module docs), starting from the slot position implied by
+/// the known wall-to-slot offsets.
 pub fn demonstration(scene: &Scene, slot: [f64; 2], cfg: &LearnConfig, id: &str) -> Skill {
     let [x, z] = slot;
     let d = scene.wall_distances(x, z, 1.0);
@@ -126,8 +127,8 @@ const PUSH: f64 = 40.0;
 /// Tilt of the block in the tilted-insertion strategy, radians (about 11 degrees).
 pub const TILT: f64 = 0.2;
 
-/// The tilted, corner-first insertion for a slot with no wall within reach (`d`: wall
-/// distances `+x, -x, +z, -z`): tilt the block so that its corner leading along a diagonal `u`
+/// The tilted, corner-first insertion from above the (estimated) slot (`d`: wall distances
+/// `+x, -x, +z, -z`), four waypoints: tilt the block so that its corner leading along a diagonal `u`
 /// is lowest (which swings the block bottom back along `-u`) and put it down, slide it along
 /// `u` pressing down until the corner drops into the opening and the push seats it in the
 /// opening's far corner, right the block about that corner, press it in. The diagonal is the
