@@ -83,6 +83,27 @@ fn killed_run_resumes_to_the_same_data_set() {
 }
 
 #[test]
+fn slurm_scripts_refuse_bad_flags_in_one_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s").display().to_string();
+    for (flags, needle) in [
+        (vec!["--shards", "0"], "--shards"),
+        (vec!["--shards", "2", "--cpus", "0"], "--cpus"),
+        (vec!["--shards", "2", "--time", "1 h"], "--time"),
+        (vec!["--shards", "2", "--n", "0"], "--n"),
+    ] {
+        let mut args = vec!["slurm", "gen-data", "--script-dir", dir.as_str()];
+        args.extend(flags.iter().copied());
+        let o = adl(&args);
+        assert!(!o.status.success(), "{flags:?} should fail");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{flags:?}: {err}");
+        assert!(err.contains(needle), "{flags:?}: {err}");
+    }
+    assert!(!tmp.path().join("s").exists(), "no scripts for bad flags");
+}
+
+#[test]
 fn bad_flags_are_one_line_errors() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("x").display().to_string();
@@ -91,6 +112,7 @@ fn bad_flags_are_one_line_errors() {
         (vec!["--m", "0"], "--m"),
         (vec!["--trials", "0"], "--trials"),
         (vec!["--shard", "3/3"], "out of range"),
+        (vec!["--shard", "auto"], "SLURM_ARRAY_TASK_ID is not set"),
         (
             vec!["--scenes", "/nonexistent/scenes"],
             "/nonexistent/scenes",
@@ -98,7 +120,10 @@ fn bad_flags_are_one_line_errors() {
     ] {
         let mut args = vec!["gen-data", "--out", out.as_str()];
         args.extend(flags.iter().copied());
-        let o = adl(&args);
+        let o = adl_command(&args)
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .output()
+            .unwrap();
         assert!(!o.status.success(), "{flags:?} should fail");
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(

@@ -2,8 +2,10 @@
 //!
 //! It has no dependencies so that it builds in seconds on a bare machine. Before anything that
 //! compiles the workspace it checks the native build prerequisites of HiGHS (`cmake` and
-//! `libclang`); where they are missing it installs them with `apt-get` when it can do so
-//! non-interactively (as root), and otherwise prints the exact command and exits non-zero.
+//! `libclang`), and before the tests also Slurm (`slurm-wlm` and `munge`, for the end-to-end
+//! test against a real single-node Slurm); where they are missing it installs them with
+//! `apt-get` when it can do so non-interactively (as root), and otherwise prints the exact
+//! command and exits non-zero.
 //!
 //! Every command other than `test` is forwarded to the `adl` binary (`crates/adl-cli`), built in
 //! the workspace's single, optimised profile.
@@ -20,17 +22,58 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   plan          plan a task sequence from a problem file (see scenes/example-problem.json)
   gen-data      Algorithm 1: labelled (train task, test task) pairs from the simulator
   merge         join the shards of a sharded gen-data run
+  slurm gen-data --shards K [gen-data flags] [--cpus C --time T --partition P] [--submit]
+                sbatch scripts for gen-data as a Slurm job array plus a merge job
   train         train the precondition model (writes models/precond/ by default)
   sim-report    learn skills on sampled tasks, cross-evaluate them, print a JSON summary
   bench <what>  benchmarks printing medians: plan | sim | train
 
 Commands for developers:
-  test          check prerequisites, then run the whole test suite (cargo test --workspace)
-  prereqs       only check (and if possible install) the native build prerequisites
+  test          check prerequisites (HiGHS's, and Slurm for its end-to-end test), then run the
+                whole test suite (cargo test --workspace)
+  prereqs       only check (and if possible install) the native prerequisites
 ";
 
-/// Debian packages that HiGHS (built from source by `highs-sys`) needs.
-const APT_PACKAGES: [&str; 2] = ["cmake", "libclang-dev"];
+/// A native prerequisite: what needs it, how to tell it is there, the Debian packages that
+/// provide it.
+struct Prerequisite {
+    /// What is missing, as the messages name it.
+    name: &'static str,
+    /// Who needs it, e.g. "HiGHS builds from source and needs".
+    why: &'static str,
+    present: fn() -> bool,
+    packages: &'static [&'static str],
+}
+
+/// Needed to build the workspace: HiGHS (built from source by `highs-sys`).
+const BUILD: [Prerequisite; 2] = [
+    Prerequisite {
+        name: "cmake",
+        why: "HiGHS builds from source and needs",
+        present: || on_path("cmake"),
+        packages: &["cmake"],
+    },
+    Prerequisite {
+        name: "libclang",
+        why: "HiGHS builds from source and needs",
+        present: libclang_present,
+        packages: &["libclang-dev"],
+    },
+];
+
+/// Needed by the tests on top of [`BUILD`]: the Slurm end-to-end test runs a real single-node
+/// Slurm (controller, node daemon and munge, all started and stopped by the test).
+const TEST: [Prerequisite; 1] = [Prerequisite {
+    name: "Slurm (sbatch, slurmctld, slurmd, munged)",
+    why: "the Slurm end-to-end test needs",
+    present: || {
+        ["sbatch", "squeue", "sinfo"].iter().all(|p| on_path(p))
+            && ["slurmctld", "slurmd", "munged"]
+                .iter()
+                .all(|p| on_path(p) || Path::new("/usr/sbin").join(p).is_file())
+    },
+    packages: &["slurm-wlm", "munge"],
+}];
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -43,8 +86,10 @@ fn main() -> ExitCode {
             print!("{HELP}");
             return ExitCode::SUCCESS;
         }
-        "prereqs" => ensure_prerequisites(),
-        "test" => ensure_prerequisites().and_then(|()| cargo(&["test", "--workspace"], &args[1..])),
+        "prereqs" => ensure_prerequisites().and_then(|()| ensure(&TEST)),
+        "test" => ensure_prerequisites()
+            .and_then(|()| ensure(&TEST))
+            .and_then(|()| cargo(&["test", "--workspace"], &args[1..])),
         "bench" => match args.get(1) {
             Some(what) => {
                 ensure_prerequisites().and_then(|()| adl(&format!("bench-{what}"), &args[2..]))
@@ -104,14 +149,25 @@ fn workspace_root() -> PathBuf {
         .unwrap_or_default()
 }
 
-/// Check for `cmake` and `libclang`; install them with apt-get when possible, else explain.
+/// Check the build prerequisites (cmake and libclang for HiGHS).
 fn ensure_prerequisites() -> Result<(), String> {
-    let missing = missing_prerequisites();
+    ensure(&BUILD)
+}
+
+/// Check `prerequisites`; install the missing ones with apt-get when possible (as root), else
+/// print the exact command to run.
+fn ensure(prerequisites: &[Prerequisite]) -> Result<(), String> {
+    let missing: Vec<&Prerequisite> = prerequisites.iter().filter(|p| !(p.present)()).collect();
     if missing.is_empty() {
         return Ok(());
     }
-    let packages = APT_PACKAGES.join(" ");
-    let command = format!("apt-get update && apt-get install -y {packages}");
+    let names: Vec<&str> = missing.iter().map(|p| p.name).collect();
+    let packages: Vec<&str> = missing
+        .iter()
+        .flat_map(|p| p.packages.iter().copied())
+        .collect();
+    let packages = packages.join(" ");
+    let why = missing[0].why;
     let is_root = Command::new("id")
         .arg("-u")
         .output()
@@ -119,14 +175,14 @@ fn ensure_prerequisites() -> Result<(), String> {
         .unwrap_or(false);
     if !(is_root && on_path("apt-get")) {
         return Err(format!(
-            "HiGHS builds from source and needs {}; install them with: \
+            "{why} {}; install them with: \
              sudo apt-get update && sudo apt-get install -y {packages}",
-            missing.join(" and ")
+            names.join(" and ")
         ));
     }
     eprintln!(
         "xtask: {} missing; installing {packages} with apt-get",
-        missing.join(" and ")
+        names.join(" and ")
     );
     let run = |args: &[&str]| {
         Command::new("apt-get")
@@ -137,13 +193,17 @@ fn ensure_prerequisites() -> Result<(), String> {
             .unwrap_or(false)
     };
     let mut install = vec!["install", "-y", "-q"];
-    install.extend(APT_PACKAGES);
+    install.extend(packages.split(' '));
     if !(run(&["update", "-q"]) && run(&install)) {
         return Err(format!(
-            "installing the prerequisites failed; run: {command}"
+            "installing the prerequisites failed; run: apt-get update && apt-get install -y {packages}"
         ));
     }
-    let still = missing_prerequisites();
+    let still: Vec<&str> = missing
+        .iter()
+        .filter(|p| !(p.present)())
+        .map(|p| p.name)
+        .collect();
     if still.is_empty() {
         Ok(())
     } else {
@@ -152,17 +212,6 @@ fn ensure_prerequisites() -> Result<(), String> {
             still.join(" and ")
         ))
     }
-}
-
-fn missing_prerequisites() -> Vec<&'static str> {
-    let mut missing = Vec::new();
-    if !on_path("cmake") {
-        missing.push("cmake");
-    }
-    if !libclang_present() {
-        missing.push("libclang");
-    }
-    missing
 }
 
 fn on_path(program: &str) -> bool {

@@ -1,16 +1,18 @@
-//! `adl gen-data` and `adl merge`: Algorithm 1 on the block-insertion simulator.
+//! `adl gen-data` and `adl merge`: Algorithm 1 on the block-insertion simulator; `adl slurm
+//! gen-data`: the same as a Slurm job array.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use adl_pipeline::algorithm1::Params;
 use adl_pipeline::gen_data::{
     self, DEFAULT_M, DEFAULT_N, DEFAULT_SEED, DEFAULT_TRIALS, GenDataOptions, Shard,
 };
-use anyhow::Result;
+use adl_pipeline::{fsutil, slurm};
+use anyhow::{Context, Result, bail};
 
-/// Flags of `adl gen-data`.
+/// The flags that define a gen-data run's data (shared by `gen-data` and `slurm gen-data`).
 #[derive(clap::Args)]
-pub struct Args {
+pub struct DataArgs {
     /// Number of test tasks m sampled from D (the set S of Algorithm 1)
     #[arg(long, default_value_t = DEFAULT_M)]
     m: usize,
@@ -26,15 +28,52 @@ pub struct Args {
     /// Output directory (rerunning the same command into it resumes an interrupted run)
     #[arg(long, default_value = "out/gen-data")]
     out: PathBuf,
-    /// Worker threads (default: one per core); results do not depend on it
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Run only part I/K of the outer loop (iterations i with i mod K = I); join with `merge`
-    #[arg(long, value_parser = Shard::parse)]
-    shard: Option<Shard>,
     /// Directory of scene files (`*.toml`)
     #[arg(long, default_value = "scenes")]
     scenes: PathBuf,
+}
+
+impl DataArgs {
+    fn params(&self) -> Result<Params> {
+        let params = Params {
+            m: self.m,
+            n: self.n,
+            trials: self.trials,
+            seed: self.seed,
+        };
+        gen_data::validate_params(&params)?;
+        Ok(params)
+    }
+}
+
+/// `--shard`: a fixed part `I/K`, or `auto` (from the Slurm job array's environment).
+#[derive(Clone, Debug)]
+enum ShardArg {
+    Fixed(Shard),
+    Auto,
+}
+
+fn parse_shard(text: &str) -> Result<ShardArg> {
+    if text.trim() == "auto" {
+        Ok(ShardArg::Auto)
+    } else {
+        Shard::parse(text).map(ShardArg::Fixed)
+    }
+}
+
+/// Flags of `adl gen-data`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    data: DataArgs,
+    /// Worker threads (default: one per core); results do not depend on it
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run only part I/K of the outer loop (iterations i with i mod K = I; 0-based I); join the
+    /// parts with `merge`. `auto`: I and K from the Slurm job array (`SLURM_ARRAY_TASK_ID`,
+    /// `SLURM_ARRAY_TASK_COUNT` or `_MIN`/`_MAX`)
+    #[arg(long, value_parser = parse_shard)]
+    shard: Option<ShardArg>,
 }
 
 /// Flags of `adl merge`.
@@ -50,20 +89,18 @@ pub struct MergeArgs {
 
 /// Run `adl gen-data`.
 pub fn run(args: Args) -> Result<()> {
-    let params = Params {
-        m: args.m,
-        n: args.n,
-        trials: args.trials,
-        seed: args.seed,
+    let shard = match args.shard {
+        None => Shard::WHOLE,
+        Some(ShardArg::Fixed(s)) => s,
+        Some(ShardArg::Auto) => slurm::shard_from_env(|k| std::env::var(k).ok())?,
     };
-    gen_data::validate_params(&params)?;
     let options = GenDataOptions {
-        params,
-        out: args.out.clone(),
-        shard: args.shard.unwrap_or(Shard::WHOLE),
+        params: args.data.params()?,
+        out: args.data.out.clone(),
+        shard,
         threads: args.threads,
     };
-    let outcome = adl_pipeline::domains::block_insertion_gen_data(&args.scenes, &options)?;
+    let outcome = adl_pipeline::domains::block_insertion_gen_data(&args.data.scenes, &options)?;
     eprintln!(
         "gen-data: {} skills computed, {} resumed",
         outcome.computed, outcome.resumed
@@ -71,16 +108,136 @@ pub fn run(args: Args) -> Result<()> {
     match outcome.manifest {
         Some(manifest) => {
             print_summary(&manifest);
-            println!("wrote {}", args.out.display());
+            println!("wrote {}", args.data.out.display());
         }
         None => println!(
             "shard {}/{} finished in {}; join all shards with `cargo xtask merge --out DIR SHARD_DIRS...`",
             options.shard.index,
             options.shard.count,
-            args.out.display()
+            args.data.out.display()
         ),
     }
     Ok(())
+}
+
+/// `adl slurm <job>`: scripts for a Slurm cluster.
+#[derive(clap::Subcommand)]
+pub enum SlurmCommand {
+    /// Write (and with --submit, submit) the sbatch scripts of a sharded gen-data run: an array
+    /// of K shard jobs and a merge job that runs once all of them succeeded
+    GenData(SlurmArgs),
+}
+
+/// Flags of `adl slurm gen-data`.
+#[derive(clap::Args)]
+pub struct SlurmArgs {
+    /// Number of shards K (array tasks)
+    #[arg(long)]
+    shards: usize,
+    #[command(flatten)]
+    data: DataArgs,
+    /// CPUs per shard job (`#SBATCH --cpus-per-task`; each shard runs that many threads)
+    #[arg(long, default_value_t = 1)]
+    cpus: usize,
+    /// Wall-time limit of each job, in Slurm's format (e.g. 02:00:00) [default: the partition's]
+    #[arg(long)]
+    time: Option<String>,
+    /// Partition to run in [default: the cluster's default partition]
+    #[arg(long)]
+    partition: Option<String>,
+    /// Directory for the scripts, the job logs (`logs/`) and the shards (`shards/`)
+    #[arg(long, default_value = "out/slurm")]
+    script_dir: PathBuf,
+    /// Submit the scripts with `sbatch` and print the job ids
+    #[arg(long)]
+    submit: bool,
+}
+
+/// Run `adl slurm ...`.
+pub fn slurm(command: SlurmCommand) -> Result<()> {
+    let SlurmCommand::GenData(args) = command;
+    let params = args.data.params()?;
+    let abs = |p: &Path| {
+        std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
+    };
+    adl_pipeline::scenes::load_scenes(&args.data.scenes)?;
+    let scenes = abs(&args.data.scenes)?;
+    let job = slurm::SlurmGenData {
+        shards: args.shards,
+        cpus: args.cpus,
+        time: args.time,
+        partition: args.partition,
+        adl: std::env::current_exe().context("cannot locate the adl executable")?,
+        workdir: std::env::current_dir().context("cannot read the working directory")?,
+        script_dir: abs(&args.script_dir)?,
+        out: abs(&args.data.out)?,
+        gen_data_flags: [
+            ("--m", params.m.to_string()),
+            ("--n", params.n.to_string()),
+            ("--trials", params.trials.to_string()),
+            ("--seed", params.seed.to_string()),
+            ("--scenes", scenes.display().to_string()),
+        ]
+        .into_iter()
+        .flat_map(|(k, v)| [k.to_string(), v])
+        .collect(),
+    };
+    let scripts = slurm::scripts(&job)?;
+    std::fs::create_dir_all(job.script_dir.join("logs"))
+        .with_context(|| format!("cannot create {}", job.script_dir.display()))?;
+    for (name, text) in [
+        (slurm::ARRAY_SCRIPT, &scripts.array),
+        (slurm::MERGE_SCRIPT, &scripts.merge),
+        (slurm::SUBMIT_SCRIPT, &scripts.submit),
+    ] {
+        fsutil::write_atomic(&job.script_dir.join(name), text.as_bytes())?;
+    }
+    println!(
+        "wrote {} ({}, {}, {}): {} shards into {}, merged into {}",
+        job.script_dir.display(),
+        slurm::ARRAY_SCRIPT,
+        slurm::MERGE_SCRIPT,
+        slurm::SUBMIT_SCRIPT,
+        job.shards,
+        job.script_dir.join("shards").display(),
+        job.out.display()
+    );
+    if args.submit {
+        let array = sbatch(&job.script_dir, &[slurm::ARRAY_SCRIPT])?;
+        let merge = sbatch(
+            &job.script_dir,
+            &[
+                &format!("--dependency=afterok:{array}"),
+                slurm::MERGE_SCRIPT,
+            ],
+        )?;
+        println!("submitted: array job {array}, merge job {merge}");
+    }
+    Ok(())
+}
+
+/// `sbatch --parsable ARGS` in `dir`; the job id it prints.
+fn sbatch(dir: &Path, args: &[&str]) -> Result<String> {
+    let out = std::process::Command::new("sbatch")
+        .arg("--parsable")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .context("cannot run sbatch (is Slurm installed and on PATH?)")?;
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !out.status.success() {
+        bail!(
+            "sbatch {} failed: {}",
+            args.join(" "),
+            stderr.lines().next().unwrap_or("no message")
+        );
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let id = text.trim().split(';').next().unwrap_or("").to_string();
+    if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
+        bail!("sbatch printed no job id: {:?}", text.trim());
+    }
+    Ok(id)
 }
 
 /// Run `adl merge`.

@@ -37,6 +37,9 @@ enum Command {
     GenData(gen_data::Args),
     /// Join the shards of a sharded `gen-data` run into one data set.
     Merge(gen_data::MergeArgs),
+    /// Scripts for a Slurm cluster (`slurm gen-data`: gen-data as a job array plus a merge job).
+    #[command(subcommand)]
+    Slurm(gen_data::SlurmCommand),
     /// Train the precondition model on a gen-data output directory.
     Train(train::Args),
     /// Benchmark precondition model training time and inference throughput.
@@ -70,6 +73,7 @@ fn main() -> ExitCode {
         Command::BenchSim(args) => sim_report::bench(args),
         Command::GenData(args) => gen_data::run(args),
         Command::Merge(args) => gen_data::merge(args),
+        Command::Slurm(command) => gen_data::slurm(command),
         Command::Train(args) => train::run(args),
         Command::BenchTrain(args) => train::bench(args),
         Command::Figure(args) => figure::run(args),

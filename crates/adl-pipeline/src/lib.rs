@@ -14,4 +14,5 @@ pub mod plot;
 pub mod progress;
 pub mod scenes;
 pub mod sim_report;
+pub mod slurm;
 pub mod train;
