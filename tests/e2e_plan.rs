@@ -157,3 +157,138 @@ fn unknown_policy_fails() {
         "policy: cba threshold `2` is not a probability in [0, 1]",
     );
 }
+
+#[test]
+fn plan_from_sampled_tasks_uses_the_model_and_its_emitted_problem_replans_identically() {
+    let tmp = tempfile::tempdir().unwrap();
+    let problem = tmp.path().join("problem.json");
+    let p = problem.display().to_string();
+    let from_tasks = adl(&[
+        "plan",
+        "--sample",
+        "12",
+        "--seed",
+        "7",
+        "--json",
+        "--emit-problem",
+        &p,
+    ]);
+    assert!(from_tasks.status.success(), "{}", stderr(&from_tasks));
+    let replanned = adl(&["plan", "--problem", &p, "--json"]);
+    assert!(replanned.status.success(), "{}", stderr(&replanned));
+    let (a, b): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(&stdout(&from_tasks)).unwrap(),
+        serde_json::from_str(&stdout(&replanned)).unwrap(),
+    );
+    assert_eq!(a["expected_cost"], b["expected_cost"]);
+    assert_eq!(
+        a["decisions"], b["decisions"],
+        "the same plan, decision by decision"
+    );
+    let problem: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&problem).unwrap()).unwrap();
+    let tasks = problem["tasks"].as_array().unwrap();
+    assert_eq!(tasks.len(), 12);
+    assert!(tasks[0]["id"].as_str().unwrap().starts_with("01:env"));
+    // The model filled the transfer table: not all zero, all probabilities.
+    let t: Vec<f64> = problem["transfer"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()))
+        .collect();
+    assert!(t.iter().all(|v| (0.0..=1.0).contains(v)) && t.iter().any(|v| *v > 0.5));
+    // Costs add up: decisions sum to the plan's expected cost.
+    let sum: f64 = a["decisions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d["expected_cost"].as_f64().unwrap())
+        .sum();
+    assert!((sum - a["expected_cost"].as_f64().unwrap()).abs() < 1e-6);
+}
+
+#[test]
+fn plan_from_tasks_names_the_library_skill_it_acts_with() {
+    let tmp = tempfile::tempdir().unwrap();
+    let lib = tmp.path().join("lib.json");
+    let l = lib.display().to_string();
+    let tasks = "env2@0.0734,-0.0412,env1@-0.0300,0.0250";
+    let o = adl(&[
+        "plan",
+        "--tasks",
+        tasks,
+        "--pretrained",
+        "env1@-0.0300,0.0250",
+        "--save-library",
+        &l,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("2 tasks; library: 1 skills, learned on env1@-0.0300,0.0250"),
+        "{text}"
+    );
+    assert!(text.contains("01:env2@0.0734,-0.0412"), "{text}");
+    assert!(text.contains("pretrained:env1@-0.0300,0.0250"), "{text}");
+    // The saved library plans the same way.
+    let again = adl(&["plan", "--tasks", tasks, "--library", &l]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    let body = |s: &str| s.lines().skip(1).collect::<Vec<_>>().join("\n");
+    let strip_ms = |s: String| {
+        s.lines()
+            .filter(|l| !l.starts_with("policy "))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(strip_ms(body(&text)), strip_ms(body(&stdout(&again))));
+}
+
+#[test]
+fn plan_from_tasks_errors_are_one_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A model trained for other features: the committed model with renamed features.
+    let model = tmp.path().join("model");
+    std::fs::create_dir(&model).unwrap();
+    for f in ["config.json", "weights.bpk"] {
+        std::fs::copy(workspace().join("models/precond").join(f), model.join(f)).unwrap();
+    }
+    let config = std::fs::read_to_string(model.join("config.json")).unwrap();
+    std::fs::write(
+        model.join("config.json"),
+        config.replace("dist_px_m", "width_m"),
+    )
+    .unwrap();
+    let m = model.display().to_string();
+    for (args, needle) in [
+        (
+            vec!["--tasks", "env2@0.0734,-0.0412,nowhere@0.0,0.0"],
+            "\"nowhere@0.0,0.0\" is not a block-insertion task",
+        ),
+        (
+            vec!["--tasks", "env2@0.07341,-0.0412"],
+            "is not a block-insertion task",
+        ),
+        (
+            vec!["--tasks", "env2@0.0734,-0.0412", "--model", m.as_str()],
+            "feature",
+        ),
+        (
+            vec!["--sample", "3", "--pretrained", "env1@9.0000,0.0000"],
+            "in the library",
+        ),
+        (vec!["--sample", "0"], "no tasks to plan"),
+        (
+            vec!["--tasks", "env2@0.0734,-0.0412", "--problem", "x.json"],
+            "cannot be used with",
+        ),
+    ] {
+        let mut full = vec!["plan"];
+        full.extend(args.iter().copied());
+        let o = adl(&full);
+        assert!(!o.status.success(), "{args:?} should fail");
+        let err = stderr(&o);
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

@@ -46,7 +46,7 @@ pub struct Args {
     json: bool,
 }
 
-fn parse_costs(text: &str) -> Result<Costs> {
+pub(crate) fn parse_costs(text: &str) -> Result<Costs> {
     let values: Vec<f64> = text
         .split(',')
         .map(|v| {

@@ -6,6 +6,8 @@
 
 use std::path::PathBuf;
 
+use adl_domain::{Domain, derive_seed};
+use adl_pipeline::plan_tasks::{learn_library, plan_tasks, read_library};
 use adl_planner::generate::clustered_with;
 use adl_planner::{
     Action, EXACT_MAX_TASKS, Plan, Policy, Problem, SolveStatus, SolverOptions, exact_search, plan,
@@ -13,13 +15,56 @@ use adl_planner::{
 };
 use anyhow::{Context, bail};
 
-/// Arguments of `adl plan`.
+/// Arguments of `adl plan`: one source of tasks (a problem file, or the domain's tasks, which
+/// the precondition model turns into a problem).
 #[derive(clap::Args)]
+#[command(group(
+    clap::ArgGroup::new("source")
+        .required(true)
+        .args(["problem", "tasks", "tasks_file", "sample"])
+))]
 pub struct Args {
     /// Problem file (JSON): {"costs": {"rob", "hum", "fail", "demo"}, "tasks": [{"id",
     /// "rho_pre", "costs"?}], "transfer": n x n}; see scenes/example-problem.json
     #[arg(long)]
-    pub problem: PathBuf,
+    pub problem: Option<PathBuf>,
+    /// Block-insertion task ids in order, comma-separated (an id `<scene>@<x>,<z>` holds a comma
+    /// itself: a part without `@` continues the previous id), e.g.
+    /// env2@0.0734,-0.0412,env1@-0.0300,0.0250
+    #[arg(long)]
+    pub tasks: Option<String>,
+    /// JSON file with a list of task ids, in order
+    #[arg(long)]
+    pub tasks_file: Option<PathBuf>,
+    /// Draw a sequence of N tasks from the task distribution D (with --seed)
+    #[arg(long)]
+    pub sample: Option<usize>,
+    /// Seed of --sample and of the skills --save-library learns
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Tasks whose learned skills form the robot's library (ids as for --tasks) [default: none]
+    #[arg(long, conflicts_with = "library")]
+    pub pretrained: Option<String>,
+    /// Library file of skills saved earlier (JSON list of {"train_task", "skill"}, e.g. a gen-data
+    /// skills.json or a file written by --save-library)
+    #[arg(long)]
+    pub library: Option<PathBuf>,
+    /// Learn the --pretrained skills (seeded by --seed) and save them as a library file (the
+    /// plan itself needs only the tasks' features)
+    #[arg(long, requires = "pretrained")]
+    pub save_library: Option<PathBuf>,
+    /// Precondition model directory
+    #[arg(long, default_value = "models/precond")]
+    pub model: PathBuf,
+    /// Directory of scene files (`*.toml`)
+    #[arg(long, default_value = "scenes")]
+    pub scenes: PathBuf,
+    /// Costs rob,hum,fail,demo of every task (the paper's 10,100,100,200)
+    #[arg(long, default_value = "10,100,100,200")]
+    pub costs: String,
+    /// Write the problem the model produced to this file (`--problem FILE` replans it exactly)
+    #[arg(long)]
+    pub emit_problem: Option<PathBuf>,
     /// adl | ad | cba:THETA | alm | delegate | exact | all
     #[arg(long, default_value = "adl")]
     pub policy: String,
@@ -72,14 +117,94 @@ assignment variables kept after pruning); exact = branch and bound over learn se
 visited); 2^n = the same search without pruning (all 2^n learn sets). Status: optimal count for \
 adl, agreement with adl's cost for the searches.";
 
-/// `adl plan`: read and validate the problem, plan with one policy or `all`, print.
+/// Split a list of task ids at commas, keeping the comma inside `<scene>@<x>,<z>`: a part
+/// without `@` continues the previous id.
+fn split_ids(text: &str) -> Vec<String> {
+    let mut ids: Vec<String> = Vec::new();
+    for part in text.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        match ids.last_mut() {
+            Some(last) if !part.contains('@') => {
+                last.push(',');
+                last.push_str(part);
+            }
+            _ => ids.push(part.to_string()),
+        }
+    }
+    ids
+}
+
+/// The problem file, or the domain's tasks with the library and the model that turn them into a
+/// problem; learns and saves the library first when --save-library asks for it.
+fn source_problem(args: &Args) -> anyhow::Result<SourcePlan> {
+    if let Some(path) = &args.problem {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {name}"))?;
+        let problem = Problem::from_json_str(&text).with_context(|| name.clone())?;
+        return Ok(SourcePlan::Problem(problem));
+    }
+    let (domain, _) = adl_pipeline::domains::block_insertion(&args.scenes)?;
+    let ids: Vec<String> = if let Some(list) = &args.tasks {
+        split_ids(list)
+    } else if let Some(file) = &args.tasks_file {
+        adl_pipeline::fsutil::read_json::<Vec<String>>(file)
+            .with_context(|| format!("{} must hold a JSON list of task ids", file.display()))?
+    } else {
+        let n = args.sample.unwrap_or(0);
+        (0..n)
+            .map(|k| domain.task_id(&domain.sample_task(derive_seed(args.seed, &[0x5a, k as u64]))))
+            .collect()
+    };
+    if ids.is_empty() {
+        bail!("no tasks to plan (--tasks, --tasks-file or --sample gave none)");
+    }
+    let tasks = adl_pipeline::domains::block_insertion_tasks(&domain, &ids)?;
+    let library_ids: Vec<String> = match (&args.pretrained, &args.library) {
+        (Some(list), _) => split_ids(list),
+        (None, Some(file)) => read_library::<adl_sim::Skill>(file)?
+            .into_iter()
+            .map(|e| e.train_task)
+            .collect(),
+        (None, None) => Vec::new(),
+    };
+    let library = adl_pipeline::domains::block_insertion_tasks(&domain, &library_ids)
+        .context("in the library")?;
+    let model = adl_pipeline::train::load_model(&args.model, &domain.feature_names())?;
+    if let Some(path) = &args.save_library {
+        let skills = learn_library(&domain, &library, args.seed);
+        adl_pipeline::fsutil::write_json(path, &skills)?;
+        eprintln!("wrote {} ({} skills)", path.display(), skills.len());
+    }
+    Ok(SourcePlan::Tasks {
+        domain: Box::new(domain),
+        model: Box::new(model),
+        tasks,
+        library,
+    })
+}
+
+/// Where the problem comes from.
+enum SourcePlan {
+    /// A problem file.
+    Problem(Problem),
+    /// The domain's tasks, with the library and the model that fill the tables.
+    Tasks {
+        domain: Box<adl_sim::BlockInsertion>,
+        model: Box<adl_precond::Predictor>,
+        tasks: Vec<adl_sim::Task>,
+        library: Vec<adl_sim::Task>,
+    },
+}
+
+/// `adl plan`: read and validate the problem (or make it from the domain's tasks with the
+/// model), plan with one policy or `all`, print.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let path = args.problem.display().to_string();
-    let text =
-        std::fs::read_to_string(&args.problem).with_context(|| format!("cannot read {path}"))?;
-    let problem = Problem::from_json_str(&text).with_context(|| path.clone())?;
+    let source = source_problem(&args)?;
+    let n = match &source {
+        SourcePlan::Problem(p) => p.n(),
+        SourcePlan::Tasks { tasks, .. } => tasks.len(),
+    };
     let policies = if args.policy == "all" {
-        Policy::all(problem.n())
+        Policy::all(n)
     } else {
         vec![args.policy.parse::<Policy>()?]
     };
@@ -96,10 +221,47 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         mip_rel_gap: args.gap,
         ..SolverOptions::default()
     };
-    let plans = policies
-        .iter()
-        .map(|policy| plan(&problem, policy, &options))
-        .collect::<Result<Vec<Plan>, _>>()?;
+    let (problem, plans) = match source {
+        SourcePlan::Problem(problem) => {
+            let plans = policies
+                .iter()
+                .map(|policy| plan(&problem, policy, &options))
+                .collect::<Result<Vec<Plan>, _>>()?;
+            (problem, plans)
+        }
+        SourcePlan::Tasks {
+            domain,
+            model,
+            tasks,
+            library,
+        } => {
+            let costs = crate::figure::parse_costs(&args.costs)?;
+            let r = plan_tasks(
+                domain.as_ref(),
+                model.as_ref(),
+                &tasks,
+                &library,
+                &costs,
+                &policies,
+                &options,
+            )?;
+            if !args.json {
+                let library = match r.library.len() {
+                    0 => "empty".to_string(),
+                    k @ 1..=8 => format!("{k} skills, learned on {}", r.library.join(" ")),
+                    k => format!("{k} skills"),
+                };
+                println!("{} tasks; library: {library}", tasks.len());
+            }
+            (r.problem, r.plans)
+        }
+    };
+    if let Some(path) = &args.emit_problem {
+        adl_pipeline::fsutil::write_json(path, &problem)?;
+        if !args.json {
+            println!("wrote {}", path.display());
+        }
+    }
     if args.json {
         let text = if args.policy == "all" {
             serde_json::to_string_pretty(&plans)?
@@ -146,7 +308,13 @@ fn print_plan(plan: &Plan) {
         .max()
         .unwrap_or(4)
         .max(4);
-    let skill_width = width.max(adl_planner::PRETRAINED.len());
+    let skill_width = plan
+        .decisions
+        .iter()
+        .filter_map(|d| d.skill.as_ref().map(String::len))
+        .max()
+        .unwrap_or(0)
+        .max(5);
     println!(
         "{:<width$}  {:<8}  {:<skill_width$}  {:>7}  {:>13}",
         "task", "action", "skill", "success", "expected cost"

@@ -82,3 +82,23 @@ pub fn block_insertion_figure(
     crate::fsutil::write_json(&out.join("report.json"), &report)?;
     Ok(report)
 }
+
+/// The block-insertion tasks named by `ids` (`<scene>@<x>,<z>`, metres), in order; an id that is
+/// not a task of the domain is a one-line error naming it.
+pub fn block_insertion_tasks(
+    domain: &BlockInsertion,
+    ids: &[String],
+) -> Result<Vec<adl_sim::Task>> {
+    ids.iter()
+        .map(|id| {
+            let id = id.trim();
+            domain.task_from_id(id).with_context(|| {
+                let scenes: Vec<&str> = domain.scenes().iter().map(|s| s.name.as_str()).collect();
+                format!(
+                    "{id:?} is not a block-insertion task: expected <scene>@<x>,<z> (metres, 4 decimals) with a scene of {} and a slot that fits on its board",
+                    scenes.join(", ")
+                )
+            })
+        })
+        .collect()
+}

@@ -142,8 +142,9 @@ struct Sequence<D: Domain> {
     tasks: Vec<TaskEntry<D::Task>>,
 }
 
-/// Problem task ids: unique per position (a sequence may draw the same task twice).
-fn position_id(i: usize, task_id: &str) -> String {
+/// Problem task ids: the position and the task id (`03:env2@0.0734,-0.0412`), unique per
+/// position (a sequence may hold the same task twice).
+pub fn position_id(i: usize, task_id: &str) -> String {
     format!("{:02}:{task_id}", i + 1)
 }
 
@@ -155,18 +156,38 @@ fn problem_for<D: Domain>(
     model: &Predictor,
     costs: &Costs,
 ) -> Result<(Problem, Vec<Option<usize>>)> {
-    let n = seq.tasks.len();
     let pool: Vec<Vec<f64>> = seq.pool[..k].iter().map(|t| t.features.clone()).collect();
-    let tasks: Vec<Vec<f64>> = seq.tasks.iter().map(|t| t.features.clone()).collect();
-    let pre = if k == 0 {
+    let tasks: Vec<(String, Vec<f64>)> = seq
+        .tasks
+        .iter()
+        .enumerate()
+        .map(|(i, t)| (position_id(i, &t.id), t.features.clone()))
+        .collect();
+    problem_from_features(&pool, &tasks, model, costs)
+}
+
+/// The planning problem of a task sequence `tasks` (problem id and feature vector of each, in
+/// order) for a robot whose library holds skills learned on tasks with the features `library`:
+/// `rho_pre(i)` is the model's best predicted success of a library skill on task i and `T[j][i]`
+/// its predicted success on task i of the skill learned on task j. Also returns, per task, the
+/// index of the library skill attaining `rho_pre` (`None` when the library is empty or predicts 0).
+pub fn problem_from_features(
+    library: &[Vec<f64>],
+    tasks: &[(String, Vec<f64>)],
+    model: &Predictor,
+    costs: &Costs,
+) -> Result<(Problem, Vec<Option<usize>>)> {
+    let n = tasks.len();
+    let features: Vec<Vec<f64>> = tasks.iter().map(|(_, f)| f.clone()).collect();
+    let pre = if library.is_empty() {
         Vec::new()
     } else {
-        model.transfer_matrix(&pool, &tasks)?
+        model.transfer_matrix(library, &features)?
     };
-    let transfer = model.transfer_matrix(&tasks, &tasks)?;
+    let transfer = model.transfer_matrix(&features, &features)?;
     let mut best_pre = vec![None; n];
     let mut problem_tasks = Vec::with_capacity(n);
-    for (i, t) in seq.tasks.iter().enumerate() {
+    for (i, (id, _)) in tasks.iter().enumerate() {
         let (mut rho, mut arg) = (0.0, None);
         for (p, row) in pre.iter().enumerate() {
             if row[i] > rho {
@@ -175,7 +196,7 @@ fn problem_for<D: Domain>(
         }
         best_pre[i] = arg;
         problem_tasks.push(Task {
-            id: position_id(i, &t.id),
+            id: id.clone(),
             rho_pre: rho,
             costs: CostOverrides::default(),
         });

@@ -10,6 +10,7 @@ pub mod domains;
 pub mod evaluation;
 pub mod fsutil;
 pub mod gen_data;
+pub mod plan_tasks;
 pub mod plot;
 pub mod progress;
 pub mod scenes;
