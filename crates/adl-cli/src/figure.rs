@@ -13,8 +13,9 @@ pub struct Args {
     /// Numbers of pre-trained skills to compare, comma-separated
     #[arg(long, default_value = "0,2,4,6,8,10", value_delimiter = ',')]
     pretrained: Vec<usize>,
-    /// Random task sequences averaged per point
-    #[arg(long, default_value_t = 10)]
+    /// Random task sequences averaged per point (30: the paired 95 % intervals are about half
+    /// as wide as with 10, and the whole command stays within 10 minutes on 2 cores)
+    #[arg(long, default_value_t = 30)]
     sequences: usize,
     /// Tasks per sequence
     #[arg(long, default_value_t = 20)]
@@ -95,20 +96,33 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     println!(
-        "mean realised cost of {} tasks over {} sequences (± standard error); demos / delegations / failures per sequence",
+        "mean realised cost of {} tasks over {} sequences [95 % CI]; paired difference to ADL on the same sequences [95 % CI]; demos / delegations / failures per sequence",
         config.n_tasks, config.sequences
     );
     println!(
-        "{:>10}  {:<9} {:>16} {:>10} {:>7} {:>7} {:>7}",
-        "pretrained", "policy", "cost", "expected", "demos", "deleg.", "fails"
+        "{:>10}  {:<13} {:>22} {:>24} {:>9} {:>6} {:>6} {:>6}",
+        "pretrained",
+        "policy",
+        "cost [95% CI]",
+        "minus ADL [95% CI]",
+        "expected",
+        "demos",
+        "deleg.",
+        "fails"
     );
     for p in &report.points {
+        let diff = match (p.diff_vs_adl, p.diff_ci95_low, p.diff_ci95_high) {
+            (Some(d), Some(lo), Some(hi)) => format!("{d:+7.1} [{lo:+7.1}, {hi:+7.1}]"),
+            _ => "-".to_string(),
+        };
         println!(
-            "{:>10}  {:<9} {:>9.1} ± {:<5.1} {:>9.1} {:>7.1} {:>7.1} {:>7.1}",
+            "{:>10}  {:<13} {:>7.1} [{:>6.1}, {:>6.1}] {:>24} {:>9.1} {:>6.1} {:>6.1} {:>6.1}",
             p.pretrained,
-            p.policy,
+            adl_pipeline::evaluation::display_name(&p.policy),
             p.mean_cost,
-            p.sem_cost,
+            p.ci95_low,
+            p.ci95_high,
+            diff,
             p.mean_expected_cost,
             p.mean_demos,
             p.mean_delegations,

@@ -46,7 +46,7 @@ mod stream {
 pub struct EvaluationConfig {
     /// Numbers of pre-trained skills to compare (default 0, 2, 4, 6, 8, 10).
     pub pretrained_levels: Vec<usize>,
-    /// Random task sequences per level (default 10).
+    /// Random task sequences per level (default 30).
     pub sequences: usize,
     /// Tasks per sequence (default 20, as in the paper).
     pub n_tasks: usize,
@@ -62,7 +62,7 @@ impl Default for EvaluationConfig {
     fn default() -> Self {
         Self {
             pretrained_levels: vec![0, 2, 4, 6, 8, 10],
-            sequences: 10,
+            sequences: 30,
             n_tasks: 20,
             costs: Costs {
                 rob: 10.0,
@@ -114,6 +114,17 @@ pub struct Point {
     pub mean_cost: f64,
     /// Standard error of the mean realised cost.
     pub sem_cost: f64,
+    /// 95 % confidence interval of the mean realised cost (Student's t), low end.
+    pub ci95_low: f64,
+    /// The high end.
+    pub ci95_high: f64,
+    /// Mean over sequences of this policy's realised cost minus ADL's on the same sequence
+    /// (paired; empty for ADL itself or when ADL was not run).
+    pub diff_vs_adl: Option<f64>,
+    /// 95 % confidence interval of that paired difference, low end.
+    pub diff_ci95_low: Option<f64>,
+    /// The high end.
+    pub diff_ci95_high: Option<f64>,
     /// Mean expected total cost (model tables).
     pub mean_expected_cost: f64,
     /// Mean demonstrations per sequence.
@@ -428,7 +439,62 @@ fn execute_plan<D: Domain>(
     Ok(e)
 }
 
+/// The 97.5 % quantile of Student's t distribution with `df` degrees of freedom (the factor of a
+/// two-sided 95 % confidence interval): exact table values up to 30, then the Cornish-Fisher
+/// expansion around the normal quantile (error below 1e-4 there).
+pub fn t_975(df: usize) -> f64 {
+    const TABLE: [f64; 30] = [
+        12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281, 2.2010,
+        2.1788, 2.1604, 2.1448, 2.1314, 2.1199, 2.1098, 2.1009, 2.0930, 2.0860, 2.0796, 2.0739,
+        2.0687, 2.0639, 2.0595, 2.0555, 2.0518, 2.0484, 2.0452, 2.0423,
+    ];
+    match df {
+        0 => f64::NAN,
+        1..=30 => TABLE[df - 1],
+        _ => {
+            let (z, v) = (1.959_964_f64, df as f64);
+            z + (z.powi(3) + z) / (4.0 * v)
+                + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * v * v)
+        }
+    }
+}
+
+/// Mean and 95 % confidence interval (Student's t) of `values`; the interval is the mean itself
+/// for fewer than two values.
+pub fn mean_ci95(values: &[f64]) -> (f64, f64, f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n.max(1.0);
+    if values.len() < 2 {
+        return (mean, 0.0, mean, mean);
+    }
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    let sem = (var / n).sqrt();
+    let half = t_975(values.len() - 1) * sem;
+    (mean, sem, mean - half, mean + half)
+}
+
+/// The paper's name of a policy, for legends and tables: `ADL`, `AD`, `CBA (θ=0.2)`, `ALM`.
+pub fn display_name(policy: &str) -> String {
+    match policy {
+        "adl" => "ADL".to_string(),
+        "ad" => "AD".to_string(),
+        "alm" => "ALM".to_string(),
+        "delegate" => "always delegate".to_string(),
+        "exact" => "exact".to_string(),
+        other => match other.strip_prefix("cba:") {
+            Some(theta) => format!("CBA (θ={theta})"),
+            None => other.to_string(),
+        },
+    }
+}
+
 fn summarize(executions: &[Execution]) -> Vec<Point> {
+    // ADL's realised cost per (level, sequence), the reference of the paired differences.
+    let adl: HashMap<(usize, usize), f64> = executions
+        .iter()
+        .filter(|e| e.policy == "adl")
+        .map(|e| ((e.pretrained, e.sequence), e.realised_cost))
+        .collect();
     let mut groups: BTreeMap<(usize, usize), Vec<&Execution>> = BTreeMap::new();
     let mut policy_order: Vec<&str> = Vec::new();
     for e in executions {
@@ -446,21 +512,30 @@ fn summarize(executions: &[Execution]) -> Vec<Point> {
         .map(|((pretrained, _), es)| {
             let n = es.len() as f64;
             let mean = |f: &dyn Fn(&Execution) -> f64| es.iter().map(|e| f(e)).sum::<f64>() / n;
-            let mean_cost = mean(&|e| e.realised_cost);
-            let var = if es.len() > 1 {
-                es.iter()
-                    .map(|e| (e.realised_cost - mean_cost).powi(2))
-                    .sum::<f64>()
-                    / (n - 1.0)
-            } else {
-                0.0
-            };
+            let costs: Vec<f64> = es.iter().map(|e| e.realised_cost).collect();
+            let (mean_cost, sem_cost, ci95_low, ci95_high) = mean_ci95(&costs);
+            let diffs: Option<Vec<f64>> = (es[0].policy != "adl")
+                .then(|| {
+                    es.iter()
+                        .map(|e| {
+                            adl.get(&(e.pretrained, e.sequence))
+                                .map(|a| e.realised_cost - a)
+                        })
+                        .collect()
+                })
+                .flatten();
+            let diff = diffs.as_deref().map(mean_ci95);
             Point {
                 pretrained,
                 policy: es[0].policy.clone(),
                 sequences: es.len(),
                 mean_cost,
-                sem_cost: (var / n).sqrt(),
+                sem_cost,
+                ci95_low,
+                ci95_high,
+                diff_vs_adl: diff.map(|d| d.0),
+                diff_ci95_low: diff.map(|d| d.2),
+                diff_ci95_high: diff.map(|d| d.3),
                 mean_expected_cost: mean(&|e| e.expected_cost),
                 mean_demos: mean(&|e| e.demos as f64),
                 mean_delegations: mean(&|e| e.delegations as f64),
@@ -494,10 +569,7 @@ struct Scale {
 impl Scale {
     fn of(points: &[Point]) -> Self {
         let xs: BTreeSet<usize> = points.iter().map(|p| p.pretrained).collect();
-        let y_max = points
-            .iter()
-            .map(|p| p.mean_cost + p.sem_cost)
-            .fold(1.0_f64, f64::max);
+        let y_max = points.iter().map(|p| p.ci95_high).fold(1.0_f64, f64::max);
         let step = nice_step(y_max / 5.0);
         Scale {
             x_min: *xs.first().unwrap_or(&0) as f64,
@@ -576,7 +648,7 @@ pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
     );
     let _ = writeln!(
         s,
-        r#"<text x="16" y="{:.1}" text-anchor="middle" transform="rotate(-90 16 {:.1})">total cost of {n_tasks} tasks (mean ± s.e.)</text>"#,
+        r#"<text x="16" y="{:.1}" text-anchor="middle" transform="rotate(-90 16 {:.1})">total cost of {n_tasks} tasks (mean, 95 % CI)</text>"#,
         (top + h - bottom) / 2.0,
         (top + h - bottom) / 2.0
     );
@@ -600,11 +672,7 @@ pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
             path.join(" ")
         );
         for p in &series {
-            let (x, y0, y1) = (
-                px(p.pretrained as f64),
-                py(p.mean_cost - p.sem_cost),
-                py(p.mean_cost + p.sem_cost),
-            );
+            let (x, y0, y1) = (px(p.pretrained as f64), py(p.ci95_low), py(p.ci95_high));
             let _ = writeln!(
                 s,
                 r#"<line x1="{x:.1}" y1="{y0:.1}" x2="{x:.1}" y2="{y1:.1}" stroke="{color}"/><circle cx="{x:.1}" cy="{:.1}" r="3.5" fill="{color}"/>"#,
@@ -614,11 +682,12 @@ pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
         let ly = top + 10.0 + 20.0 * k as f64;
         let _ = writeln!(
             s,
-            r#"<line x1="{0}" y1="{ly}" x2="{1}" y2="{ly}" stroke="{color}" stroke-width="3"/><text x="{2}" y="{3}">{policy}</text>"#,
+            r#"<line x1="{0}" y1="{ly}" x2="{1}" y2="{ly}" stroke="{color}" stroke-width="3"/><text x="{2}" y="{3}">{name}</text>"#,
             w - right + 15.0,
             w - right + 40.0,
             w - right + 46.0,
-            ly + 4.0
+            ly + 4.0,
+            name = display_name(policy)
         );
     }
     s.push_str("</svg>\n");
@@ -627,7 +696,7 @@ pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
 
 /// The figure as a PNG raster (same content and colours as [`figure_svg`], in an 8-pixel
 /// bitmap font): mean realised cost against the number of pre-trained skills, one line per
-/// policy with one-standard-error bars, axis labels and a legend.
+/// policy with 95 % confidence-interval bars, axis labels and a legend.
 pub fn figure_png(points: &[Point], n_tasks: usize) -> crate::plot::Canvas {
     use crate::plot::{Canvas, GLYPH, colors};
     let (w, h, left, right, top, bottom) = (720i64, 440i64, 76i64, 130i64, 30i64, 52i64);
@@ -674,7 +743,7 @@ pub fn figure_png(points: &[Point], n_tasks: usize) -> crate::plot::Canvas {
     c.text_vertical(
         8,
         (top + h - bottom) / 2,
-        &format!("total cost of {n_tasks} tasks (mean +- s.e.)"),
+        &format!("total cost of {n_tasks} tasks (mean, 95 % CI)"),
         1,
         colors::BLACK,
     );
@@ -700,18 +769,18 @@ pub fn figure_png(points: &[Point], n_tasks: usize) -> crate::plot::Canvas {
         }
         for p in &series {
             let x = px(p.pretrained as f64);
-            c.line(
-                x,
-                py(p.mean_cost - p.sem_cost),
-                x,
-                py(p.mean_cost + p.sem_cost),
-                color,
-            );
+            c.line(x, py(p.ci95_low), x, py(p.ci95_high), color);
             c.disc(x, py(p.mean_cost), 4, color);
         }
         let ly = top + 10 + 20 * k as i64;
         c.fill_rect(w - right + 12, ly - 2, w - right + 36, ly + 2, color);
-        c.text(w - right + 42, ly - GLYPH / 2, policy, 1, colors::BLACK);
+        c.text(
+            w - right + 42,
+            ly - GLYPH / 2,
+            &display_name(policy),
+            1,
+            colors::BLACK,
+        );
     }
     c
 }
@@ -807,10 +876,70 @@ mod tests {
         assert_eq!(figure_png(&report.points, 6).width(), 720);
         let svg = figure_svg(&report.points, 6);
         assert!(
-            svg.starts_with("<svg") && svg.contains("adl") && svg.trim_end().ends_with("</svg>")
+            svg.starts_with("<svg") && svg.contains(">ADL<") && svg.trim_end().ends_with("</svg>")
+        );
+        assert!(
+            svg.contains(">CBA (θ=0.5)<"),
+            "the paper's names in the legend"
         );
         let csv = String::from_utf8(points_csv(&report.points).unwrap()).unwrap();
         assert!(csv.starts_with("pretrained,policy,sequences,mean_cost"));
+        assert!(
+            csv.lines()
+                .next()
+                .unwrap()
+                .contains("diff_vs_adl,diff_ci95_low,diff_ci95_high")
+        );
+        // Paired differences: recomputed from the executions, ADL has none.
+        for p in &report.points {
+            assert!(p.ci95_low <= p.mean_cost && p.mean_cost <= p.ci95_high);
+            if p.policy == "adl" {
+                assert_eq!(p.diff_vs_adl, None);
+                continue;
+            }
+            let diffs: Vec<f64> = (0..3)
+                .map(|s| {
+                    let cost = |policy: &str| {
+                        report
+                            .executions
+                            .iter()
+                            .find(|e| {
+                                e.sequence == s
+                                    && e.pretrained == p.pretrained
+                                    && e.policy == policy
+                            })
+                            .unwrap()
+                            .realised_cost
+                    };
+                    cost(&p.policy) - cost("adl")
+                })
+                .collect();
+            let (mean, _, lo, hi) = mean_ci95(&diffs);
+            assert_eq!(p.diff_vs_adl, Some(mean));
+            assert_eq!((p.diff_ci95_low, p.diff_ci95_high), (Some(lo), Some(hi)));
+        }
+    }
+
+    #[test]
+    fn student_t_quantiles_and_intervals() {
+        assert_eq!(t_975(1), 12.7062);
+        assert_eq!(t_975(29), 2.0452);
+        // Beyond the table: the expansion against tabulated values of t(0.975).
+        for (df, t) in [(31, 2.0395), (40, 2.0211), (60, 2.0003), (120, 1.9799)] {
+            assert!(
+                (t_975(df) - t).abs() < 2e-4,
+                "df {df}: {} vs {t}",
+                t_975(df)
+            );
+        }
+        // Mean 2, sample sd sqrt(2/3), n = 4: half-width t(3) * sd / 2.
+        let (mean, sem, lo, hi) = mean_ci95(&[1.0, 2.0, 2.0, 3.0].map(|v| v * 1.0)[..]);
+        let sd = (2.0f64 / 3.0).sqrt();
+        assert!((mean - 2.0).abs() < 1e-12 && (sem - sd / 2.0).abs() < 1e-12);
+        assert!((hi - lo - 2.0 * 3.1824 * sd / 2.0).abs() < 1e-9);
+        assert_eq!(mean_ci95(&[5.0]), (5.0, 0.0, 5.0, 5.0));
+        assert_eq!(display_name("cba:0.2"), "CBA (θ=0.2)");
+        assert_eq!(display_name("adl"), "ADL");
     }
 
     #[test]

@@ -162,6 +162,7 @@ impl Canvas {
         for (k, ch) in text.chars().enumerate() {
             let glyph = font8x8::BASIC_FONTS
                 .get(ch)
+                .or_else(|| font8x8::GREEK_FONTS.get(ch))
                 .or_else(|| font8x8::BASIC_FONTS.get('?'))
                 .unwrap_or([0; 8]);
             let gx = x + k as i64 * GLYPH * scale;
