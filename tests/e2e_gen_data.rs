@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::process::{Output, Stdio};
 
-use adl_e2e::{adl, adl_command};
+use adl_e2e::{adl, adl_command, assert_one_line_error};
 use std::time::{Duration, Instant};
 
 fn identity(dir: &Path) -> Vec<Vec<u8>> {
@@ -94,11 +94,7 @@ fn slurm_scripts_refuse_bad_flags_in_one_line() {
     ] {
         let mut args = vec!["slurm", "gen-data", "--script-dir", dir.as_str()];
         args.extend(flags.iter().copied());
-        let o = adl(&args);
-        assert!(!o.status.success(), "{flags:?} should fail");
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(err.trim().lines().count(), 1, "{flags:?}: {err}");
-        assert!(err.contains(needle), "{flags:?}: {err}");
+        assert_one_line_error(&args, needle);
     }
     assert!(!tmp.path().join("s").exists(), "no scripts for bad flags");
 }
@@ -120,17 +116,6 @@ fn bad_flags_are_one_line_errors() {
     ] {
         let mut args = vec!["gen-data", "--out", out.as_str()];
         args.extend(flags.iter().copied());
-        let o = adl_command(&args)
-            .env_remove("SLURM_ARRAY_TASK_ID")
-            .output()
-            .unwrap();
-        assert!(!o.status.success(), "{flags:?} should fail");
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(
-            err.trim().lines().count(),
-            1,
-            "{flags:?}: not one line: {err}"
-        );
-        assert!(err.contains(needle), "{flags:?}: {err}");
+        assert_one_line_error(&args, needle);
     }
 }

@@ -5,7 +5,7 @@
 
 use std::process::Output;
 
-use adl_e2e::{adl, workspace};
+use adl_e2e::{adl, assert_one_line_error, workspace};
 
 fn example() -> String {
     workspace()
@@ -68,17 +68,6 @@ fn plan_table_for_people() {
     assert!(text.starts_with("policy cba:0.2: expected cost"), "{text}");
     assert!(text.contains("peg-a1"));
     assert!(text.contains("total: "));
-}
-
-fn assert_one_line_error(args: &[&str], needle: &str) {
-    let out = adl(args);
-    assert!(!out.status.success(), "expected failure for {args:?}");
-    let err = stderr(&out);
-    let lines: Vec<&str> = err.lines().collect();
-    assert_eq!(lines.len(), 1, "not one line: {err}");
-    assert!(lines[0].starts_with("error: "), "{err}");
-    assert!(lines[0].contains(needle), "{err} does not contain {needle}");
-    assert!(!lines[0].ends_with('.'), "{err}");
 }
 
 /// A change that breaks a valid problem file.
@@ -285,10 +274,6 @@ fn plan_from_tasks_errors_are_one_line() {
     ] {
         let mut full = vec!["plan"];
         full.extend(args.iter().copied());
-        let o = adl(&full);
-        assert!(!o.status.success(), "{args:?} should fail");
-        let err = stderr(&o);
-        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains(needle), "{args:?}: {err}");
+        assert_one_line_error(&full, needle);
     }
 }

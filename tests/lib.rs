@@ -29,3 +29,20 @@ pub fn adl_command(args: &[&str]) -> Command {
 pub fn adl(args: &[&str]) -> Output {
     adl_command(args).output().expect("cannot run cargo")
 }
+
+/// Run `adl <args>` (without `SLURM_ARRAY_TASK_ID` in its environment) and check that it fails
+/// with a one-line error on stderr that contains `needle`.
+pub fn assert_one_line_error(args: &[&str], needle: &str) {
+    let o = adl_command(args)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .expect("cannot run cargo");
+    assert!(!o.status.success(), "{args:?} should fail");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        err.trim().lines().count(),
+        1,
+        "{args:?}: not one line: {err}"
+    );
+    assert!(err.contains(needle), "{args:?}: {err}");
+}
