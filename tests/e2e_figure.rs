@@ -17,6 +17,8 @@ fn small_figure_writes_files_and_adl_is_never_worse_in_expectation() {
         "2",
         "--tasks",
         "6",
+        "--oracle-rollouts",
+        "4",
         "--json",
         "--out",
         out.to_str().unwrap(),
@@ -24,19 +26,21 @@ fn small_figure_writes_files_and_adl_is_never_worse_in_expectation() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let points: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
     let points = points.as_array().unwrap();
-    assert_eq!(points.len(), 2 * 5, "2 levels x 5 default policies");
+    assert_eq!(points.len(), 2 * 6, "2 levels x 6 default policies");
+    assert!(points.iter().any(|p| p["policy"] == "adl-oracle"));
     for f in ["figure.svg", "figure.png", "figure.csv", "report.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     // The MIP minimises expected cost on the model's tables, so ADL's mean expected cost is
-    // never above any baseline's at the same level (realised costs include execution noise).
+    // never above any baseline's at the same level (realised costs include execution noise;
+    // the oracle's expected cost is on other, measured tables).
     for level in [0, 3] {
         let at: Vec<&serde_json::Value> =
             points.iter().filter(|p| p["pretrained"] == level).collect();
         let adl = at.iter().find(|p| p["policy"] == "adl").unwrap()["mean_expected_cost"]
             .as_f64()
             .unwrap();
-        for p in &at {
+        for p in at.iter().filter(|p| p["policy"] != "adl-oracle") {
             assert!(
                 adl <= p["mean_expected_cost"].as_f64().unwrap() + 1e-6,
                 "level {level}: {p}"
@@ -55,6 +59,7 @@ fn bad_figure_flags_are_one_line_errors() {
         (vec!["--policies", "adl,best"], "best"),
         (vec!["--model", "/nonexistent/model"], "/nonexistent/model"),
         (vec!["--sequences", "0"], "--sequences"),
+        (vec!["--oracle-rollouts", "0"], "--oracle-rollouts"),
     ] {
         let mut args = vec![
             "figure",

@@ -23,13 +23,17 @@ pub struct Args {
     /// Costs rob,hum,fail,demo (the paper's figure uses 10,100,100,200)
     #[arg(long, default_value = "10,100,100,200")]
     costs: String,
-    /// Policies to compare, comma-separated (adl, ad, cba:THETA, alm, delegate, exact)
+    /// Policies to compare, comma-separated (adl, ad, cba:THETA, alm, delegate, exact, and
+    /// adl-oracle: ADL planned on success rates measured in the simulator)
     #[arg(
         long,
-        default_value = "adl,ad,cba:0.5,cba:0.2,alm",
+        default_value = "adl,ad,cba:0.5,cba:0.2,alm,adl-oracle",
         value_delimiter = ','
     )]
     policies: Vec<String>,
+    /// Rollouts per (skill, task) pair that measure adl-oracle's success probabilities
+    #[arg(long, default_value_t = 20)]
+    oracle_rollouts: usize,
     /// Base seed
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -83,6 +87,7 @@ pub fn run(args: Args) -> Result<()> {
         n_tasks: args.tasks,
         costs: parse_costs(&args.costs)?,
         policies: args.policies,
+        oracle_rollouts: args.oracle_rollouts,
         seed: args.seed,
     };
     let report = adl_pipeline::domains::block_insertion_figure(

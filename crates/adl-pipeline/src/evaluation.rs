@@ -39,7 +39,12 @@ mod stream {
     pub const SEQUENCE_TASK: u64 = 12;
     pub const SEQUENCE_LEARN: u64 = 13;
     pub const EXECUTE: u64 = 14;
+    pub const ORACLE_MEASURE: u64 = 15;
 }
+
+/// Policy name of the oracle reference: ADL planned on success probabilities measured in the
+/// simulator instead of the model's predictions, then executed like every other plan.
+pub const ORACLE: &str = "adl-oracle";
 
 /// Settings of the evaluation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,8 +57,11 @@ pub struct EvaluationConfig {
     pub n_tasks: usize,
     /// Costs (default the paper's: rob 10, hum 100, fail 100, demo 200).
     pub costs: Costs,
-    /// Policies to compare, by name (default adl, ad, cba:0.5, cba:0.2, alm).
+    /// Policies to compare, by name (default adl, ad, cba:0.5, cba:0.2, alm, adl-oracle).
     pub policies: Vec<String>,
+    /// Rollouts per (skill, task) pair that measure the oracle's success probabilities
+    /// (default 20).
+    pub oracle_rollouts: usize,
     /// Base seed.
     pub seed: u64,
 }
@@ -70,9 +78,10 @@ impl Default for EvaluationConfig {
                 fail: 100.0,
                 demo: 200.0,
             },
-            policies: ["adl", "ad", "cba:0.5", "cba:0.2", "alm"]
+            policies: ["adl", "ad", "cba:0.5", "cba:0.2", "alm", ORACLE]
                 .map(String::from)
                 .to_vec(),
+            oracle_rollouts: 20,
             seed: 1,
         }
     }
@@ -247,9 +256,15 @@ pub fn evaluate<D: Domain>(
         !config.pretrained_levels.is_empty(),
         "--pretrained needs at least one level"
     );
+    let with_oracle = config.policies.iter().any(|p| p == ORACLE);
+    ensure!(
+        !with_oracle || config.oracle_rollouts > 0,
+        "--oracle-rollouts must be at least 1"
+    );
     let policies: Vec<Policy> = config
         .policies
         .iter()
+        .filter(|p| *p != ORACLE)
         .map(|p| p.parse::<Policy>().map_err(|e| anyhow::anyhow!("{e}")))
         .collect::<Result<_>>()?;
     let max_k = *config.pretrained_levels.iter().max().unwrap_or(&0);
@@ -296,16 +311,58 @@ pub fn evaluate<D: Domain>(
         sequences[*s].pool_skills.push(skill);
     }
 
-    // Plan every (sequence, level, policy).
+    // Plan every (sequence, level, policy), in the order of `config.policies`.
     let mut plans: Vec<(usize, usize, Plan, Vec<Option<usize>>)> = Vec::new();
+    let learn_seq = |s: usize, i: usize| {
+        domain.learn_skill(
+            &sequences[s].tasks[i].task,
+            derive_seed(seed, &[stream::SEQUENCE_LEARN, s as u64, i as u64]),
+        )
+    };
+    // The oracle needs every sequence task's skill and measured success rates.
+    let mut learned: HashMap<(usize, usize), D::Skill> = HashMap::new();
+    let mut measured: Vec<Measured> = Vec::new();
+    if with_oracle {
+        let jobs: Vec<(usize, usize)> = (0..config.sequences)
+            .flat_map(|s| (0..config.n_tasks).map(move |i| (s, i)))
+            .collect();
+        let total = jobs.len() as u64;
+        let done = std::sync::atomic::AtomicU64::new(0);
+        learned = jobs
+            .par_iter()
+            .map(|&(s, i)| {
+                let skill = learn_seq(s, i);
+                on_progress(
+                    "learn every task's skill (oracle)",
+                    done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                    total,
+                );
+                ((s, i), skill)
+            })
+            .collect();
+        measured = measure(domain, &sequences, &learned, config, on_progress);
+    }
     for (s, seq) in sequences.iter().enumerate() {
         for &k in &config.pretrained_levels {
             let (problem, best_pre) = problem_for(seq, k, model, &config.costs)?;
-            for policy in &policies {
-                let p = plan(&problem, policy, &SolverOptions::default()).with_context(|| {
-                    format!("planning sequence {s} with {k} pretrained skills, policy {policy}")
-                })?;
-                plans.push((s, k, p, best_pre.clone()));
+            let mut planned = policies.iter();
+            for name in &config.policies {
+                if name == ORACLE {
+                    let (problem, best) = measured[s].problem(k, &problem);
+                    let mut p = plan(&problem, &Policy::Adl, &SolverOptions::default())
+                        .with_context(|| format!("oracle plan of sequence {s}, level {k}"))?;
+                    p.policy = ORACLE.to_string();
+                    plans.push((s, k, p, best));
+                } else {
+                    let policy = planned.next().context("policy list out of step")?;
+                    let p =
+                        plan(&problem, policy, &SolverOptions::default()).with_context(|| {
+                            format!(
+                                "planning sequence {s} with {k} pretrained skills, policy {policy}"
+                            )
+                        })?;
+                    plans.push((s, k, p, best_pre.clone()));
+                }
             }
         }
     }
@@ -320,17 +377,15 @@ pub fn evaluate<D: Domain>(
                 .filter(|(_, d)| d.action == Action::Learn)
                 .map(move |(i, _)| (*s, i))
         })
+        .filter(|key| !learned.contains_key(key))
         .collect();
     let needed: Vec<(usize, usize)> = needed.into_iter().collect();
     let total = needed.len() as u64;
     let done = std::sync::atomic::AtomicU64::new(0);
-    let learned: HashMap<(usize, usize), D::Skill> = needed
+    let more: Vec<((usize, usize), D::Skill)> = needed
         .par_iter()
         .map(|&(s, i)| {
-            let skill = domain.learn_skill(
-                &sequences[s].tasks[i].task,
-                derive_seed(seed, &[stream::SEQUENCE_LEARN, s as u64, i as u64]),
-            );
+            let skill = learn_seq(s, i);
             on_progress(
                 "learn demonstrated skills",
                 done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
@@ -339,6 +394,7 @@ pub fn evaluate<D: Domain>(
             ((s, i), skill)
         })
         .collect();
+    learned.extend(more);
 
     // Execute every plan.
     let executions: Vec<Execution> = plans
@@ -362,6 +418,114 @@ pub fn evaluate<D: Domain>(
         points: summarize(&executions),
         executions,
     })
+}
+
+/// Success rates of one sequence measured in the simulator for the oracle:
+/// `pool[p][i]` of pool skill p on task i, `seq[j][i]` of the skill learned on task j on task i
+/// (j < i; 0 otherwise).
+struct Measured {
+    pool: Vec<Vec<f64>>,
+    seq: Vec<Vec<f64>>,
+}
+
+impl Measured {
+    /// The oracle's problem at level k: `model_problem` (ids, costs) with measured tables, and
+    /// the pool skill attaining each task's `rho_pre`.
+    fn problem(&self, k: usize, model_problem: &Problem) -> (Problem, Vec<Option<usize>>) {
+        let mut problem = model_problem.clone();
+        let mut best = vec![None; problem.n()];
+        for (i, t) in problem.tasks.iter_mut().enumerate() {
+            let (mut rho, mut arg) = (0.0, None);
+            for (p, row) in self.pool[..k].iter().enumerate() {
+                if row[i] > rho {
+                    (rho, arg) = (row[i], Some(p));
+                }
+            }
+            t.rho_pre = rho;
+            best[i] = arg;
+        }
+        problem.transfer = self.seq.clone();
+        (problem, best)
+    }
+}
+
+/// Measure, for every sequence, the success rate of each pool skill and each learned skill on
+/// each (later) task over `config.oracle_rollouts` rollouts with their own noise stream.
+fn measure<D: Domain>(
+    domain: &D,
+    sequences: &[Sequence<D>],
+    learned: &HashMap<(usize, usize), D::Skill>,
+    config: &EvaluationConfig,
+    on_progress: &(dyn Fn(&str, u64, u64) + Sync),
+) -> Vec<Measured> {
+    let n = config.n_tasks;
+    // (sequence, source, task): source p < pool size is pool skill p, pool size + j is task j's.
+    let jobs: Vec<(usize, usize, usize)> = sequences
+        .iter()
+        .enumerate()
+        .flat_map(|(s, seq)| {
+            let pool = seq.pool_skills.len();
+            (0..pool + n).flat_map(move |src| {
+                let first = if src < pool { 0 } else { src - pool + 1 };
+                (first..n).map(move |i| (s, src, i))
+            })
+        })
+        .collect();
+    let total = jobs.len() as u64;
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let rates: Vec<f64> = jobs
+        .par_iter()
+        .map(|&(s, src, i)| {
+            let seq = &sequences[s];
+            let pool = seq.pool_skills.len();
+            let skill = if src < pool {
+                &seq.pool_skills[src]
+            } else {
+                &learned[&(s, src - pool)]
+            };
+            let k = config.oracle_rollouts;
+            let ok = (0..k)
+                .filter(|&t| {
+                    domain.execute(
+                        skill,
+                        &seq.tasks[i].task,
+                        derive_seed(
+                            config.seed,
+                            &[
+                                stream::ORACLE_MEASURE,
+                                s as u64,
+                                src as u64,
+                                i as u64,
+                                t as u64,
+                            ],
+                        ),
+                    )
+                })
+                .count();
+            on_progress(
+                "measure success rates (oracle)",
+                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                total,
+            );
+            ok as f64 / k as f64
+        })
+        .collect();
+    let mut out: Vec<Measured> = sequences
+        .iter()
+        .map(|seq| Measured {
+            pool: vec![vec![0.0; n]; seq.pool_skills.len()],
+            seq: vec![vec![0.0; n]; n],
+        })
+        .collect();
+    for (&(s, src, i), r) in jobs.iter().zip(rates) {
+        let pool = out[s].pool.len();
+        if src < pool {
+            out[s].pool[src][i] = r;
+        } else {
+            out[s].seq[src - pool][i] = r;
+        }
+    }
+    out
 }
 
 /// Execute one plan in the domain (see the module docs for the cost of each action).
@@ -480,6 +644,7 @@ pub fn display_name(policy: &str) -> String {
         "ad" => "AD".to_string(),
         "alm" => "ALM".to_string(),
         "delegate" => "always delegate".to_string(),
+        ORACLE => "ADL (oracle)".to_string(),
         "exact" => "exact".to_string(),
         other => match other.strip_prefix("cba:") {
             Some(theta) => format!("CBA (θ={theta})"),
@@ -918,6 +1083,84 @@ mod tests {
             assert_eq!(p.diff_vs_adl, Some(mean));
             assert_eq!((p.diff_ci95_low, p.diff_ci95_high), (Some(lo), Some(hi)));
         }
+    }
+
+    /// The toy domain with other true success rates: every skill works on every task.
+    struct Universal;
+
+    impl Domain for Universal {
+        type Task = [u8; 2];
+        type Skill = [u8; 2];
+        fn name(&self) -> &str {
+            "toy"
+        }
+        fn feature_names(&self) -> Vec<String> {
+            Toy.feature_names()
+        }
+        fn feature_ranges(&self) -> Vec<(f64, f64)> {
+            Toy.feature_ranges()
+        }
+        fn sample_task(&self, seed: u64) -> [u8; 2] {
+            Toy.sample_task(seed)
+        }
+        fn task_id(&self, t: &[u8; 2]) -> String {
+            Toy.task_id(t)
+        }
+        fn task_family(&self, t: &[u8; 2]) -> String {
+            Toy.task_family(t)
+        }
+        fn features(&self, t: &[u8; 2]) -> Vec<f64> {
+            Toy.features(t)
+        }
+        fn learn_skill(&self, t: &[u8; 2], seed: u64) -> [u8; 2] {
+            Toy.learn_skill(t, seed)
+        }
+        fn execute(&self, _: &[u8; 2], _: &[u8; 2], _: u64) -> bool {
+            true
+        }
+    }
+
+    #[test]
+    fn the_oracle_plans_on_measured_rates_and_adl_on_the_model() {
+        let model = toy_model();
+        let config = EvaluationConfig {
+            pretrained_levels: vec![0, 2],
+            sequences: 3,
+            n_tasks: 6,
+            policies: ["adl", ORACLE].map(String::from).to_vec(),
+            oracle_rollouts: 4,
+            ..EvaluationConfig::default()
+        };
+        let toy = evaluate(&Toy, &model, &config, &|_, _, _| {}).unwrap();
+        let universal = evaluate(&Universal, &model, &config, &|_, _, _| {}).unwrap();
+        let expected = |r: &EvaluationReport, policy: &str| -> Vec<f64> {
+            r.executions
+                .iter()
+                .filter(|e| e.policy == policy)
+                .map(|e| e.expected_cost)
+                .collect()
+        };
+        // Same features, same model: ADL plans the same whatever the true rates.
+        assert_eq!(expected(&toy, "adl"), expected(&universal, "adl"));
+        // The oracle sees that every skill works: after one demonstration (or with a pretrained
+        // skill) every task costs rob.
+        let c = &config.costs;
+        for e in universal.executions.iter().filter(|e| e.policy == ORACLE) {
+            let best = if e.pretrained == 0 {
+                c.demo + 5.0 * c.rob
+            } else {
+                6.0 * c.rob
+            };
+            assert!((e.expected_cost - best).abs() < 1e-9, "{e:?}");
+            assert_eq!(e.realised_cost, e.expected_cost);
+        }
+        assert_ne!(expected(&toy, ORACLE), expected(&universal, ORACLE));
+        let names: Vec<String> = universal
+            .points
+            .iter()
+            .map(|p| display_name(&p.policy))
+            .collect();
+        assert!(names.contains(&"ADL (oracle)".to_string()));
     }
 
     #[test]
