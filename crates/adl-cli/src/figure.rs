@@ -34,6 +34,16 @@ pub struct Args {
     /// Rollouts per (skill, task) pair that measure adl-oracle's success probabilities
     #[arg(long, default_value_t = 20)]
     oracle_rollouts: usize,
+    /// The paper's cost study instead of the figure: the same evaluation under c_demo in
+    /// {100, 200, 400} and c_hum in {50, 100, 200} (others at the paper's values), sequences
+    /// and skills shared, drawn as small multiples (costs.svg, costs.png, costs.csv and
+    /// costs.json in --out); --costs is ignored
+    #[arg(long)]
+    cost_sweep: bool,
+    /// CBA thresholds to grid-search, comma-separated (e.g. 0.1,0.2,...,0.9): CBA is run with
+    /// each on the same sequences, and the table names the best (written to cba-grid.csv)
+    #[arg(long, value_delimiter = ',')]
+    cba_grid: Vec<f64>,
     /// Base seed
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -88,8 +98,34 @@ pub fn run(args: Args) -> Result<()> {
         costs: parse_costs(&args.costs)?,
         policies: args.policies,
         oracle_rollouts: args.oracle_rollouts,
+        cba_grid: args.cba_grid,
         seed: args.seed,
     };
+    if args.cost_sweep {
+        let reports = adl_pipeline::domains::block_insertion_cost_sweep(
+            &args.scenes,
+            &args.model,
+            &config,
+            &args.out,
+        )?;
+        if args.json {
+            println!("{}", serde_json::to_string(&reports)?);
+            return Ok(());
+        }
+        for r in &reports {
+            println!(
+                "costs: {}",
+                adl_pipeline::evaluation::costs_title(&r.config.costs)
+            );
+            print_table(r);
+            println!();
+        }
+        println!(
+            "wrote {}/costs.svg, costs.png, costs.csv, costs.json",
+            args.out.display()
+        );
+        return Ok(());
+    }
     let report = adl_pipeline::domains::block_insertion_figure(
         &args.scenes,
         &args.model,
@@ -100,9 +136,55 @@ pub fn run(args: Args) -> Result<()> {
         println!("{}", serde_json::to_string(&report.points)?);
         return Ok(());
     }
+    print_table(&report);
+    if let Some(grid) = &report.cba_grid {
+        println!();
+        println!("CBA threshold grid: mean realised cost by number of pre-trained skills");
+        let mut head = format!("{:>6}", "theta");
+        for l in &grid.levels {
+            head.push_str(&format!(" {l:>8}"));
+        }
+        println!("{head} {:>9}", "mean");
+        for (theta, row) in grid.thetas.iter().zip(&grid.mean_cost) {
+            let mut line = format!("{theta:>6}");
+            for c in row {
+                line.push_str(&format!(" {c:>8.1}"));
+            }
+            println!(
+                "{line} {:>9.1}",
+                row.iter().sum::<f64>() / row.len().max(1) as f64
+            );
+        }
+        let per_level: Vec<String> = grid
+            .levels
+            .iter()
+            .zip(&grid.best_theta_per_level)
+            .map(|(l, t)| format!("{l}: {t}"))
+            .collect();
+        println!(
+            "best threshold over all levels: {} (per level: {})",
+            grid.best_theta,
+            per_level.join(", ")
+        );
+    }
+    println!(
+        "wrote {}/figure.svg, figure.png, figure.csv, report.json{}",
+        args.out.display(),
+        if report.cba_grid.is_some() {
+            ", cba-grid.csv"
+        } else {
+            ""
+        }
+    );
+    Ok(())
+}
+
+/// The figure's table: each policy's mean cost with its 95 % interval, its paired difference to
+/// ADL, the expected cost and the action counts, level by level.
+fn print_table(report: &adl_pipeline::evaluation::EvaluationReport) {
     println!(
         "mean realised cost of {} tasks over {} sequences [95 % CI]; paired difference to ADL on the same sequences [95 % CI]; demos / delegations / failures per sequence",
-        config.n_tasks, config.sequences
+        report.config.n_tasks, report.config.sequences
     );
     println!(
         "{:>10}  {:<13} {:>22} {:>24} {:>9} {:>6} {:>6} {:>6}",
@@ -115,7 +197,11 @@ pub fn run(args: Args) -> Result<()> {
         "deleg.",
         "fails"
     );
-    for p in &report.points {
+    for p in report
+        .points
+        .iter()
+        .filter(|p| report.config.policies.contains(&p.policy))
+    {
         let diff = match (p.diff_vs_adl, p.diff_ci95_low, p.diff_ci95_high) {
             (Some(d), Some(lo), Some(hi)) => format!("{d:+7.1} [{lo:+7.1}, {hi:+7.1}]"),
             _ => "-".to_string(),
@@ -134,9 +220,4 @@ pub fn run(args: Args) -> Result<()> {
             p.mean_failures
         );
     }
-    println!(
-        "wrote {}/figure.svg, figure.png, figure.csv, report.json",
-        args.out.display()
-    );
-    Ok(())
 }

@@ -35,18 +35,15 @@ pub fn block_insertion_gen_data(
     gen_data::gen_data(&domain, config, options)
 }
 
-/// Reproduce the paper's block-insertion figure: evaluate the policies of `config` on the
-/// scenes in `scenes_dir` with the model in `model_dir`, and write `figure.svg`, `figure.png`,
-/// `figure.csv` and `report.json` into `out` (atomically). Progress goes to stderr.
-pub fn block_insertion_figure(
+/// Evaluate on block insertion under each of `cost_settings` (see
+/// [`crate::evaluation::evaluate_costs`]), with progress bars on stderr.
+fn block_insertion_reports(
     scenes_dir: &Path,
     model_dir: &Path,
     config: &crate::evaluation::EvaluationConfig,
-    out: &Path,
-) -> Result<crate::evaluation::EvaluationReport> {
+    cost_settings: &[adl_planner::Costs],
+) -> Result<Vec<crate::evaluation::EvaluationReport>> {
     use adl_domain::Domain;
-
-    use crate::evaluation;
     let (domain, _) = block_insertion(scenes_dir)?;
     let model = crate::train::load_model(model_dir, &domain.feature_names())?;
     let bars: std::sync::Mutex<Vec<(String, crate::progress::Progress)>> =
@@ -63,24 +60,87 @@ pub fn block_insertion_figure(
             bar.set_position(done, "");
         }
     };
-    let report = evaluation::evaluate(&domain, &model, config, &on_progress)?;
+    let reports =
+        crate::evaluation::evaluate_costs(&domain, &model, config, cost_settings, &on_progress)?;
     for (_, bar) in bars.into_inner().unwrap_or_else(|p| p.into_inner()) {
         bar.finish();
     }
+    Ok(reports)
+}
+
+/// Reproduce the paper's block-insertion figure: evaluate the policies of `config` on the
+/// scenes in `scenes_dir` with the model in `model_dir`, and write `figure.svg`, `figure.png`,
+/// `figure.csv`, `report.json` and, with a CBA grid, `cba-grid.csv` into `out` (atomically).
+/// Progress goes to stderr.
+pub fn block_insertion_figure(
+    scenes_dir: &Path,
+    model_dir: &Path,
+    config: &crate::evaluation::EvaluationConfig,
+    out: &Path,
+) -> Result<crate::evaluation::EvaluationReport> {
+    use crate::evaluation;
+    let report = block_insertion_reports(scenes_dir, model_dir, config, &[config.costs])?
+        .pop()
+        .context("one cost setting, one report")?;
+    // The figure shows the compared policies; the CBA grid has a table of its own.
+    let shown = evaluation::shown_points(&report);
     crate::fsutil::write_atomic(
         &out.join("figure.svg"),
-        evaluation::figure_svg(&report.points, config.n_tasks).as_bytes(),
+        evaluation::figure_svg(&shown, config.n_tasks).as_bytes(),
     )?;
     crate::fsutil::write_atomic(
         &out.join("figure.png"),
-        &evaluation::figure_png(&report.points, config.n_tasks).to_png(),
+        &evaluation::figure_png(&shown, config.n_tasks).to_png(),
     )?;
-    crate::fsutil::write_atomic(
-        &out.join("figure.csv"),
-        &evaluation::points_csv(&report.points)?,
-    )?;
+    crate::fsutil::write_atomic(&out.join("figure.csv"), &evaluation::points_csv(&shown)?)?;
+    if let Some(grid) = &report.cba_grid {
+        crate::fsutil::write_atomic(&out.join("cba-grid.csv"), &evaluation::cba_grid_csv(grid)?)?;
+    }
     crate::fsutil::write_json(&out.join("report.json"), &report)?;
     Ok(report)
+}
+
+/// The paper's cost sensitivity study on block insertion: the figure under each setting of
+/// [`crate::evaluation::cost_sweep`] (sequences and skills shared), written as small multiples
+/// `costs.svg` and `costs.png`, the points of every setting in `costs.csv` (a `costs` column
+/// first) and the reports in `costs.json`, into `out` (atomically).
+pub fn block_insertion_cost_sweep(
+    scenes_dir: &Path,
+    model_dir: &Path,
+    config: &crate::evaluation::EvaluationConfig,
+    out: &Path,
+) -> Result<Vec<crate::evaluation::EvaluationReport>> {
+    use crate::evaluation;
+    let settings = evaluation::cost_sweep();
+    let reports = block_insertion_reports(scenes_dir, model_dir, config, &settings)?;
+    crate::fsutil::write_atomic(
+        &out.join("costs.svg"),
+        evaluation::small_multiples_svg(&reports).as_bytes(),
+    )?;
+    crate::fsutil::write_atomic(
+        &out.join("costs.png"),
+        &evaluation::small_multiples_png(&reports).to_png(),
+    )?;
+    let mut csv = Vec::new();
+    for (k, r) in reports.iter().enumerate() {
+        let block = String::from_utf8(evaluation::points_csv(&evaluation::shown_points(r))?)
+            .context("CSV is UTF-8")?;
+        let title = evaluation::costs_title(&r.config.costs);
+        for (line_no, line) in block.lines().enumerate() {
+            if line_no == 0 {
+                if k == 0 {
+                    csv.push(format!("costs,{line}"));
+                }
+            } else {
+                csv.push(format!("\"{title}\",{line}"));
+            }
+        }
+    }
+    let mut text = csv.join("\n");
+    text.push('\n');
+    crate::fsutil::write_atomic(&out.join("costs.csv"), text.as_bytes())?;
+    crate::fsutil::write_json(&out.join("costs.json"), &reports)?;
+    Ok(reports)
 }
 
 /// The block-insertion tasks named by `ids` (`<scene>@<x>,<z>`, metres), in order; an id that is

@@ -62,6 +62,10 @@ pub struct EvaluationConfig {
     /// Rollouts per (skill, task) pair that measure the oracle's success probabilities
     /// (default 20).
     pub oracle_rollouts: usize,
+    /// CBA thresholds to grid-search (default none): CBA(θ) is also run for each θ here, on
+    /// the same sequences, and [`EvaluationReport::cba_grid`] names the best.
+    #[serde(default)]
+    pub cba_grid: Vec<f64>,
     /// Base seed.
     pub seed: u64,
 }
@@ -82,6 +86,7 @@ impl Default for EvaluationConfig {
                 .map(String::from)
                 .to_vec(),
             oracle_rollouts: 20,
+            cba_grid: Vec::new(),
             seed: 1,
         }
     }
@@ -153,6 +158,72 @@ pub struct EvaluationReport {
     pub points: Vec<Point>,
     /// Every executed plan.
     pub executions: Vec<Execution>,
+    /// The CBA threshold grid search, when [`EvaluationConfig::cba_grid`] is not empty.
+    pub cba_grid: Option<CbaGrid>,
+}
+
+/// CBA(θ) over a grid of thresholds, as the paper's grid search (which found θ = 0.2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CbaGrid {
+    /// The thresholds, ascending.
+    pub thetas: Vec<f64>,
+    /// Mean realised cost of each threshold (rows) at each level (columns, as
+    /// `EvaluationConfig::pretrained_levels` sorted ascending).
+    pub mean_cost: Vec<Vec<f64>>,
+    /// The pretraining levels of the columns.
+    pub levels: Vec<usize>,
+    /// The threshold with the lowest mean cost averaged over the levels.
+    pub best_theta: f64,
+    /// The best threshold at each level.
+    pub best_theta_per_level: Vec<f64>,
+}
+
+/// Policy name of CBA with threshold `theta`, as the planner parses it.
+pub fn cba_name(theta: f64) -> String {
+    format!("cba:{theta}")
+}
+
+fn cba_grid(config: &EvaluationConfig, points: &[Point]) -> Option<CbaGrid> {
+    if config.cba_grid.is_empty() {
+        return None;
+    }
+    let mut thetas = config.cba_grid.clone();
+    thetas.sort_by(f64::total_cmp);
+    thetas.dedup();
+    let mut levels = config.pretrained_levels.clone();
+    levels.sort_unstable();
+    levels.dedup();
+    let cost = |theta: f64, level: usize| {
+        points
+            .iter()
+            .find(|p| p.pretrained == level && p.policy == cba_name(theta))
+            .map_or(f64::NAN, |p| p.mean_cost)
+    };
+    let mean_cost: Vec<Vec<f64>> = thetas
+        .iter()
+        .map(|&th| levels.iter().map(|&l| cost(th, l)).collect())
+        .collect();
+    let argmin = |values: Vec<f64>| {
+        (0..values.len())
+            .min_by(|&a, &b| values[a].total_cmp(&values[b]))
+            .map_or(f64::NAN, |i| thetas[i])
+    };
+    let best_theta = argmin(
+        mean_cost
+            .iter()
+            .map(|row| row.iter().sum::<f64>() / row.len().max(1) as f64)
+            .collect(),
+    );
+    let best_theta_per_level = (0..levels.len())
+        .map(|c| argmin(mean_cost.iter().map(|row| row[c]).collect()))
+        .collect();
+    Some(CbaGrid {
+        thetas,
+        mean_cost,
+        levels,
+        best_theta,
+        best_theta_per_level,
+    })
 }
 
 /// A sequence with its pretraining pool.
@@ -250,19 +321,47 @@ pub fn evaluate<D: Domain>(
     config: &EvaluationConfig,
     on_progress: &(dyn Fn(&str, u64, u64) + Sync),
 ) -> Result<EvaluationReport> {
+    let mut reports = evaluate_costs(domain, model, config, &[config.costs], on_progress)?;
+    reports.pop().context("one cost setting, one report")
+}
+
+/// [`evaluate`] under several cost settings at once: the sequences, the skills (pretrained,
+/// demonstrated, the oracle's) and the oracle's measured rates are shared, and acting on task i
+/// of a sequence draws the same noise under every setting; only the plans (and so what is
+/// learned and executed) differ. One report per setting, with `config.costs` set to it.
+pub fn evaluate_costs<D: Domain>(
+    domain: &D,
+    model: &Predictor,
+    config: &EvaluationConfig,
+    cost_settings: &[Costs],
+    on_progress: &(dyn Fn(&str, u64, u64) + Sync),
+) -> Result<Vec<EvaluationReport>> {
     ensure!(config.sequences > 0, "--sequences must be at least 1");
     ensure!(config.n_tasks > 0, "--tasks must be at least 1");
     ensure!(
         !config.pretrained_levels.is_empty(),
         "--pretrained needs at least one level"
     );
-    let with_oracle = config.policies.iter().any(|p| p == ORACLE);
+    for &theta in &config.cba_grid {
+        ensure!(
+            (0.0..=1.0).contains(&theta),
+            "--cba-grid: {theta} is not a threshold in [0, 1]"
+        );
+    }
+    // The policies run: the compared ones, then the grid's thresholds not among them.
+    let mut names = config.policies.clone();
+    for &theta in &config.cba_grid {
+        let name = cba_name(theta);
+        if !names.contains(&name) {
+            names.push(name);
+        }
+    }
+    let with_oracle = names.iter().any(|p| p == ORACLE);
     ensure!(
         !with_oracle || config.oracle_rollouts > 0,
         "--oracle-rollouts must be at least 1"
     );
-    let policies: Vec<Policy> = config
-        .policies
+    let policies: Vec<Policy> = names
         .iter()
         .filter(|p| *p != ORACLE)
         .map(|p| p.parse::<Policy>().map_err(|e| anyhow::anyhow!("{e}")))
@@ -311,8 +410,6 @@ pub fn evaluate<D: Domain>(
         sequences[*s].pool_skills.push(skill);
     }
 
-    // Plan every (sequence, level, policy), in the order of `config.policies`.
-    let mut plans: Vec<(usize, usize, Plan, Vec<Option<usize>>)> = Vec::new();
     let learn_seq = |s: usize, i: usize| {
         domain.learn_skill(
             &sequences[s].tasks[i].task,
@@ -342,82 +439,94 @@ pub fn evaluate<D: Domain>(
             .collect();
         measured = measure(domain, &sequences, &learned, config, on_progress);
     }
-    for (s, seq) in sequences.iter().enumerate() {
-        for &k in &config.pretrained_levels {
-            let (problem, best_pre) = problem_for(seq, k, model, &config.costs)?;
-            let mut planned = policies.iter();
-            for name in &config.policies {
-                if name == ORACLE {
-                    let (problem, best) = measured[s].problem(k, &problem);
-                    let mut p = plan(&problem, &Policy::Adl, &SolverOptions::default())
-                        .with_context(|| format!("oracle plan of sequence {s}, level {k}"))?;
-                    p.policy = ORACLE.to_string();
-                    plans.push((s, k, p, best));
-                } else {
-                    let policy = planned.next().context("policy list out of step")?;
-                    let p =
+    let mut reports = Vec::with_capacity(cost_settings.len());
+    for costs in cost_settings {
+        // Plan every (sequence, level, policy), in the order of `config.policies`.
+        let mut plans: Vec<(usize, usize, Plan, Vec<Option<usize>>)> = Vec::new();
+        for (s, seq) in sequences.iter().enumerate() {
+            for &k in &config.pretrained_levels {
+                let (problem, best_pre) = problem_for(seq, k, model, costs)?;
+                let mut planned = policies.iter();
+                for name in &names {
+                    if name == ORACLE {
+                        let (problem, best) = measured[s].problem(k, &problem);
+                        let mut p = plan(&problem, &Policy::Adl, &SolverOptions::default())
+                            .with_context(|| format!("oracle plan of sequence {s}, level {k}"))?;
+                        p.policy = ORACLE.to_string();
+                        plans.push((s, k, p, best));
+                    } else {
+                        let policy = planned.next().context("policy list out of step")?;
+                        let p =
                         plan(&problem, policy, &SolverOptions::default()).with_context(|| {
                             format!(
                                 "planning sequence {s} with {k} pretrained skills, policy {policy}"
                             )
                         })?;
-                    plans.push((s, k, p, best_pre.clone()));
+                        plans.push((s, k, p, best_pre.clone()));
+                    }
                 }
             }
         }
+
+        // Learn every sequence task that some plan asks a demonstration for (once each).
+        let needed: BTreeSet<(usize, usize)> = plans
+            .iter()
+            .flat_map(|(s, _, p, _)| {
+                p.decisions
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, d)| d.action == Action::Learn)
+                    .map(move |(i, _)| (*s, i))
+            })
+            .filter(|key| !learned.contains_key(key))
+            .collect();
+        let needed: Vec<(usize, usize)> = needed.into_iter().collect();
+        let total = needed.len() as u64;
+        let done = std::sync::atomic::AtomicU64::new(0);
+        let more: Vec<((usize, usize), D::Skill)> = needed
+            .par_iter()
+            .map(|&(s, i)| {
+                let skill = learn_seq(s, i);
+                on_progress(
+                    "learn demonstrated skills",
+                    done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                    total,
+                );
+                ((s, i), skill)
+            })
+            .collect();
+        learned.extend(more);
+
+        // Execute every plan.
+        let executions: Vec<Execution> = plans
+            .par_iter()
+            .map(|(s, k, p, best_pre)| {
+                execute_plan(
+                    domain,
+                    &sequences[*s],
+                    *s,
+                    *k,
+                    p,
+                    best_pre,
+                    &learned,
+                    costs,
+                    seed,
+                )
+            })
+            .collect::<Result<_>>()?;
+        let points = summarize(&executions);
+        let config = EvaluationConfig {
+            costs: *costs,
+            ..config.clone()
+        };
+        reports.push(EvaluationReport {
+            cba_grid: cba_grid(&config, &points),
+            config,
+            points,
+            executions,
+        });
     }
-
-    // Learn every sequence task that some plan asks a demonstration for (once each).
-    let needed: BTreeSet<(usize, usize)> = plans
-        .iter()
-        .flat_map(|(s, _, p, _)| {
-            p.decisions
-                .iter()
-                .enumerate()
-                .filter(|(_, d)| d.action == Action::Learn)
-                .map(move |(i, _)| (*s, i))
-        })
-        .filter(|key| !learned.contains_key(key))
-        .collect();
-    let needed: Vec<(usize, usize)> = needed.into_iter().collect();
-    let total = needed.len() as u64;
-    let done = std::sync::atomic::AtomicU64::new(0);
-    let more: Vec<((usize, usize), D::Skill)> = needed
-        .par_iter()
-        .map(|&(s, i)| {
-            let skill = learn_seq(s, i);
-            on_progress(
-                "learn demonstrated skills",
-                done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-                total,
-            );
-            ((s, i), skill)
-        })
-        .collect();
-    learned.extend(more);
-
-    // Execute every plan.
-    let executions: Vec<Execution> = plans
-        .par_iter()
-        .map(|(s, k, p, best_pre)| {
-            execute_plan(
-                domain,
-                &sequences[*s],
-                *s,
-                *k,
-                p,
-                best_pre,
-                &learned,
-                &config.costs,
-                seed,
-            )
-        })
-        .collect::<Result<_>>()?;
-    Ok(EvaluationReport {
-        config: config.clone(),
-        points: summarize(&executions),
-        executions,
-    })
+    Ok(reports)
 }
 
 /// Success rates of one sequence measured in the simulator for the oracle:
@@ -710,6 +819,26 @@ fn summarize(executions: &[Execution]) -> Vec<Point> {
         .collect()
 }
 
+/// The CBA grid as CSV: one row per threshold, `theta`, then the mean cost at each level
+/// (`cost_at_K` columns) and over all levels.
+pub fn cba_grid_csv(grid: &CbaGrid) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["theta".to_string()];
+    header.extend(grid.levels.iter().map(|l| format!("cost_at_{l}")));
+    header.push("mean_over_levels".to_string());
+    w.write_record(&header)?;
+    for (theta, row) in grid.thetas.iter().zip(&grid.mean_cost) {
+        let mut record = vec![theta.to_string()];
+        record.extend(row.iter().map(|c| format!("{c:.3}")));
+        record.push(format!(
+            "{:.3}",
+            row.iter().sum::<f64>() / row.len().max(1) as f64
+        ));
+        w.write_record(&record)?;
+    }
+    w.into_inner().context("cannot render CSV")
+}
+
 /// The figure's data as CSV with a header row.
 pub fn points_csv(points: &[Point]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -934,7 +1063,7 @@ pub fn figure_png(points: &[Point], n_tasks: usize) -> crate::plot::Canvas {
         }
         for p in &series {
             let x = px(p.pretrained as f64);
-            c.line(x, py(p.ci95_low), x, py(p.ci95_high), color);
+            c.line(x, py(p.ci95_low.max(0.0)), x, py(p.ci95_high), color);
             c.disc(x, py(p.mean_cost), 4, color);
         }
         let ly = top + 10 + 20 * k as i64;
@@ -948,6 +1077,95 @@ pub fn figure_png(points: &[Point], n_tasks: usize) -> crate::plot::Canvas {
         );
     }
     c
+}
+
+/// The cost settings of the paper's sensitivity study: `c_demo` in {100, 200, 400} and `c_hum`
+/// in {50, 100, 200}, the other costs at the paper's values (rob 10, hum 100, fail 100,
+/// demo 200); the paper's own setting once.
+pub fn cost_sweep() -> Vec<Costs> {
+    let paper = EvaluationConfig::default().costs;
+    let mut out = vec![paper];
+    for demo in [100.0, 400.0] {
+        out.push(Costs { demo, ..paper });
+    }
+    for hum in [50.0, 200.0] {
+        out.push(Costs { hum, ..paper });
+    }
+    out
+}
+
+/// A panel title for a cost setting: `rob 10, hum 100, fail 100, demo 200`.
+pub fn costs_title(c: &Costs) -> String {
+    format!(
+        "rob {}, hum {}, fail {}, demo {}",
+        c.rob, c.hum, c.fail, c.demo
+    )
+}
+
+/// Small multiples as SVG: one [`figure_svg`] panel per report, titled by its costs, two per row.
+pub fn small_multiples_svg(reports: &[EvaluationReport]) -> String {
+    let (pw, ph, cols) = (720.0, 460.0, 2usize);
+    let rows = reports.len().div_ceil(cols);
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#,
+        w = pw * cols as f64,
+        h = ph * rows as f64
+    );
+    s.push('\n');
+    for (k, r) in reports.iter().enumerate() {
+        let (x, y) = ((k % cols) as f64 * pw, (k / cols) as f64 * ph);
+        let shown = shown_points(r);
+        s.push_str(&format!(
+            r#"<text x="{:.1}" y="{:.1}" font-size="14" font-weight="bold">{}</text>"#,
+            x + 76.0,
+            y + 16.0,
+            costs_title(&r.config.costs)
+        ));
+        s.push_str(&format!(
+            "<svg x=\"{x}\" y=\"{}\" width=\"720\" height=\"440\">",
+            y + 20.0
+        ));
+        let panel = figure_svg(&shown, r.config.n_tasks);
+        // Drop the panel's own XML root; keep its content.
+        let body = panel
+            .split_once('>')
+            .map_or(panel.as_str(), |(_, b)| b)
+            .trim_end()
+            .trim_end_matches("</svg>");
+        s.push_str(body);
+        s.push_str("</svg>\n");
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// Small multiples as PNG (the same layout as [`small_multiples_svg`]).
+pub fn small_multiples_png(reports: &[EvaluationReport]) -> crate::plot::Canvas {
+    use crate::plot::{Canvas, colors};
+    let (pw, ph, cols) = (720i64, 460i64, 2usize);
+    let rows = reports.len().div_ceil(cols);
+    let mut c = Canvas::new((pw as usize) * cols, (ph as usize) * rows, colors::WHITE);
+    for (k, r) in reports.iter().enumerate() {
+        let (x, y) = ((k % cols) as i64 * pw, (k / cols) as i64 * ph);
+        c.text(
+            x + 76,
+            y + 6,
+            &costs_title(&r.config.costs),
+            1,
+            colors::BLACK,
+        );
+        c.blit(&figure_png(&shown_points(r), r.config.n_tasks), x, y + 20);
+    }
+    c
+}
+
+/// The points of the compared policies (the CBA grid's extra thresholds left out).
+pub fn shown_points(r: &EvaluationReport) -> Vec<Point> {
+    r.points
+        .iter()
+        .filter(|p| r.config.policies.contains(&p.policy))
+        .cloned()
+        .collect()
 }
 
 /// A round axis step (1, 2 or 5 times a power of ten) close to `raw`.
@@ -1161,6 +1379,84 @@ mod tests {
             .map(|p| display_name(&p.policy))
             .collect();
         assert!(names.contains(&"ADL (oracle)".to_string()));
+    }
+
+    #[test]
+    fn the_cba_grid_reports_every_threshold_and_names_the_cheapest() {
+        let model = toy_model();
+        let config = EvaluationConfig {
+            pretrained_levels: vec![2, 0],
+            sequences: 2,
+            n_tasks: 5,
+            policies: ["adl", "cba:0.5"].map(String::from).to_vec(),
+            cba_grid: vec![0.9, 0.2, 0.5],
+            ..EvaluationConfig::default()
+        };
+        let r = evaluate(&Toy, &model, &config, &|_, _, _| {}).unwrap();
+        let grid = r.cba_grid.clone().unwrap();
+        assert_eq!(grid.thetas, [0.2, 0.5, 0.9]);
+        assert_eq!(grid.levels, [0, 2]);
+        for (theta, row) in grid.thetas.iter().zip(&grid.mean_cost) {
+            for (level, cost) in grid.levels.iter().zip(row) {
+                let p = r
+                    .points
+                    .iter()
+                    .find(|p| p.policy == cba_name(*theta) && p.pretrained == *level)
+                    .unwrap();
+                assert_eq!(p.mean_cost, *cost);
+            }
+        }
+        let means: Vec<f64> = grid
+            .mean_cost
+            .iter()
+            .map(|row| (row[0] + row[1]) / 2.0)
+            .collect();
+        let best = means.iter().cloned().fold(f64::INFINITY, f64::min);
+        let k = grid
+            .thetas
+            .iter()
+            .position(|t| *t == grid.best_theta)
+            .unwrap();
+        assert_eq!(means[k], best);
+        // cba:0.5 is both compared and in the grid: run once.
+        assert_eq!(r.points.iter().filter(|p| p.policy == "cba:0.5").count(), 2);
+        let csv = String::from_utf8(cba_grid_csv(&grid).unwrap()).unwrap();
+        assert!(
+            csv.starts_with("theta,cost_at_0,cost_at_2,mean_over_levels\n0.2,"),
+            "{csv}"
+        );
+        let mut bad = config.clone();
+        bad.cba_grid = vec![1.5];
+        assert!(evaluate(&Toy, &model, &bad, &|_, _, _| {}).is_err());
+    }
+
+    #[test]
+    fn cost_settings_share_the_sequences_and_change_the_plans() {
+        let model = toy_model();
+        let config = EvaluationConfig {
+            pretrained_levels: vec![0],
+            sequences: 2,
+            n_tasks: 5,
+            policies: ["adl", "delegate"].map(String::from).to_vec(),
+            ..EvaluationConfig::default()
+        };
+        let settings = cost_sweep();
+        assert_eq!(settings.len(), 5);
+        assert_eq!(settings[0], config.costs);
+        let reports = evaluate_costs(&Toy, &model, &config, &settings, &|_, _, _| {}).unwrap();
+        assert_eq!(reports.len(), 5);
+        for (r, c) in reports.iter().zip(&settings) {
+            assert_eq!(r.config.costs, *c);
+            for e in r.executions.iter().filter(|e| e.policy == "delegate") {
+                assert_eq!(e.realised_cost, 5.0 * c.hum);
+            }
+        }
+        // The paper's setting alone gives the same report as in the sweep.
+        let alone = evaluate(&Toy, &model, &config, &|_, _, _| {}).unwrap();
+        assert_eq!(alone, reports[0]);
+        let svg = small_multiples_svg(&reports);
+        assert_eq!(svg.matches("rob 10, hum").count(), 5);
+        assert_eq!(small_multiples_png(&reports).width(), 1440);
     }
 
     #[test]

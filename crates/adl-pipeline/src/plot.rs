@@ -70,6 +70,17 @@ impl Canvas {
         })
     }
 
+    /// Copy `other` onto this canvas with its top-left corner at `(x, y)` (clipped).
+    pub fn blit(&mut self, other: &Canvas, x: i64, y: i64) {
+        for oy in 0..other.height {
+            for ox in 0..other.width {
+                if let Some(c) = other.pixel(ox, oy) {
+                    self.set(x + ox as i64, y + oy as i64, c);
+                }
+            }
+        }
+    }
+
     /// Set one pixel; coordinates outside the canvas are ignored.
     pub fn set(&mut self, x: i64, y: i64, color: Rgb) {
         if x >= 0 && y >= 0 && (x as usize) < self.width && (y as usize) < self.height {
