@@ -13,9 +13,10 @@ pub struct Args {
     /// Numbers of pre-trained skills to compare, comma-separated
     #[arg(long, default_value = "0,2,4,6,8,10", value_delimiter = ',')]
     pretrained: Vec<usize>,
-    /// Random task sequences averaged per point (30: the paired 95 % intervals are about half
-    /// as wide as with 10, and the whole command stays within 10 minutes on 2 cores)
-    #[arg(long, default_value_t = 30)]
+    /// Random task sequences averaged per point (16 keeps the whole command, the oracle's
+    /// measurements included, within 10 minutes on 2 cores; without adl-oracle in --policies,
+    /// 30 sequences take about 5 minutes)
+    #[arg(long, default_value_t = 16)]
     sequences: usize,
     /// Tasks per sequence
     #[arg(long, default_value_t = 20)]
