@@ -11,14 +11,7 @@ fn small_figure_writes_files_and_adl_is_never_worse_in_expectation() {
     let out = tmp.path().join("fig");
     let o = adl(&[
         "figure",
-        "--pretrained",
-        "0,3",
-        "--sequences",
-        "2",
-        "--tasks",
-        "6",
-        "--oracle-rollouts",
-        "4",
+        "--quick",
         "--json",
         "--out",
         out.to_str().unwrap(),

@@ -13,10 +13,10 @@ pub struct Args {
     /// Numbers of pre-trained skills to compare, comma-separated
     #[arg(long, default_value = "0,2,4,6,8,10", value_delimiter = ',')]
     pretrained: Vec<usize>,
-    /// Random task sequences averaged per point (16 keeps the whole command, the oracle's
+    /// Random task sequences averaged per point (14 keeps the whole command, the oracle's
     /// measurements included, within 10 minutes on 2 cores; without adl-oracle in --policies,
     /// 30 sequences take about 5 minutes)
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = 14)]
     sequences: usize,
     /// Tasks per sequence
     #[arg(long, default_value_t = 20)]
@@ -35,6 +35,10 @@ pub struct Args {
     /// Rollouts per (skill, task) pair that measure adl-oracle's success probabilities
     #[arg(long, default_value_t = 20)]
     oracle_rollouts: usize,
+    /// A small smoke run for tests: 2 sequences of 6 tasks, levels 0 and 3, 4 oracle rollouts
+    /// (overrides --sequences, --tasks, --pretrained and --oracle-rollouts)
+    #[arg(long)]
+    quick: bool,
     /// The paper's cost study instead of the figure: the same evaluation under c_demo in
     /// {100, 200, 400} and c_hum in {50, 100, 200} (others at the paper's values), sequences
     /// and skills shared, drawn as small multiples (costs.svg, costs.png, costs.csv and
@@ -92,13 +96,23 @@ pub(crate) fn parse_costs(text: &str) -> Result<Costs> {
 
 /// Run `adl figure`.
 pub fn run(args: Args) -> Result<()> {
+    let (pretrained, sequences, tasks, oracle_rollouts) = if args.quick {
+        (vec![0, 3], 2, 6, 4)
+    } else {
+        (
+            args.pretrained,
+            args.sequences,
+            args.tasks,
+            args.oracle_rollouts,
+        )
+    };
     let config = EvaluationConfig {
-        pretrained_levels: args.pretrained,
-        sequences: args.sequences,
-        n_tasks: args.tasks,
+        pretrained_levels: pretrained,
+        sequences,
+        n_tasks: tasks,
         costs: parse_costs(&args.costs)?,
         policies: args.policies,
-        oracle_rollouts: args.oracle_rollouts,
+        oracle_rollouts,
         cba_grid: args.cba_grid,
         seed: args.seed,
     };
