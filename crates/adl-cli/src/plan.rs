@@ -338,14 +338,14 @@ fn print_plan(plan: &Plan) {
 
 fn print_comparison(plans: &[Plan]) {
     println!(
-        "{:<9}  {:>13}  {:>5}  {:>8}  {:>5}  {:<10}  {:>9}  {:>9}",
+        "{:<15}  {:>13}  {:>5}  {:>8}  {:>5}  {:<10}  {:>9}  {:>9}",
         "policy", "expected cost", "learn", "delegate", "act", "status", "gap", "ms"
     );
     for plan in plans {
         let [learn, delegate, act] = counts(plan);
         println!(
-            "{:<9}  {:>13.2}  {:>5}  {:>8}  {:>5}  {:<10}  {:>9}  {:>9.2}",
-            plan.policy,
+            "{:<15}  {:>13.2}  {:>5}  {:>8}  {:>5}  {:<10}  {:>9}  {:>9.2}",
+            adl_pipeline::evaluation::display_name(&plan.policy),
             plan.expected_cost,
             learn,
             delegate,
