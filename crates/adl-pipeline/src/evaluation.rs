@@ -410,11 +410,24 @@ pub fn evaluate_costs<D: Domain>(
         sequences[*s].pool_skills.push(skill);
     }
 
-    let learn_seq = |s: usize, i: usize| {
-        domain.learn_skill(
-            &sequences[s].tasks[i].task,
-            derive_seed(seed, &[stream::SEQUENCE_LEARN, s as u64, i as u64]),
-        )
+    // Learn the skills of sequence tasks `(s, i)` in parallel, with progress under `phase`.
+    let learn_seqs = |jobs: &[(usize, usize)], phase: &str| -> Vec<((usize, usize), D::Skill)> {
+        let total = jobs.len() as u64;
+        let done = std::sync::atomic::AtomicU64::new(0);
+        jobs.par_iter()
+            .map(|&(s, i)| {
+                let skill = domain.learn_skill(
+                    &sequences[s].tasks[i].task,
+                    derive_seed(seed, &[stream::SEQUENCE_LEARN, s as u64, i as u64]),
+                );
+                on_progress(
+                    phase,
+                    done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                    total,
+                );
+                ((s, i), skill)
+            })
+            .collect()
     };
     // The oracle needs every sequence task's skill and measured success rates.
     let mut learned: HashMap<(usize, usize), D::Skill> = HashMap::new();
@@ -423,19 +436,8 @@ pub fn evaluate_costs<D: Domain>(
         let jobs: Vec<(usize, usize)> = (0..config.sequences)
             .flat_map(|s| (0..config.n_tasks).map(move |i| (s, i)))
             .collect();
-        let total = jobs.len() as u64;
-        let done = std::sync::atomic::AtomicU64::new(0);
-        learned = jobs
-            .par_iter()
-            .map(|&(s, i)| {
-                let skill = learn_seq(s, i);
-                on_progress(
-                    "learn every task's skill (oracle)",
-                    done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-                    total,
-                );
-                ((s, i), skill)
-            })
+        learned = learn_seqs(&jobs, "learn every task's skill (oracle)")
+            .into_iter()
             .collect();
         measured = measure(domain, &sequences, &learned, config, on_progress);
     }
@@ -481,21 +483,7 @@ pub fn evaluate_costs<D: Domain>(
             .filter(|key| !learned.contains_key(key))
             .collect();
         let needed: Vec<(usize, usize)> = needed.into_iter().collect();
-        let total = needed.len() as u64;
-        let done = std::sync::atomic::AtomicU64::new(0);
-        let more: Vec<((usize, usize), D::Skill)> = needed
-            .par_iter()
-            .map(|&(s, i)| {
-                let skill = learn_seq(s, i);
-                on_progress(
-                    "learn demonstrated skills",
-                    done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
-                    total,
-                );
-                ((s, i), skill)
-            })
-            .collect();
-        learned.extend(more);
+        learned.extend(learn_seqs(&needed, "learn demonstrated skills"));
 
         // Execute every plan.
         let executions: Vec<Execution> = plans
