@@ -257,6 +257,18 @@ fn problem_for<D: Domain>(
     problem_from_features(&pool, &tasks, model, costs)
 }
 
+/// The highest success on task `i` among the skills whose rates are the rows of `rates`, and
+/// the first row attaining it: `(0, None)` when no row exceeds 0.
+fn best_source(rates: &[Vec<f64>], i: usize) -> (f64, Option<usize>) {
+    let (mut rho, mut arg) = (0.0, None);
+    for (p, row) in rates.iter().enumerate() {
+        if row[i] > rho {
+            (rho, arg) = (row[i], Some(p));
+        }
+    }
+    (rho, arg)
+}
+
 /// The planning problem of a task sequence `tasks` (problem id and feature vector of each, in
 /// order) for a robot whose library holds skills learned on tasks with the features `library`:
 /// `rho_pre(i)` is the model's best predicted success of a library skill on task i and `T[j][i]`
@@ -279,12 +291,7 @@ pub fn problem_from_features(
     let mut best_pre = vec![None; n];
     let mut problem_tasks = Vec::with_capacity(n);
     for (i, (id, _)) in tasks.iter().enumerate() {
-        let (mut rho, mut arg) = (0.0, None);
-        for (p, row) in pre.iter().enumerate() {
-            if row[i] > rho {
-                (rho, arg) = (row[i], Some(p));
-            }
-        }
+        let (rho, arg) = best_source(&pre, i);
         best_pre[i] = arg;
         problem_tasks.push(Task {
             id: id.clone(),
@@ -532,12 +539,7 @@ impl Measured {
         let mut problem = model_problem.clone();
         let mut best = vec![None; problem.n()];
         for (i, t) in problem.tasks.iter_mut().enumerate() {
-            let (mut rho, mut arg) = (0.0, None);
-            for (p, row) in self.pool[..k].iter().enumerate() {
-                if row[i] > rho {
-                    (rho, arg) = (row[i], Some(p));
-                }
-            }
+            let (rho, arg) = best_source(&self.pool[..k], i);
             t.rho_pre = rho;
             best[i] = arg;
         }
