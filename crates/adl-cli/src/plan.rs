@@ -10,8 +10,8 @@ use adl_domain::{Domain, derive_seed};
 use adl_pipeline::plan_tasks::{learn_library, plan_tasks, read_library};
 use adl_planner::generate::clustered_with;
 use adl_planner::{
-    Action, EXACT_MAX_TASKS, Plan, Policy, Problem, SolveStatus, SolverOptions, exact_search, plan,
-    solve_adl,
+    Action, EXACT_MAX_TASKS, Order, Plan, Policy, Problem, SolveStatus, SolverOptions,
+    exact_search, plan,
 };
 use anyhow::{Context, bail};
 
@@ -65,9 +65,16 @@ pub struct Args {
     /// Write the problem the model produced to this file (`--problem FILE` replans it exactly)
     #[arg(long)]
     pub emit_problem: Option<PathBuf>,
-    /// adl | ad | cba:THETA | alm | delegate | exact | all
+    /// adl | ad | cba:THETA | alm | delegate | greedy | exact | all (the free-order versions
+    /// adl-free-order, greedy-free-order and exact-free-order can also be named directly)
     #[arg(long, default_value = "adl")]
     pub policy: String,
+    /// Task order: `given` (the tasks run as listed; a learned skill serves later tasks) or
+    /// `free` (the planner also chooses the order: a learned skill serves every task run after
+    /// it, and the plan runs the learned tasks first). Applies to adl, greedy and exact; with
+    /// `all`, the free-order policies are listed before the given-order ones
+    #[arg(long, default_value = "given", value_parser = ["given", "free"])]
+    pub order: String,
     /// Print JSON (one plan object, or a list of them for `all`) instead of a table
     #[arg(long)]
     pub json: bool,
@@ -79,43 +86,59 @@ pub struct Args {
     pub gap: f64,
 }
 
-/// Arguments of `adl bench-plan`.
-///
-/// Instances: `adl_planner::generate::clustered(n, seed)`: costs rob 10, hum 100, fail 100,
-/// demo 200; ceil(n/P) clusters (P = --tasks-per-cluster, default 10), each task in a uniform cluster
-/// with a parameter u ~ U(0,1);
-/// rho_pre ~ U(0, 0.6); T[j][i] = 0.95 exp(-|u_i - u_j| / 0.3) within a cluster, else U(0, 0.1).
+/// Arguments of `adl bench-plan` (the generators are described in the help's footer).
 #[derive(clap::Args)]
 #[command(after_help = GENERATOR)]
 pub struct BenchArgs {
-    /// Numbers of tasks for the ADL MIP
-    #[arg(long, value_delimiter = ',', default_value = "20,100,500,1000")]
+    /// Numbers of tasks for the MIP and the greedy
+    #[arg(long, value_delimiter = ',', default_value = "20,100,1000,5000,10000")]
     pub sizes: Vec<usize>,
-    /// Numbers of tasks for the exact search (and the MIP, for comparison); at most 20
-    #[arg(long, value_delimiter = ',', default_value = "4,8,12,16,18,20")]
+    /// Numbers of tasks for the exact searches too (and the plain 2^n enumeration up to 20);
+    /// at most 20
+    #[arg(long, value_delimiter = ',', default_value = "8,12,16,20")]
     pub exact_sizes: Vec<usize>,
-    /// Seeded instances per size (seeds seed, seed+1, ...)
+    /// Instance generators: clustered, random
+    #[arg(long, value_delimiter = ',', default_value = "clustered,random")]
+    pub generators: Vec<String>,
+    /// Task orders: given, free
+    #[arg(long, value_delimiter = ',', default_value = "given,free")]
+    pub orders: Vec<String>,
+    /// Seeded instances per size below --large (seeds seed, seed+1, ...)
     #[arg(long, default_value_t = 5)]
     pub instances: u64,
+    /// Sizes from this n on get --large-instances instances (a 10,000-task table is 800 MB)
+    #[arg(long, default_value_t = 5000)]
+    pub large: usize,
+    /// Seeded instances per size from --large on
+    #[arg(long, default_value_t = 1)]
+    pub large_instances: u64,
     /// First seed
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// HiGHS time limit per solve, in seconds
     #[arg(long, default_value_t = 60.0)]
     pub time_limit: f64,
-    /// Mean tasks per cluster of the generator (larger: more transfer, harder MIP)
+    /// Mean tasks per cluster of the clustered generator
     #[arg(long, default_value_t = 10)]
     pub tasks_per_cluster: usize,
+    /// Mean number of tasks a skill transfers to in the random generator
+    #[arg(long, default_value_t = 20)]
+    pub degree: usize,
 }
 
-const GENERATOR: &str = "Instances (adl_planner::generate::clustered): costs rob 10, hum 100, \
-fail 100, demo 200; ceil(n/P) clusters (P = --tasks-per-cluster, default 10), each task in a uniform cluster \
-with parameter u ~ U(0,1); \
-rho_pre ~ U(0, 0.6); T[j][i] = 0.95 exp(-|u_i - u_j|/0.3) within a cluster, else U(0, 0.1). \
-HiGHS with 1 thread, seed 0, mip_rel_gap 0. Rows: adl = the MIP (vars = 2n binaries plus the \
-assignment variables kept after pruning); exact = branch and bound over learn sets (nodes \
-visited); 2^n = the same search without pruning (all 2^n learn sets). Status: optimal count for \
-adl, agreement with adl's cost for the searches.";
+const GENERATOR: &str = "Generators (adl_planner::generate), costs rob 10, hum 100, fail 100, demo 200, \
+rho_pre ~ U(0, 0.6): clustered = ceil(n/P) clusters (P = --tasks-per-cluster), a uniform cluster \
+and u ~ U(0,1) per task, T[j][i] = 0.95 exp(-|u_i - u_j|/0.3) within a cluster, else U(0, 0.1); \
+random = each T[j][i] ~ U(0,1) with probability --degree/(n-1), else 0 (no structure). \
+Rows: adl = the MIP (HiGHS, 1 thread, seed 0, mip_rel_gap 0, --time-limit), greedy = the \
+facility-location greedy (within H_n of the optimum), exact = branch and bound over learn sets, \
+2^n = the given-order search without pruning. Columns: median wall time; status (adl: how many \
+proved optimal, else time-limited; searches: agreement with adl's cost); median cost; median best \
+bound = the largest lower bound known on that order's optimum (the MIP's dual bound, the \
+greedy's certified bound, and for the given order also the free order's); median gap = (cost - \
+best bound) / cost; size = variables (adl: 2n binaries + assignments kept), useful pairs \
+(greedy) or search nodes; peak RSS of the process during the solve, the n x n table included \
+(n^2 x 8 bytes).";
 
 /// Split a list of task ids at commas, keeping the comma inside `<scene>@<x>,<z>`: a part
 /// without `@` continues the previous id.
@@ -203,10 +226,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         SourcePlan::Problem(p) => p.n(),
         SourcePlan::Tasks { tasks, .. } => tasks.len(),
     };
+    let order: Order = args.order.parse()?;
     let policies = if args.policy == "all" {
-        Policy::all(n)
+        Policy::all(n, order)
     } else {
-        vec![args.policy.parse::<Policy>()?]
+        vec![args.policy.parse::<Policy>()?.in_order(order)?]
     };
     if !(args.gap.is_finite() && args.gap >= 0.0) {
         bail!("--gap: {} is not a non-negative number", args.gap);
@@ -256,6 +280,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             (r.problem, r.plans)
         }
     };
+    let mut plans = plans;
+    tighten_greedy_bounds(&mut plans);
     if let Some(path) = &args.emit_problem {
         adl_pipeline::fsutil::write_json(path, &problem)?;
         if !args.json {
@@ -275,6 +301,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         print_plan(&plans[0]);
     }
     Ok(())
+}
+
+/// A greedy plan's bound is its own certified one; when the MIP of the same order was solved
+/// too, its dual bound is a valid lower bound on the same optimum, so the greedy reports the
+/// larger of the two and the gap to it.
+fn tighten_greedy_bounds(plans: &mut [Plan]) {
+    let mip_bound = |name: &str| {
+        plans
+            .iter()
+            .find(|p| p.policy == name)
+            .and_then(|p| p.bound)
+    };
+    let bounds = [
+        ("greedy", mip_bound("adl")),
+        ("greedy-free-order", mip_bound("adl-free-order")),
+    ];
+    for (name, bound) in bounds {
+        if let (Some(b), Some(plan)) = (bound, plans.iter_mut().find(|p| p.policy == name)) {
+            let best = plan.bound.map_or(b, |own| own.max(b));
+            plan.bound = Some(best);
+            plan.gap = Some((plan.expected_cost - best).max(0.0) / plan.expected_cost.max(1.0));
+        }
+    }
 }
 
 /// A relative gap as a percentage, `-` when there is none.
@@ -319,7 +368,18 @@ fn print_plan(plan: &Plan) {
         "{:<width$}  {:<8}  {:<skill_width$}  {:>7}  {:>13}",
         "task", "action", "skill", "success", "expected cost"
     );
-    for d in &plan.decisions {
+    // A free-order plan is listed in its order of execution.
+    let listed: Vec<&adl_planner::Decision> = match &plan.order {
+        Some(order) => order
+            .iter()
+            .filter_map(|id| plan.decisions.iter().find(|d| &d.task == id))
+            .collect(),
+        None => plan.decisions.iter().collect(),
+    };
+    if plan.order.is_some() {
+        println!("(free order: tasks listed in the order the plan runs them, learned ones first)");
+    }
+    for d in listed {
         println!(
             "{:<width$}  {:<8}  {:<skill_width$}  {:>7}  {:>13.2}",
             d.task,
@@ -338,19 +398,20 @@ fn print_plan(plan: &Plan) {
 
 fn print_comparison(plans: &[Plan]) {
     println!(
-        "{:<15}  {:>13}  {:>5}  {:>8}  {:>5}  {:<10}  {:>9}  {:>9}",
-        "policy", "expected cost", "learn", "delegate", "act", "status", "gap", "ms"
+        "{:<20}  {:>13}  {:>5}  {:>8}  {:>5}  {:<10}  {:>10}  {:>9}  {:>9}",
+        "policy", "expected cost", "learn", "delegate", "act", "status", "bound", "gap", "ms"
     );
     for plan in plans {
         let [learn, delegate, act] = counts(plan);
         println!(
-            "{:<15}  {:>13.2}  {:>5}  {:>8}  {:>5}  {:<10}  {:>9}  {:>9.2}",
+            "{:<20}  {:>13.2}  {:>5}  {:>8}  {:>5}  {:<10}  {:>10}  {:>9}  {:>9.2}",
             adl_pipeline::evaluation::display_name(&plan.policy),
             plan.expected_cost,
             learn,
             delegate,
             act,
             plan.status.as_str(),
+            plan.bound.map_or("-".to_string(), |b| format!("{b:.2}")),
             fmt_gap(plan.gap),
             plan.solve_ms
         );
@@ -358,6 +419,9 @@ fn print_comparison(plans: &[Plan]) {
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
     v.sort_by(f64::total_cmp);
     let m = v.len() / 2;
     if v.len() % 2 == 1 {
@@ -367,117 +431,223 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// `adl bench-plan`: median solve times of the ADL MIP and the exact search.
+/// Peak resident memory of this process (`VmHWM`), in MiB; `None` where /proc is unavailable.
+fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+/// Reset the peak to the current resident memory (Linux: `5` into `/proc/self/clear_refs`), so
+/// that the next [`peak_rss_mib`] measures one solve; false when the kernel does not allow it.
+fn reset_peak_rss() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
+/// One solve's measurements.
+struct Solved {
+    ms: f64,
+    cost: f64,
+    bound: f64,
+    optimal: bool,
+    size: f64,
+    rss: Option<f64>,
+}
+
+/// Time `f`, with the process's peak memory during it.
+fn measured(f: impl FnOnce() -> anyhow::Result<(f64, f64, bool, f64)>) -> anyhow::Result<Solved> {
+    let reset = reset_peak_rss();
+    let start = std::time::Instant::now();
+    let (cost, bound, optimal, size) = f()?;
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    let rss = if reset { peak_rss_mib() } else { None };
+    Ok(Solved {
+        ms,
+        cost,
+        bound,
+        optimal,
+        size,
+        rss,
+    })
+}
+
+/// `adl bench-plan`: median times, costs and gaps of the MIP, the greedy and the exact searches
+/// in both orders, on both generators.
 pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
     if args.tasks_per_cluster == 0 {
         bail!("--tasks-per-cluster: must be at least 1");
     }
-    if args.instances == 0 {
-        bail!("--instances: must be at least 1");
+    if args.instances == 0 || args.large_instances == 0 {
+        bail!("--instances and --large-instances: must be at least 1");
     }
     if let Some(&n) = args.exact_sizes.iter().find(|&&n| n > EXACT_MAX_TASKS) {
         bail!("--exact-sizes: {n} is above the exact search's limit of {EXACT_MAX_TASKS} tasks");
     }
+    if !(args.time_limit.is_finite() && args.time_limit >= 0.0) {
+        bail!(
+            "--time-limit: {} is not a non-negative number of seconds",
+            args.time_limit
+        );
+    }
+    for g in &args.generators {
+        if g != "clustered" && g != "random" {
+            bail!("--generators: unknown generator `{g}` (expected clustered or random)");
+        }
+    }
+    let orders: Vec<Order> = args
+        .orders
+        .iter()
+        .map(|o| o.parse::<Order>())
+        .collect::<Result<_, _>>()?;
     println!("{GENERATOR}");
     println!(
-        "{} instances per n (seeds {}..{}), {} tasks per cluster, time limit {} s; medians",
+        "{} instances per n below {} and {} from it on (first seed {}), {} tasks per cluster, \
+         random degree {}, time limit {} s; medians",
         args.instances,
+        args.large,
+        args.large_instances,
         args.seed,
-        args.seed + args.instances - 1,
         args.tasks_per_cluster,
+        args.degree,
         args.time_limit
     );
+    if !reset_peak_rss() {
+        println!("(peak RSS per solve unavailable: /proc/self/clear_refs is not writable)");
+    }
     println!(
-        "{:>5}  {:<6}  {:>10}  {:>10}  {:<12}  {:>9}  {:>10}  {:>11}",
-        "n", "policy", "median ms", "max ms", "status", "gap", "vars/nodes", "median cost"
+        "{:>6}  {:<9}  {:<5}  {:<6}  {:>10}  {:<14}  {:>11}  {:>11}  {:>8}  {:>10}  {:>8}",
+        "n",
+        "generator",
+        "order",
+        "policy",
+        "median ms",
+        "status",
+        "median cost",
+        "best bound",
+        "gap",
+        "size",
+        "RSS MiB"
     );
     let options = SolverOptions {
         time_limit_s: Some(args.time_limit),
         ..SolverOptions::default()
-    };
-    let seeds = args.seed..args.seed + args.instances;
-    let row = |n: usize,
-               policy: &str,
-               ms: Vec<f64>,
-               status: String,
-               gap: f64,
-               size: f64,
-               cost: Vec<f64>| {
-        println!(
-            "{n:>5}  {policy:<6}  {:>10.2}  {:>10.2}  {status:<12}  {gap:>9.2e}  {size:>10.0}  {:>11.2}",
-            median(ms.clone()),
-            ms.iter().cloned().fold(0.0, f64::max),
-            median(cost)
-        );
     };
     let mut sizes: Vec<(usize, bool)> = args.exact_sizes.iter().map(|&n| (n, true)).collect();
     sizes.extend(args.sizes.iter().map(|&n| (n, false)));
     // Sizes with the exact search first, so that dedup keeps them.
     sizes.sort_by_key(|&(n, exact)| (n, !exact));
     sizes.dedup_by_key(|s| s.0);
-    for (n, with_exact) in sizes {
-        let problems: Vec<Problem> = seeds
-            .clone()
-            .map(|s| clustered_with(n, s, args.tasks_per_cluster))
-            .collect();
-        let mut ms = Vec::new();
-        let mut gaps = Vec::new();
-        let mut vars = Vec::new();
-        let mut costs = Vec::new();
-        let mut optimal = 0;
-        for p in &problems {
-            let r = solve_adl(p, &options)?;
-            ms.push(r.solve_ms);
-            gaps.push(r.gap);
-            vars.push((2 * n + r.assignments) as f64);
-            costs.push(adl_planner::evaluate(p, &r.actions)?.expected_cost);
-            optimal += usize::from(r.status == SolveStatus::Optimal);
-        }
-        let status = format!("{optimal}/{} optimal", problems.len());
-        row(
-            n,
-            "adl",
-            ms,
-            status,
-            median(gaps),
-            median(vars),
-            costs.clone(),
-        );
-        if with_exact {
-            let mut ms = Vec::new();
-            let mut nodes = Vec::new();
-            let mut exact_costs = Vec::new();
-            for p in &problems {
-                let start = std::time::Instant::now();
-                let r = exact_search(p)?;
-                ms.push(start.elapsed().as_secs_f64() * 1e3);
-                nodes.push(r.nodes as f64);
-                exact_costs.push(r.expected_cost);
+    for generator in &args.generators {
+        for &(n, with_exact) in &sizes {
+            let count = if n >= args.large {
+                args.large_instances
+            } else {
+                args.instances
+            };
+            // rows[(order, policy)] = one Solved per instance
+            let mut rows: Vec<(Order, &str, Vec<Solved>)> = Vec::new();
+            let mut push = |order: Order, policy: &'static str, s: Solved| match rows
+                .iter_mut()
+                .find(|(o, p, _)| *o == order && *p == policy)
+            {
+                Some((_, _, v)) => v.push(s),
+                None => rows.push((order, policy, vec![s])),
+            };
+            let mut best_bounds: Vec<Vec<f64>> = vec![vec![0.0; count as usize]; 2];
+            for (k, seed) in (args.seed..args.seed + count).enumerate() {
+                let problem = match generator.as_str() {
+                    "clustered" => clustered_with(n, seed, args.tasks_per_cluster),
+                    _ => adl_planner::generate::random(n, seed, args.degree),
+                };
+                for &order in &orders {
+                    let o = usize::from(order == Order::Free);
+                    let mip = measured(|| {
+                        let r = adl_planner::solve_adl_ordered(&problem, order, &options)?;
+                        let cost = adl_planner::evaluate_in_order(&problem, &r.order, &r.actions)?
+                            .expected_cost;
+                        let vars = (2 * n + r.assignments) as f64;
+                        Ok((cost, r.bound, r.status == SolveStatus::Optimal, vars))
+                    })?;
+                    best_bounds[o][k] = best_bounds[o][k].max(mip.bound);
+                    push(order, "adl", mip);
+                    let greedy = measured(|| {
+                        let r = adl_planner::greedy(&problem, order)?;
+                        Ok((r.expected_cost, r.lower_bound, false, r.pairs as f64))
+                    })?;
+                    best_bounds[o][k] = best_bounds[o][k].max(greedy.bound);
+                    push(order, "greedy", greedy);
+                    if with_exact {
+                        let exact = measured(|| {
+                            let r = match order {
+                                Order::Given => exact_search(&problem)?,
+                                Order::Free => adl_planner::exact_search_free(&problem)?,
+                            };
+                            Ok((r.expected_cost, r.expected_cost, true, r.nodes as f64))
+                        })?;
+                        best_bounds[o][k] = best_bounds[o][k].max(exact.bound);
+                        push(order, "exact", exact);
+                        if order == Order::Given {
+                            let all = measured(|| {
+                                let r = adl_planner::exhaustive_search(&problem)?;
+                                Ok((r.expected_cost, r.expected_cost, true, r.nodes as f64))
+                            })?;
+                            push(order, "2^n", all);
+                        }
+                    }
+                }
+                // The free order's optimum is at most the given order's: its bounds hold for
+                // the given order too.
+                best_bounds[0][k] = best_bounds[0][k].max(best_bounds[1][k]);
             }
-            let agree = costs
-                .iter()
-                .zip(&exact_costs)
-                .filter(|(a, b)| (*a - *b).abs() <= 1e-6 * (1.0 + a.abs()))
-                .count();
-            let status = format!("{agree}/{} = adl", problems.len());
-            row(n, "exact", ms, status, 0.0, median(nodes), exact_costs);
-            let mut ms = Vec::new();
-            let mut nodes = Vec::new();
-            let mut exh_costs = Vec::new();
-            for p in &problems {
-                let start = std::time::Instant::now();
-                let r = adl_planner::exhaustive_search(p)?;
-                ms.push(start.elapsed().as_secs_f64() * 1e3);
-                nodes.push(r.nodes as f64);
-                exh_costs.push(r.expected_cost);
+            for (order, policy, solved) in &rows {
+                let o = usize::from(*order == Order::Free);
+                let bounds = &best_bounds[o];
+                let gaps: Vec<f64> = solved
+                    .iter()
+                    .zip(bounds)
+                    .map(|(s, b)| (s.cost - b).max(0.0) / s.cost.max(1.0))
+                    .collect();
+                let status = match *policy {
+                    "adl" => {
+                        let optimal = solved.iter().filter(|s| s.optimal).count();
+                        format!("{optimal}/{} optimal", solved.len())
+                    }
+                    "greedy" => "heuristic".to_string(),
+                    _ => {
+                        let mip = rows
+                            .iter()
+                            .find(|(o2, p, _)| o2 == order && *p == "adl")
+                            .map(|(_, _, v)| v);
+                        let agree = mip.map_or(0, |m| {
+                            m.iter()
+                                .zip(solved.iter())
+                                .filter(|(a, b)| (a.cost - b.cost).abs() <= 1e-6 * (1.0 + a.cost))
+                                .count()
+                        });
+                        format!("{agree}/{} = adl", solved.len())
+                    }
+                };
+                let rss: Vec<f64> = solved.iter().filter_map(|s| s.rss).collect();
+                println!(
+                    "{n:>6}  {generator:<9}  {:<5}  {policy:<6}  {:>10.2}  {status:<14}  {:>11.2}  \
+                     {:>11.2}  {:>8.3}%  {:>10.0}  {:>8}",
+                    match order {
+                        Order::Given => "given",
+                        Order::Free => "free",
+                    },
+                    median(solved.iter().map(|s| s.ms).collect()),
+                    median(solved.iter().map(|s| s.cost).collect()),
+                    median(bounds.clone()),
+                    100.0 * median(gaps),
+                    median(solved.iter().map(|s| s.size).collect()),
+                    if rss.is_empty() {
+                        "-".to_string()
+                    } else {
+                        format!("{:.0}", median(rss))
+                    },
+                );
             }
-            let agree = costs
-                .iter()
-                .zip(&exh_costs)
-                .filter(|(a, b)| (*a - *b).abs() <= 1e-6 * (1.0 + a.abs()))
-                .count();
-            let status = format!("{agree}/{} = adl", problems.len());
-            row(n, "2^n", ms, status, 0.0, median(nodes), exh_costs);
         }
     }
     Ok(())

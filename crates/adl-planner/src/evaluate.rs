@@ -8,6 +8,10 @@
 //! * act: `c_rob(i) + (1 - p_i) c_fail(i)` with
 //!   `p_i = max(rho_pre(i), max over learned j < i of T[j][i])`; the robot uses the skill that
 //!   attains `p_i` (the pretrained library on ties, then the earliest learned task).
+//!
+//! With a free order ([`evaluate_in_order`]) the tasks run in a chosen order and "learned j < i"
+//! reads "learned on a task executed before i": the skill learned on task j serves any task
+//! executed after it, with success probability T\[j\]\[i\] whatever j's place in the list.
 
 use serde::{Deserialize, Serialize};
 
@@ -100,9 +104,26 @@ impl Library {
             }
         }
     }
+
+    /// Add the skill learned on task `j` for the tasks `i != j` with `later(i)` (free order:
+    /// the tasks not yet executed), using `transfer[j][i]` whatever the order of i and j.
+    pub(crate) fn learn_where(
+        &mut self,
+        problem: &Problem,
+        j: usize,
+        later: impl Fn(usize) -> bool,
+    ) {
+        for i in (0..problem.n()).filter(|&i| i != j && later(i)) {
+            let t = problem.transfer[j][i];
+            if t > self.best[i].0 {
+                self.best[i] = (t, Source::Learned(j));
+            }
+        }
+    }
 }
 
-/// Expected cost of every task and the total for the action sequence `actions` (one per task).
+/// Expected cost of every task and the total for the action sequence `actions` (one per task),
+/// the tasks executed in the given order.
 pub fn evaluate(problem: &Problem, actions: &[Action]) -> Result<Evaluation, PlanError> {
     if actions.len() != problem.n() {
         return Err(PlanError::invalid(
@@ -113,6 +134,76 @@ pub fn evaluate(problem: &Problem, actions: &[Action]) -> Result<Evaluation, Pla
     let mut library = Library::new(problem);
     let mut decisions = Vec::with_capacity(actions.len());
     for (i, &action) in actions.iter().enumerate() {
+        decisions.push(decide(problem, &library, i, action));
+        if action == Action::Learn {
+            library.learn(problem, i);
+        }
+    }
+    let expected_cost = decisions.iter().map(|d| d.expected_cost).sum();
+    Ok(Evaluation {
+        decisions,
+        expected_cost,
+    })
+}
+
+/// Expected cost of `actions` (one per task, in task order) when the tasks are executed in
+/// `order` (0-based task indices, a permutation): a skill learned on task j serves every task
+/// executed after j, with success probability `transfer[j][i]`. The decisions are returned in
+/// task order.
+pub fn evaluate_in_order(
+    problem: &Problem,
+    order: &[usize],
+    actions: &[Action],
+) -> Result<Evaluation, PlanError> {
+    let n = problem.n();
+    if actions.len() != n {
+        return Err(PlanError::invalid(
+            "actions",
+            format!("{} actions given for {n} tasks", actions.len()),
+        ));
+    }
+    check_permutation(order, n)?;
+    let mut done = vec![false; n];
+    let mut library = Library::new(problem);
+    let mut decisions: Vec<Option<Decision>> = vec![None; n];
+    for &i in order {
+        decisions[i] = Some(decide(problem, &library, i, actions[i]));
+        done[i] = true;
+        if actions[i] == Action::Learn {
+            library.learn_where(problem, i, |k| !done[k]);
+        }
+    }
+    let decisions: Vec<Decision> = decisions.into_iter().flatten().collect();
+    let expected_cost = decisions.iter().map(|d| d.expected_cost).sum();
+    Ok(Evaluation {
+        decisions,
+        expected_cost,
+    })
+}
+
+/// Check that `order` lists every task index `0..n` exactly once.
+pub(crate) fn check_permutation(order: &[usize], n: usize) -> Result<(), PlanError> {
+    if order.len() != n {
+        return Err(PlanError::invalid(
+            "order",
+            format!("lists {} tasks, expected {n}", order.len()),
+        ));
+    }
+    let mut seen = vec![false; n];
+    for (k, &i) in order.iter().enumerate() {
+        if i >= n || std::mem::replace(&mut seen[i], true) {
+            return Err(PlanError::invalid(
+                format!("order[{k}]"),
+                format!("task index {i} is out of range or repeated"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The decision on task `i` for `action`, acting with the best skill of `library`.
+fn decide(problem: &Problem, library: &Library, i: usize, action: Action) -> Decision {
+    {
         let c = problem.task_costs(i);
         let (skill, success, cost) = match action {
             Action::Learn => (None, None, c.demo),
@@ -126,22 +217,14 @@ pub fn evaluate(problem: &Problem, actions: &[Action]) -> Result<Evaluation, Pla
                 (Some(name), Some(p), c.act(p))
             }
         };
-        if action == Action::Learn {
-            library.learn(problem, i);
-        }
-        decisions.push(Decision {
+        Decision {
             task: problem.tasks[i].id.clone(),
             action,
             skill,
             success,
             expected_cost: cost,
-        });
+        }
     }
-    let expected_cost = decisions.iter().map(|d| d.expected_cost).sum();
-    Ok(Evaluation {
-        decisions,
-        expected_cost,
-    })
 }
 
 /// For a fixed set of learned tasks, the best action on every other task: act when its expected
@@ -165,4 +248,65 @@ pub(crate) fn best_actions_for_learn_set(problem: &Problem, learned: &[bool]) ->
         }
     }
     actions
+}
+
+/// Free order: the learned tasks first, then every other task, each group in task order. Any
+/// order that runs the learned tasks first gives every other task the whole learn set, so this
+/// one is optimal for its learn set.
+pub fn learned_first(learned: &[bool]) -> Vec<usize> {
+    let n = learned.len();
+    (0..n)
+        .filter(|&i| learned[i])
+        .chain((0..n).filter(|&i| !learned[i]))
+        .collect()
+}
+
+/// Free order, for a fixed learn set: the best action on every other task (act when strictly
+/// cheaper than delegating with the best skill of the whole learn set), and the order
+/// [`learned_first`].
+pub(crate) fn best_free_actions_for_learn_set(
+    problem: &Problem,
+    learned: &[bool],
+) -> (Vec<Action>, Vec<usize>) {
+    let n = problem.n();
+    let learned_ids: Vec<usize> = (0..n).filter(|&j| learned[j]).collect();
+    let actions = (0..n)
+        .map(|i| {
+            if learned[i] {
+                return Action::Learn;
+            }
+            let p = learned_ids
+                .iter()
+                .map(|&j| problem.transfer[j][i])
+                .fold(problem.rho_pre(i), f64::max);
+            let c = problem.task_costs(i);
+            if c.act(p) < c.hum {
+                Action::Act
+            } else {
+                Action::Delegate
+            }
+        })
+        .collect();
+    (actions, learned_first(learned))
+}
+
+/// For a fixed learn set and order kind: the best actions and their expected cost (executed in
+/// the given order, or learned tasks first for a free order).
+pub(crate) fn plan_for_learn_set(
+    problem: &Problem,
+    order: crate::Order,
+    learned: &[bool],
+) -> Result<(Vec<Action>, f64), PlanError> {
+    match order {
+        crate::Order::Given => {
+            let actions = best_actions_for_learn_set(problem, learned);
+            let cost = evaluate(problem, &actions)?.expected_cost;
+            Ok((actions, cost))
+        }
+        crate::Order::Free => {
+            let (actions, run) = best_free_actions_for_learn_set(problem, learned);
+            let cost = evaluate_in_order(problem, &run, &actions)?.expected_cost;
+            Ok((actions, cost))
+        }
+    }
 }

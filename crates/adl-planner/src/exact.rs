@@ -156,3 +156,127 @@ fn search(problem: &Problem, prune: bool) -> Result<ExactResult, PlanError> {
         nodes: search.nodes,
     })
 }
+
+/// The exact search with a free order (n <= [`EXACT_MAX_TASKS`]): depth-first branch and bound
+/// over learn sets, where a learned task's skill serves every other task (the learned tasks run
+/// first, see [`crate::mip::solve_adl_ordered`]).
+///
+/// A task not learned takes, at the leaf, the cheaper of delegating and acting with the best
+/// skill of the whole learn set, so a decision on task k can still lower the cost of a task
+/// decided earlier. The bound at a node deciding task k is therefore, per task, the cheapest it
+/// could still get: learned tasks pay `c_demo`; a task decided not learned pays at least
+/// `min(c_hum, c_act(p))` with p the best probability from the tasks learned so far or still
+/// undecided; an undecided task also has learning itself as an option. Not learning k is cut when
+/// even the best probability any learn set could give k makes `min(c_hum, c_act)` at least
+/// `c_demo(k)` (learning k then costs no more on k and only grows the library). The incumbent
+/// starts from the empty learn set and the greedy's.
+pub fn exact_search_free(problem: &Problem) -> Result<ExactResult, PlanError> {
+    let n = problem.n();
+    if n > EXACT_MAX_TASKS {
+        return Err(PlanError::TooLarge {
+            n,
+            max: EXACT_MAX_TASKS,
+        });
+    }
+    // undecided_max[k][i]: best transfer to task i from a task j >= k, j != i.
+    let mut undecided_max = vec![vec![0.0f64; n]; n + 1];
+    for k in (0..n).rev() {
+        let (head, tail) = undecided_max.split_at_mut(k + 1);
+        for (i, (best, &after)) in head[k].iter_mut().zip(&tail[0]).enumerate() {
+            let t = if k == i { 0.0 } else { problem.transfer[k][i] };
+            *best = after.max(t);
+        }
+    }
+    let mut best_learned = vec![false; n];
+    let (_, mut best_cost) =
+        crate::evaluate::plan_for_learn_set(problem, crate::Order::Free, &best_learned)?;
+    let greedy = crate::greedy::greedy(problem, crate::Order::Free)?;
+    if greedy.expected_cost < best_cost {
+        best_cost = greedy.expected_cost;
+        best_learned = greedy.actions.iter().map(|&a| a == Action::Learn).collect();
+    }
+    let mut search = FreeSearch {
+        problem,
+        undecided_max,
+        best_cost: best_cost + 1e-9 * (1.0 + best_cost.abs()),
+        best_learned,
+        learned: vec![false; n],
+        p: (0..n).map(|i| problem.rho_pre(i)).collect(),
+        nodes: 0,
+    };
+    search.dfs(0, 0.0);
+    let (actions, run) =
+        crate::evaluate::best_free_actions_for_learn_set(problem, &search.best_learned);
+    let expected_cost = crate::evaluate::evaluate_in_order(problem, &run, &actions)?.expected_cost;
+    Ok(ExactResult {
+        actions,
+        expected_cost,
+        nodes: search.nodes,
+    })
+}
+
+struct FreeSearch<'a> {
+    problem: &'a Problem,
+    undecided_max: Vec<Vec<f64>>,
+    best_cost: f64,
+    best_learned: Vec<bool>,
+    learned: Vec<bool>,
+    /// Best probability of every task from the pretrained library and the tasks learned so far.
+    p: Vec<f64>,
+    nodes: u64,
+}
+
+impl FreeSearch<'_> {
+    /// Lower bound on the cost of every completion of the decisions on tasks `0..k`, where
+    /// `demos` is what the tasks learned so far pay.
+    fn bound(&self, k: usize, demos: f64) -> f64 {
+        let mut total = demos;
+        for i in 0..self.problem.n() {
+            if i < k && self.learned[i] {
+                continue;
+            }
+            let c = self.problem.task_costs(i);
+            let p = self.p[i].max(self.undecided_max[k][i]);
+            let mut cheapest = c.hum.min(c.act(p));
+            if i >= k {
+                cheapest = cheapest.min(c.demo);
+            }
+            total += cheapest;
+        }
+        total
+    }
+
+    fn dfs(&mut self, k: usize, demos: f64) {
+        self.nodes += 1;
+        let n = self.problem.n();
+        if self.bound(k, demos) >= self.best_cost {
+            return;
+        }
+        if k == n {
+            // At a leaf the bound is the plan's cost.
+            self.best_cost = self.bound(k, demos);
+            self.best_learned.clone_from(&self.learned);
+            return;
+        }
+        let c = self.problem.task_costs(k);
+        let p_any = self.p[k].max(self.undecided_max[0][k]);
+        let try_skip = c.hum.min(c.act(p_any)) < c.demo;
+        // Learn first: it raises the other tasks' probabilities, finding good incumbents early.
+        let saved: Vec<(usize, f64)> = (0..n)
+            .filter(|&i| i != k && self.problem.transfer[k][i] > self.p[i])
+            .map(|i| (i, self.p[i]))
+            .collect();
+        for &(i, _) in &saved {
+            self.p[i] = self.problem.transfer[k][i];
+        }
+        self.learned[k] = true;
+        self.dfs(k + 1, demos + c.demo);
+        self.learned[k] = false;
+        for (i, old) in saved {
+            self.p[i] = old;
+        }
+        if try_skip {
+            self.dfs(k + 1, demos);
+        }
+    }
+}

@@ -54,6 +54,47 @@ pub fn clustered_with(n: usize, seed: u64, tasks_per_cluster: usize) -> Problem 
     }
 }
 
+/// The unstructured benchmark generator: skills transfer to random tasks.
+///
+/// * costs: the paper's rob 10, hum 100, fail 100, demo 200 for every task;
+/// * rho_pre(i) ~ U(0, 0.6);
+/// * each T\[j\]\[i\] (j != i) is ~ U(0, 1) with probability `min(1, degree / (n - 1))`, else 0,
+///   so a skill transfers to about `degree` tasks, with no cluster or similarity structure
+///   (`degree >= n - 1`: a dense table).
+pub fn random(n: usize, seed: u64, degree: usize) -> Problem {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let density = if n <= 1 {
+        0.0
+    } else {
+        (degree as f64 / (n - 1) as f64).min(1.0)
+    };
+    let tasks = (0..n)
+        .map(|i| Task {
+            id: format!("t{}", i + 1),
+            rho_pre: 0.6 * rng.random::<f64>(),
+            costs: CostOverrides::default(),
+        })
+        .collect();
+    let transfer = (0..n)
+        .map(|j| {
+            (0..n)
+                .map(|i| {
+                    if i != j && rng.random_bool(density) {
+                        rng.random::<f64>()
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    Problem {
+        costs: Costs::PAPER,
+        tasks,
+        transfer,
+    }
+}
+
 /// A deliberately awkward generator for correctness tests: per-task cost overrides drawn from a
 /// small set (with zeros and ties, c_demo sometimes below c_hum), probabilities often exactly 0,
 /// 0.5 or 1, otherwise uniform.

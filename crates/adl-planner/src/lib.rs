@@ -5,9 +5,12 @@
 //!   transfer table T\[j\]\[i\] (probabilities in [0, 1]); serde, validated by
 //!   [`Problem::validate`] with errors naming the field.
 //! * [`plan`]: runs a [`Policy`]: the ADL MIP (HiGHS, [`mip::solve_adl`]), the paper's baselines
-//!   ([`baselines`]), always-delegate, or the exact reference search ([`exact::exact_search`]).
-//! * [`evaluate()`]: the expected cost of any action sequence; every policy's cost is computed
-//!   by it.
+//!   ([`baselines`]), always-delegate, the facility-location greedy ([`greedy::greedy`]), or the
+//!   exact reference search ([`exact::exact_search`]).
+//! * [`Order`]: the tasks run in the given order (the paper), or the planner also chooses the
+//!   order (`*-free-order` policies: a learned skill serves every task executed after it).
+//! * [`evaluate()`] / [`evaluate_in_order`]: the expected cost of any action sequence; every
+//!   policy's cost is computed by them.
 //!
 //! The crate does no file IO; [`generate`] makes seeded random instances for tests and
 //! benchmarks.
@@ -22,12 +25,14 @@ pub mod baselines;
 pub mod evaluate;
 pub mod exact;
 pub mod generate;
+pub mod greedy;
 pub mod mip;
 pub mod problem;
 
-pub use evaluate::{Action, Decision, Evaluation, evaluate};
-pub use exact::{EXACT_MAX_TASKS, ExactResult, exact_search, exhaustive_search};
-pub use mip::{MipResult, solve_adl};
+pub use evaluate::{Action, Decision, Evaluation, evaluate, evaluate_in_order, learned_first};
+pub use exact::{EXACT_MAX_TASKS, ExactResult, exact_search, exact_search_free, exhaustive_search};
+pub use greedy::{GreedyResult, greedy};
+pub use mip::{MipResult, solve_adl, solve_adl_ordered};
 pub use problem::{CostOverrides, Costs, PRETRAINED, Problem, Task};
 
 /// Errors of the planner; every message is one line naming the offending field or step.
@@ -66,7 +71,35 @@ impl PlanError {
     }
 }
 
-/// A planning policy; parsed from `adl`, `ad`, `cba:THETA`, `alm`, `delegate`, `exact`.
+/// The order in which the tasks are executed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Order {
+    /// The tasks arrive in the problem's order; a skill learned on task j serves tasks i > j
+    /// (the paper).
+    Given,
+    /// The planner also chooses the order; a skill learned on task j serves every task executed
+    /// after j. The plan runs the learned tasks first, which is optimal for its learn set.
+    Free,
+}
+
+impl FromStr for Order {
+    type Err = PlanError;
+
+    fn from_str(s: &str) -> Result<Order, PlanError> {
+        match s {
+            "given" => Ok(Order::Given),
+            "free" => Ok(Order::Free),
+            _ => Err(PlanError::invalid(
+                "order",
+                format!("unknown order `{s}` (expected given or free)"),
+            )),
+        }
+    }
+}
+
+/// A planning policy; parsed from `adl`, `ad`, `cba:THETA`, `alm`, `delegate`, `greedy`,
+/// `exact`, and `adl-free-order`, `greedy-free-order`, `exact-free-order`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Policy {
     /// The ADL mixed-integer program, solved by HiGHS.
@@ -83,27 +116,71 @@ pub enum Policy {
     Alm,
     /// Delegate every task.
     Delegate,
+    /// The facility-location greedy ([`greedy::greedy`]), within `H_n` of the optimum.
+    Greedy,
     /// The exact reference search (n <= [`EXACT_MAX_TASKS`]).
     Exact,
+    /// The ADL MIP with a free order ([`mip::solve_adl_ordered`]).
+    AdlFreeOrder,
+    /// The greedy with a free order.
+    GreedyFreeOrder,
+    /// The exact search with a free order ([`exact::exact_search_free`]).
+    ExactFreeOrder,
 }
 
 impl Policy {
     /// The policies compared by `all`: ADL, AD, CBA(0.5), CBA(0.2) (the paper's two
-    /// thresholds), ALM, always-delegate, and the exact search when `n <=`
-    /// [`EXACT_MAX_TASKS`].
-    pub fn all(n: usize) -> Vec<Policy> {
-        let mut all = vec![
+    /// thresholds), ALM, always-delegate, the greedy, and the exact search when `n <=`
+    /// [`EXACT_MAX_TASKS`]. With [`Order::Free`], the free-order ADL, greedy (and exact search)
+    /// come first and the given-order list follows for comparison.
+    pub fn all(n: usize, order: Order) -> Vec<Policy> {
+        let mut all = Vec::new();
+        if order == Order::Free {
+            all.extend([Policy::AdlFreeOrder, Policy::GreedyFreeOrder]);
+            if n <= EXACT_MAX_TASKS {
+                all.push(Policy::ExactFreeOrder);
+            }
+        }
+        all.extend([
             Policy::Adl,
             Policy::ActDelegate,
             Policy::Cba { theta: 0.5 },
             Policy::Cba { theta: 0.2 },
             Policy::Alm,
             Policy::Delegate,
-        ];
+            Policy::Greedy,
+        ]);
         if n <= EXACT_MAX_TASKS {
             all.push(Policy::Exact);
         }
         all
+    }
+
+    /// The order this policy plans in.
+    pub fn order(&self) -> Order {
+        match self {
+            Policy::AdlFreeOrder | Policy::GreedyFreeOrder | Policy::ExactFreeOrder => Order::Free,
+            _ => Order::Given,
+        }
+    }
+
+    /// This policy planning in `order`: `adl`, `greedy` and `exact` have free-order versions;
+    /// `ad` and `delegate` never learn, so their plans are the same in every order; CBA and ALM
+    /// are rules over the given order and have none (an error names them).
+    pub fn in_order(self, order: Order) -> Result<Policy, PlanError> {
+        match (order, self) {
+            (Order::Given, p) => Ok(p),
+            (Order::Free, Policy::Adl | Policy::AdlFreeOrder) => Ok(Policy::AdlFreeOrder),
+            (Order::Free, Policy::Greedy | Policy::GreedyFreeOrder) => Ok(Policy::GreedyFreeOrder),
+            (Order::Free, Policy::Exact | Policy::ExactFreeOrder) => Ok(Policy::ExactFreeOrder),
+            (Order::Free, p @ (Policy::ActDelegate | Policy::Delegate)) => Ok(p),
+            (Order::Free, p) => Err(PlanError::invalid(
+                "order",
+                format!(
+                    "policy {p} follows the given order; a free order applies to adl, greedy and exact"
+                ),
+            )),
+        }
     }
 }
 
@@ -115,7 +192,11 @@ impl fmt::Display for Policy {
             Policy::Cba { theta } => write!(f, "cba:{theta}"),
             Policy::Alm => write!(f, "alm"),
             Policy::Delegate => write!(f, "delegate"),
+            Policy::Greedy => write!(f, "greedy"),
             Policy::Exact => write!(f, "exact"),
+            Policy::AdlFreeOrder => write!(f, "adl-free-order"),
+            Policy::GreedyFreeOrder => write!(f, "greedy-free-order"),
+            Policy::ExactFreeOrder => write!(f, "exact-free-order"),
         }
     }
 }
@@ -130,7 +211,11 @@ impl FromStr for Policy {
             "ad" => Ok(Policy::ActDelegate),
             "alm" => Ok(Policy::Alm),
             "delegate" => Ok(Policy::Delegate),
+            "greedy" => Ok(Policy::Greedy),
             "exact" => Ok(Policy::Exact),
+            "adl-free-order" => Ok(Policy::AdlFreeOrder),
+            "greedy-free-order" => Ok(Policy::GreedyFreeOrder),
+            "exact-free-order" => Ok(Policy::ExactFreeOrder),
             "cba" => Err(bad("cba needs a threshold, e.g. cba:0.2".into())),
             _ => match s.strip_prefix("cba:") {
                 Some(t) => match t.parse::<f64>() {
@@ -140,7 +225,8 @@ impl FromStr for Policy {
                     ))),
                 },
                 None => Err(bad(format!(
-                    "unknown policy `{s}` (expected adl, ad, cba:THETA, alm, delegate or exact)"
+                    "unknown policy `{s}` (expected adl, ad, cba:THETA, alm, delegate, greedy, \
+                     exact, adl-free-order, greedy-free-order or exact-free-order)"
                 ))),
             },
         }
@@ -186,6 +272,9 @@ pub enum SolveStatus {
     Stopped,
     /// A fixed rule (baseline); no optimality claim.
     Rule,
+    /// The greedy: within its proved factor `H_n` of the optimum; `bound` is a certified lower
+    /// bound on the optimum.
+    Heuristic,
 }
 
 impl SolveStatus {
@@ -197,6 +286,7 @@ impl SolveStatus {
             SolveStatus::TimeLimit => "time_limit",
             SolveStatus::Stopped => "stopped",
             SolveStatus::Rule => "rule",
+            SolveStatus::Heuristic => "heuristic",
         }
     }
 }
@@ -204,24 +294,29 @@ impl SolveStatus {
 /// A plan: one decision per task, the total expected cost, and how it was obtained.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Plan {
-    /// The policy's name (`adl`, `ad`, `cba:0.2`, `alm`, `delegate`, `exact`).
+    /// The policy's name (`adl`, `ad`, `cba:0.2`, `alm`, `delegate`, `greedy`, `exact`,
+    /// `adl-free-order`, ...).
     pub policy: String,
     /// Total expected cost, in the user's cost unit, computed by [`evaluate()`].
     pub expected_cost: f64,
     /// How the plan was obtained.
     pub status: SolveStatus,
-    /// Lower bound on the optimal expected cost (HiGHS's dual bound; the cost itself for the
-    /// exact search; `None` for rules).
+    /// Lower bound on the optimal expected cost, for the policy's order (HiGHS's dual bound;
+    /// the cost itself for the exact search; the greedy's certified bound; `None` for rules).
     pub bound: Option<f64>,
-    /// Relative gap reported by HiGHS (0 for the exact search; `None` for rules).
+    /// Relative gap `(cost - bound) / max(1, cost)` (HiGHS's for the MIP, 0 for the exact
+    /// search; `None` for rules).
     pub gap: Option<f64>,
     /// Wall-clock planning time, in milliseconds.
     pub solve_ms: f64,
-    /// One decision per task, in task order.
+    /// One decision per task, in task order (a free-order plan executes them in `order`).
     pub decisions: Vec<Decision>,
+    /// Free-order plans only: the task ids in the order of execution (learned tasks first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub order: Option<Vec<String>>,
 }
 
-/// Validate `problem` and plan it with `policy`.
+/// Validate `problem` and plan it with `policy` (in the policy's [`Order`]).
 pub fn plan(
     problem: &Problem,
     policy: &Policy,
@@ -229,15 +324,22 @@ pub fn plan(
 ) -> Result<Plan, PlanError> {
     problem.validate()?;
     let start = Instant::now();
+    let n = problem.n();
+    let finite = |v: f64| Some(v).filter(|v| v.is_finite());
+    let rule = |actions: Vec<Action>| (actions, SolveStatus::Rule, None, None);
     let (actions, status, bound, gap) = match *policy {
-        Policy::Adl if problem.n() == 0 => (Vec::new(), SolveStatus::Optimal, Some(0.0), Some(0.0)),
-        Policy::Adl => {
-            let r = solve_adl(problem, options)?;
-            let finite = |v: f64| Some(v).filter(|v| v.is_finite());
+        Policy::Adl | Policy::AdlFreeOrder if n == 0 => {
+            (Vec::new(), SolveStatus::Optimal, Some(0.0), Some(0.0))
+        }
+        Policy::Adl | Policy::AdlFreeOrder => {
+            let r = solve_adl_ordered(problem, policy.order(), options)?;
             (r.actions, r.status, finite(r.bound), finite(r.gap))
         }
-        Policy::Exact => {
-            let r = exact_search(problem)?;
+        Policy::Exact | Policy::ExactFreeOrder => {
+            let r = match policy.order() {
+                Order::Given => exact_search(problem)?,
+                Order::Free => exact_search_free(problem)?,
+            };
             (
                 r.actions,
                 SolveStatus::Optimal,
@@ -245,33 +347,31 @@ pub fn plan(
                 Some(0.0),
             )
         }
-        Policy::ActDelegate => (
-            baselines::act_delegate(problem),
-            SolveStatus::Rule,
-            None,
-            None,
-        ),
-        Policy::Cba { theta } => (
-            baselines::confidence_based(problem, theta),
-            SolveStatus::Rule,
-            None,
-            None,
-        ),
-        Policy::Alm => (
-            baselines::act_learn_myopic(problem),
-            SolveStatus::Rule,
-            None,
-            None,
-        ),
-        Policy::Delegate => (
-            baselines::always_delegate(problem),
-            SolveStatus::Rule,
-            None,
-            None,
-        ),
+        Policy::Greedy | Policy::GreedyFreeOrder => {
+            let r = greedy(problem, policy.order())?;
+            let gap = (r.expected_cost - r.lower_bound).max(0.0) / r.expected_cost.max(1.0);
+            (
+                r.actions,
+                SolveStatus::Heuristic,
+                Some(r.lower_bound),
+                Some(gap),
+            )
+        }
+        Policy::ActDelegate => rule(baselines::act_delegate(problem)),
+        Policy::Cba { theta } => rule(baselines::confidence_based(problem, theta)),
+        Policy::Alm => rule(baselines::act_learn_myopic(problem)),
+        Policy::Delegate => rule(baselines::always_delegate(problem)),
     };
     let solve_ms = start.elapsed().as_secs_f64() * 1e3;
-    let evaluation = evaluate(problem, &actions)?;
+    let (evaluation, order) = match policy.order() {
+        Order::Given => (evaluate(problem, &actions)?, None),
+        Order::Free => {
+            let learned: Vec<bool> = actions.iter().map(|&a| a == Action::Learn).collect();
+            let run = learned_first(&learned);
+            let ids = run.iter().map(|&i| problem.tasks[i].id.clone()).collect();
+            (evaluate_in_order(problem, &run, &actions)?, Some(ids))
+        }
+    };
     Ok(Plan {
         policy: policy.to_string(),
         expected_cost: evaluation.expected_cost,
@@ -280,5 +380,6 @@ pub fn plan(
         gap,
         solve_ms,
         decisions: evaluation.decisions,
+        order,
     })
 }

@@ -14,9 +14,9 @@ use std::time::Instant;
 use good_lp::solvers::highs::highs;
 use good_lp::{Expression, ProblemVariables, SolverModel, Variable, VariableDefinition, variable};
 
-use crate::evaluate::{Action, best_actions_for_learn_set, evaluate};
+use crate::evaluate::{Action, learned_first, plan_for_learn_set};
 use crate::problem::Problem;
-use crate::{PlanError, SolveStatus, SolverOptions, baselines};
+use crate::{Order, PlanError, SolveStatus, SolverOptions, baselines};
 
 /// Absolute optimality tolerance given to HiGHS (`mip_abs_gap`), in the user's cost unit.
 pub const MIP_ABS_GAP: f64 = 1e-6;
@@ -39,6 +39,9 @@ pub struct MipResult {
     pub gap: f64,
     /// Number of assignment variables a_{s,i} left after pruning.
     pub assignments: usize,
+    /// The execution order (0-based task indices): the given order, or with
+    /// [`Order::Free`] the learned tasks first ([`learned_first`]).
+    pub order: Vec<usize>,
     /// Wall-clock time of model building and solving, in milliseconds.
     pub solve_ms: f64,
 }
@@ -84,6 +87,23 @@ struct SourceVar {
 /// later tasks. Both replacements keep a plan feasible without raising its cost, so the optimum
 /// value is unchanged.
 pub fn solve_adl(problem: &Problem, options: &SolverOptions) -> Result<MipResult, PlanError> {
+    solve_adl_ordered(problem, Order::Given, options)
+}
+
+/// The ADL program in the given order ([`solve_adl`]) or with a free order.
+///
+/// **Free order.** The planner also chooses the order in which the tasks are executed; a skill
+/// learned on task j serves every task executed after j. Running the learned tasks first gives
+/// every other task the whole learn set and costs nothing (a learned task pays `c_demo` wherever
+/// it runs), so the program is the one above with the sources of task i being the pretrained
+/// library and every learned task j != i (T\[j\]\[i\] for j > i too): an uncapacitated
+/// facility-location problem (facilities = learned tasks, opening cost `c_demo`). The same
+/// pruning applies; the plan runs the learned tasks first ([`learned_first`]).
+pub fn solve_adl_ordered(
+    problem: &Problem,
+    order: Order,
+    options: &SolverOptions,
+) -> Result<MipResult, PlanError> {
     let start = Instant::now();
     let n = problem.n();
     let mut vars = ProblemVariables::new();
@@ -114,8 +134,12 @@ pub fn solve_adl(problem: &Problem, options: &SolverOptions) -> Result<MipResult
             objective.add_mul(c.act(rho), var);
             s_i.push(SourceVar { from: None, var });
         }
-        for j in 0..i {
-            let t = problem.transfer(j, i);
+        let js = match order {
+            Order::Given => 0..i,
+            Order::Free => 0..n,
+        };
+        for j in js.filter(|&j| j != i) {
+            let t = problem.transfer[j][i];
             if t > rho && useful(t) {
                 let (var, _) = add(&mut vars, variable().min(0.0).max(1.0), c.act(t));
                 objective.add_mul(c.act(t), var);
@@ -210,19 +234,20 @@ pub fn solve_adl(problem: &Problem, options: &SolverOptions) -> Result<MipResult
             .collect();
         (actions, objective)
     } else if stopped.is_some() {
-        // Stopped before any incumbent: the better of "learn nothing" and ALM's learn set, each
-        // completed with the best act/delegate choice.
+        // Stopped before any incumbent: the best of "learn nothing", ALM's learn set and the
+        // greedy's, each completed with the best act/delegate choice for the order.
         let alm: Vec<bool> = baselines::act_learn_myopic(problem)
             .iter()
             .map(|&a| a == Action::Learn)
             .collect();
-        let plans = [
-            best_actions_for_learn_set(problem, &vec![false; n]),
-            best_actions_for_learn_set(problem, &alm),
-        ];
+        let greedy: Vec<bool> = crate::greedy::greedy(problem, order)?
+            .actions
+            .iter()
+            .map(|&a| a == Action::Learn)
+            .collect();
         let mut best = (Vec::new(), f64::INFINITY);
-        for actions in plans {
-            let cost = evaluate(problem, &actions)?.expected_cost;
+        for learned in [vec![false; n], alm, greedy] {
+            let (actions, cost) = plan_for_learn_set(problem, order, &learned)?;
             if cost < best.1 {
                 best = (actions, cost);
             }
@@ -240,6 +265,15 @@ pub fn solve_adl(problem: &Problem, options: &SolverOptions) -> Result<MipResult
         None if objective - bound <= MIP_ABS_GAP + 1e-9 * objective.abs() => SolveStatus::Optimal,
         None => SolveStatus::GapLimit,
     };
+    let run = match order {
+        Order::Given => (0..n).collect(),
+        Order::Free => learned_first(
+            &actions
+                .iter()
+                .map(|&a| a == Action::Learn)
+                .collect::<Vec<_>>(),
+        ),
+    };
     Ok(MipResult {
         actions,
         status,
@@ -247,6 +281,7 @@ pub fn solve_adl(problem: &Problem, options: &SolverOptions) -> Result<MipResult
         bound,
         gap,
         assignments,
+        order: run,
         solve_ms: start.elapsed().as_secs_f64() * 1e3,
     })
 }

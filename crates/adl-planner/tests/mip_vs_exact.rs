@@ -3,7 +3,8 @@
 
 use adl_planner::generate::{clustered, varied};
 use adl_planner::{
-    Action, Policy, Problem, SolveStatus, SolverOptions, evaluate, exact_search, plan, solve_adl,
+    Action, Order, Policy, Problem, SolveStatus, SolverOptions, evaluate, exact_search, plan,
+    solve_adl,
 };
 
 fn close(a: f64, b: f64) -> bool {
@@ -57,7 +58,7 @@ fn mip_equals_exact_on_250_random_instances() {
             learned_somewhere += 1;
         }
         // The optimum is no worse than any baseline.
-        for policy in Policy::all(n) {
+        for policy in Policy::all(n, Order::Given) {
             let p = plan(&problem, &policy, &options).unwrap();
             assert!(
                 mip_cost <= p.expected_cost + 1e-6,

@@ -2,7 +2,7 @@
 //! problem is validated field by field, policies parse, and JSON round-trips.
 
 use adl_planner::{
-    Action, CostOverrides, Costs, PRETRAINED, Plan, PlanError, Policy, Problem, SolveStatus,
+    Action, CostOverrides, Costs, Order, PRETRAINED, Plan, PlanError, Policy, Problem, SolveStatus,
     SolverOptions, Task, evaluate, plan,
 };
 
@@ -198,14 +198,25 @@ fn json_errors_name_the_field() {
 #[test]
 fn policies_parse_and_display() {
     for s in [
-        "adl", "ad", "cba:0.2", "cba:0.5", "alm", "delegate", "exact",
+        "adl",
+        "ad",
+        "cba:0.2",
+        "cba:0.5",
+        "alm",
+        "delegate",
+        "greedy",
+        "exact",
+        "adl-free-order",
+        "greedy-free-order",
+        "exact-free-order",
     ] {
         assert_eq!(s.parse::<Policy>().unwrap().to_string(), s);
     }
     let err = |s: &str| s.parse::<Policy>().unwrap_err().to_string();
     assert_eq!(
-        err("greedy"),
-        "policy: unknown policy `greedy` (expected adl, ad, cba:THETA, alm, delegate or exact)"
+        err("greedy-ish"),
+        "policy: unknown policy `greedy-ish` (expected adl, ad, cba:THETA, alm, delegate, greedy, \
+         exact, adl-free-order, greedy-free-order or exact-free-order)"
     );
     assert_eq!(err("cba"), "policy: cba needs a threshold, e.g. cba:0.2");
     assert_eq!(
@@ -228,7 +239,7 @@ fn exact_refuses_more_than_20_tasks() {
 #[test]
 fn empty_problem_plans_to_nothing() {
     let p = problem(&[], &[], Costs::PAPER);
-    for policy in Policy::all(0) {
+    for policy in Policy::all(0, Order::Free) {
         let plan = plan(&p, &policy, &SolverOptions::default()).unwrap();
         assert_eq!(plan.expected_cost, 0.0);
         assert!(plan.decisions.is_empty());
@@ -241,7 +252,7 @@ fn json_round_trips() {
     p.tasks[0].costs.hum = Some(80.0);
     let text = serde_json::to_string(&p).unwrap();
     assert_eq!(Problem::from_json_str(&text).unwrap(), p);
-    for policy in Policy::all(3) {
+    for policy in Policy::all(3, Order::Free) {
         let plan = plan(&p, &policy, &SolverOptions::default()).unwrap();
         let json = serde_json::to_value(&plan).unwrap();
         for key in [
