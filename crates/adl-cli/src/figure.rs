@@ -1,26 +1,34 @@
 //! `adl figure`: reproduce the paper's block-insertion figure (total cost of a task sequence
-//! against the number of pre-trained skills) with plans executed in the simulator.
+//! against the number of pre-trained skills) with plans executed in the simulator, or with
+//! `--domain lego` its Lego bar plot (plans executed in the coverage simulation).
 
 use std::path::PathBuf;
 
 use adl_pipeline::evaluation::EvaluationConfig;
 use adl_planner::Costs;
-use anyhow::{Context, Result, ensure};
+use anyhow::{Context, Result, bail, ensure};
+
+use crate::DomainArg;
 
 /// Flags of `adl figure`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Numbers of pre-trained skills to compare, comma-separated
-    #[arg(long, default_value = "0,2,4,6,8,10", value_delimiter = ',')]
-    pretrained: Vec<usize>,
+    /// Task domain: block-insertion (the line plot against pre-trained skills) or lego (the
+    /// paper's bar plot: 10 sets of 10 tasks from the ground set, an empty library)
+    #[arg(long, value_enum, default_value_t = DomainArg::BlockInsertion)]
+    domain: DomainArg,
+    /// Numbers of pre-trained skills to compare, comma-separated [default: 0,2,4,6,8,10; lego:
+    /// 0]
+    #[arg(long, value_delimiter = ',')]
+    pretrained: Option<Vec<usize>>,
     /// Random task sequences averaged per point (14 keeps the whole command, the oracle's
     /// measurements included, within 10 minutes on 2 cores; without adl-oracle in --policies,
-    /// 30 sequences take about 5 minutes)
-    #[arg(long, default_value_t = 14)]
-    sequences: usize,
-    /// Tasks per sequence
-    #[arg(long, default_value_t = 20)]
-    tasks: usize,
+    /// 30 sequences take about 5 minutes) [default: 14; lego: 10]
+    #[arg(long)]
+    sequences: Option<usize>,
+    /// Tasks per sequence [default: 20; lego: 10]
+    #[arg(long)]
+    tasks: Option<usize>,
     /// Costs rob,hum,fail,demo (the paper's figure uses 10,100,100,200)
     #[arg(long, default_value = "10,100,100,200")]
     costs: String,
@@ -52,15 +60,16 @@ pub struct Args {
     /// Base seed
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Precondition model directory
-    #[arg(long, default_value = "models/precond")]
-    model: PathBuf,
-    /// Directory of scene files (`*.toml`)
-    #[arg(long, default_value = "scenes")]
-    scenes: PathBuf,
-    /// Output directory (figure.svg, figure.png, figure.csv, report.json)
-    #[arg(long, default_value = "out/figure")]
-    out: PathBuf,
+    /// Precondition model directory [default: models/precond; lego: models/precond-lego]
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Directory of scene files (`*.toml`) [default: scenes; lego: scenes/lego, part files]
+    #[arg(long)]
+    scenes: Option<PathBuf>,
+    /// Output directory (figure.svg, figure.png, figure.csv, report.json) [default:
+    /// out/figure; lego: out/figure-lego]
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Print the figure's data as JSON instead of a table
     #[arg(long)]
     json: bool,
@@ -96,13 +105,42 @@ pub(crate) fn parse_costs(text: &str) -> Result<Costs> {
 
 /// Run `adl figure`.
 pub fn run(args: Args) -> Result<()> {
-    let (pretrained, sequences, tasks, oracle_rollouts) = if args.quick {
-        (vec![0, 3], 2, 6, 4)
+    use adl_pipeline::domains as d;
+    let lego = args.domain == DomainArg::Lego;
+    let (levels, n_seq, n_tasks, model, scenes, out) = if lego {
+        let c = d::lego_figure_config();
+        (
+            c.pretrained_levels,
+            c.sequences,
+            c.n_tasks,
+            d::DEFAULT_LEGO_MODEL_DIR,
+            d::DEFAULT_LEGO_PARTS_DIR,
+            d::DEFAULT_LEGO_FIGURE_DIR,
+        )
     } else {
         (
-            args.pretrained,
-            args.sequences,
-            args.tasks,
+            vec![0, 2, 4, 6, 8, 10],
+            14,
+            20,
+            "models/precond",
+            "scenes",
+            "out/figure",
+        )
+    };
+    let model = args.model.clone().unwrap_or_else(|| PathBuf::from(model));
+    let scenes = args.scenes.clone().unwrap_or_else(|| PathBuf::from(scenes));
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from(out));
+    let (pretrained, sequences, tasks, oracle_rollouts) = if args.quick {
+        if lego {
+            (vec![0], 2, 5, 4)
+        } else {
+            (vec![0, 3], 2, 6, 4)
+        }
+    } else {
+        (
+            args.pretrained.clone().unwrap_or(levels),
+            args.sequences.unwrap_or(n_seq),
+            args.tasks.unwrap_or(n_tasks),
             args.oracle_rollouts,
         )
     };
@@ -116,13 +154,25 @@ pub fn run(args: Args) -> Result<()> {
         cba_grid: args.cba_grid,
         seed: args.seed,
     };
+    if lego {
+        if args.cost_sweep {
+            bail!("--cost-sweep is for block insertion only");
+        }
+        let report = d::lego_figure(&scenes, &model, &config, &out)?;
+        if args.json {
+            println!("{}", serde_json::to_string(&report.points)?);
+            return Ok(());
+        }
+        print_table(&report);
+        println!(
+            "wrote {}/figure.svg, figure.png, figure.csv, report.json",
+            out.display()
+        );
+        return Ok(());
+    }
     if args.cost_sweep {
-        let reports = adl_pipeline::domains::block_insertion_cost_sweep(
-            &args.scenes,
-            &args.model,
-            &config,
-            &args.out,
-        )?;
+        let reports =
+            adl_pipeline::domains::block_insertion_cost_sweep(&scenes, &model, &config, &out)?;
         if args.json {
             println!("{}", serde_json::to_string(&reports)?);
             return Ok(());
@@ -137,16 +187,11 @@ pub fn run(args: Args) -> Result<()> {
         }
         println!(
             "wrote {}/costs.svg, costs.png, costs.csv, costs.json",
-            args.out.display()
+            out.display()
         );
         return Ok(());
     }
-    let report = adl_pipeline::domains::block_insertion_figure(
-        &args.scenes,
-        &args.model,
-        &config,
-        &args.out,
-    )?;
+    let report = adl_pipeline::domains::block_insertion_figure(&scenes, &model, &config, &out)?;
     if args.json {
         println!("{}", serde_json::to_string(&report.points)?);
         return Ok(());
@@ -184,7 +229,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     println!(
         "wrote {}/figure.svg, figure.png, figure.csv, report.json{}",
-        args.out.display(),
+        out.display(),
         if report.cba_grid.is_some() {
             ", cba-grid.csv"
         } else {

@@ -1,5 +1,6 @@
-//! `adl gen-data` and `adl merge`: Algorithm 1 on the block-insertion simulator; `adl slurm
-//! gen-data`: the same as a Slurm job array.
+//! `adl gen-data` and `adl merge`: Algorithm 1 on the block-insertion simulator or (with
+//! `--domain lego`) the Lego coverage simulation; `adl slurm gen-data`: block insertion as a
+//! Slurm job array.
 
 use std::path::{Path, PathBuf};
 
@@ -10,15 +11,19 @@ use adl_pipeline::gen_data::{
 use adl_pipeline::{fsutil, slurm};
 use anyhow::{Context, Result, bail};
 
+use crate::DomainArg;
+
 /// The flags that define a gen-data run's data (shared by `gen-data` and `slurm gen-data`).
 #[derive(clap::Args)]
 pub struct DataArgs {
-    /// Number of test tasks m sampled from D (the set S of Algorithm 1)
-    #[arg(long, default_value_t = DEFAULT_M)]
-    m: usize,
-    /// Number of training tasks n: one skill is learned for each
-    #[arg(long, default_value_t = DEFAULT_N)]
-    n: usize,
+    /// Number of test tasks m sampled from D (the set S of Algorithm 1) [default: 64; lego:
+    /// 150, the whole ground set]
+    #[arg(long)]
+    m: Option<usize>,
+    /// Number of training tasks n: one skill is learned for each [default: 96; lego: 150, the
+    /// whole ground set]
+    #[arg(long)]
+    n: Option<usize>,
     /// Executions of each skill on each test task, each with fresh slot-position noise
     #[arg(long, default_value_t = DEFAULT_TRIALS)]
     trials: u32,
@@ -26,18 +31,40 @@ pub struct DataArgs {
     #[arg(long, default_value_t = DEFAULT_SEED)]
     seed: u64,
     /// Output directory (rerunning the same command into it resumes an interrupted run)
-    #[arg(long, default_value = "out/gen-data")]
-    out: PathBuf,
-    /// Directory of scene files (`*.toml`)
-    #[arg(long, default_value = "scenes")]
-    scenes: PathBuf,
+    /// [default: out/gen-data; lego: out/gen-data-lego]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Directory of scene files (`*.toml`) [default: scenes; lego: scenes/lego, part files]
+    #[arg(long)]
+    scenes: Option<PathBuf>,
 }
 
+/// The Lego ground set's size with the committed parts (15 parts x 10 images).
+const LEGO_GROUND_SET: usize = 150;
+
 impl DataArgs {
-    fn params(&self) -> Result<Params> {
+    fn out(&self, domain: DomainArg) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| match domain {
+            DomainArg::BlockInsertion => PathBuf::from("out/gen-data"),
+            DomainArg::Lego => PathBuf::from(adl_pipeline::domains::DEFAULT_LEGO_DATA_DIR),
+        })
+    }
+
+    fn scenes(&self, domain: DomainArg) -> PathBuf {
+        self.scenes.clone().unwrap_or_else(|| match domain {
+            DomainArg::BlockInsertion => PathBuf::from("scenes"),
+            DomainArg::Lego => PathBuf::from(adl_pipeline::domains::DEFAULT_LEGO_PARTS_DIR),
+        })
+    }
+
+    fn params(&self, domain: DomainArg) -> Result<Params> {
+        let (m, n) = match domain {
+            DomainArg::BlockInsertion => (DEFAULT_M, DEFAULT_N),
+            DomainArg::Lego => (LEGO_GROUND_SET, LEGO_GROUND_SET),
+        };
         let params = Params {
-            m: self.m,
-            n: self.n,
+            m: self.m.unwrap_or(m),
+            n: self.n.unwrap_or(n),
             trials: self.trials,
             seed: self.seed,
         };
@@ -64,6 +91,10 @@ fn parse_shard(text: &str) -> Result<ShardArg> {
 /// Flags of `adl gen-data`.
 #[derive(clap::Args)]
 pub struct Args {
+    /// Task domain: block-insertion (the rapier simulator) or lego (the coverage simulation;
+    /// --scenes is then a directory of part files)
+    #[arg(long, value_enum, default_value_t = DomainArg::BlockInsertion)]
+    domain: DomainArg,
     #[command(flatten)]
     data: DataArgs,
     /// Worker threads (default: one per core); results do not depend on it
@@ -94,13 +125,20 @@ pub fn run(args: Args) -> Result<()> {
         Some(ShardArg::Fixed(s)) => s,
         Some(ShardArg::Auto) => slurm::shard_from_env(|k| std::env::var(k).ok())?,
     };
+    let out = args.data.out(args.domain);
+    let scenes = args.data.scenes(args.domain);
     let options = GenDataOptions {
-        params: args.data.params()?,
-        out: args.data.out.clone(),
+        params: args.data.params(args.domain)?,
+        out: out.clone(),
         shard,
         threads: args.threads,
     };
-    let outcome = adl_pipeline::domains::block_insertion_gen_data(&args.data.scenes, &options)?;
+    let outcome = match args.domain {
+        DomainArg::BlockInsertion => {
+            adl_pipeline::domains::block_insertion_gen_data(&scenes, &options)?
+        }
+        DomainArg::Lego => adl_pipeline::domains::lego_gen_data(&scenes, &options)?,
+    };
     eprintln!(
         "gen-data: {} skills computed, {} resumed",
         outcome.computed, outcome.resumed
@@ -108,13 +146,13 @@ pub fn run(args: Args) -> Result<()> {
     match outcome.manifest {
         Some(manifest) => {
             print_summary(&manifest);
-            println!("wrote {}", args.data.out.display());
+            println!("wrote {}", out.display());
         }
         None => println!(
             "shard {}/{} finished in {}; join all shards with `cargo xtask merge --out DIR SHARD_DIRS...`",
             options.shard.index,
             options.shard.count,
-            args.data.out.display()
+            out.display()
         ),
     }
     Ok(())
@@ -156,12 +194,13 @@ pub struct SlurmArgs {
 /// Run `adl slurm ...`.
 pub fn slurm(command: SlurmCommand) -> Result<()> {
     let SlurmCommand::GenData(args) = command;
-    let params = args.data.params()?;
+    let domain = DomainArg::BlockInsertion;
+    let params = args.data.params(domain)?;
     let abs = |p: &Path| {
         std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
     };
-    adl_pipeline::scenes::load_scenes(&args.data.scenes)?;
-    let scenes = abs(&args.data.scenes)?;
+    adl_pipeline::scenes::load_scenes(&args.data.scenes(domain))?;
+    let scenes = abs(&args.data.scenes(domain))?;
     let job = slurm::SlurmGenData {
         shards: args.shards,
         cpus: args.cpus,
@@ -170,7 +209,7 @@ pub fn slurm(command: SlurmCommand) -> Result<()> {
         adl: std::env::current_exe().context("cannot locate the adl executable")?,
         workdir: std::env::current_dir().context("cannot read the working directory")?,
         script_dir: abs(&args.script_dir)?,
-        out: abs(&args.data.out)?,
+        out: abs(&args.data.out(domain))?,
         gen_data_flags: [
             ("--m", params.m.to_string()),
             ("--n", params.n.to_string()),

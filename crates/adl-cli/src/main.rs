@@ -8,6 +8,16 @@ use std::process::ExitCode;
 use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
 
+/// Which task domain a command runs on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum DomainArg {
+    /// Block insertion in the rapier simulator (scenes in `scenes/`).
+    #[default]
+    BlockInsertion,
+    /// Lego stacking in the coverage simulation (parts in `scenes/lego/`).
+    Lego,
+}
+
 mod figure;
 mod gen_data;
 mod plan;

@@ -3,18 +3,27 @@
 
 use std::path::PathBuf;
 
+use adl_pipeline::domains::{DEFAULT_LEGO_DATA_DIR, DEFAULT_LEGO_MODEL_DIR};
 use adl_pipeline::train::{self, DEFAULT_DATA_DIR, DEFAULT_MODEL_DIR, SplitBy, TrainOverrides};
-use anyhow::Result;
+use anyhow::{Result, bail};
+
+use crate::DomainArg;
 
 /// Flags of `adl train`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Data set directory written by `gen-data`
-    #[arg(long, default_value = DEFAULT_DATA_DIR)]
-    data: PathBuf,
-    /// Model directory to write (replaced as a whole)
-    #[arg(long, default_value = DEFAULT_MODEL_DIR)]
-    out: PathBuf,
+    /// Task domain of the data set: block-insertion or lego (sets the defaults of --data, --out
+    /// and --split-by; the data set's manifest must name the same domain)
+    #[arg(long, value_enum, default_value_t = DomainArg::BlockInsertion)]
+    domain: DomainArg,
+    /// Data set directory written by `gen-data` [default: out/gen-data; lego:
+    /// out/gen-data-lego]
+    #[arg(long)]
+    data: Option<PathBuf>,
+    /// Model directory to write (replaced as a whole) [default: models/precond; lego:
+    /// models/precond-lego]
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Seed of weight initialisation, validation split and batch order [default: 0]
     #[arg(long)]
     seed: Option<u64>,
@@ -27,10 +36,12 @@ pub struct Args {
     /// Adam learning rate [default: 0.003]
     #[arg(long)]
     lr: Option<f64>,
-    /// Hold validation pairs out by `skill` (unseen skills) or by `geometry` (skills learned on
-    /// a training-task feature vector no training skill was learned on)
-    #[arg(long, default_value = "skill")]
-    split_by: SplitBy,
+    /// Hold validation pairs out by `skill` (unseen skills), by `geometry` (skills learned on
+    /// a training-task feature vector no training skill was learned on) or by `family` (skills
+    /// learned on task families, Lego parts, that no training skill was learned on) [default:
+    /// skill; lego: family]
+    #[arg(long)]
+    split_by: Option<SplitBy>,
 }
 
 /// Flags of `adl bench-train`.
@@ -52,15 +63,44 @@ pub struct BenchArgs {
 
 /// Run `adl train`.
 pub fn run(args: Args) -> Result<()> {
+    let (data_dir, out_dir, split, name) = match args.domain {
+        DomainArg::BlockInsertion => (
+            DEFAULT_DATA_DIR,
+            DEFAULT_MODEL_DIR,
+            SplitBy::Skill,
+            "block-insertion",
+        ),
+        DomainArg::Lego => (
+            DEFAULT_LEGO_DATA_DIR,
+            DEFAULT_LEGO_MODEL_DIR,
+            SplitBy::Family,
+            "lego",
+        ),
+    };
+    let data = args.data.unwrap_or_else(|| PathBuf::from(data_dir));
+    let out = args.out.unwrap_or_else(|| PathBuf::from(out_dir));
+    let manifest = data.join(adl_pipeline::dataset::MANIFEST_FILE);
+    if let Ok(m) = adl_pipeline::fsutil::read_json::<serde_json::Value>(&manifest)
+        && let Some(domain) = m["domain"].as_str()
+        && domain != name
+    {
+        bail!(
+            "{} holds a {domain} data set, not {name} (pass --domain {domain})",
+            data.display()
+        );
+    }
     let overrides = TrainOverrides {
         seed: args.seed,
         hidden: args.hidden,
         epochs: args.epochs,
         lr: args.lr,
-        split: args.split_by,
+        split: args.split_by.unwrap_or(split),
     };
-    let outcome = train::train_model(&args.data, &args.out, &overrides, true)?;
+    let outcome = train::train_model(&data, &out, &overrides, true)?;
     let m = &outcome.metrics;
+    if m.split_by == SplitBy::Family {
+        println!("split by family: each validation group is a family (part) the model never saw");
+    }
     print!("{}", train::metrics_table(&m.validation));
     println!(
         "kept epoch {} of {}{}, training took {:.1} s",
@@ -69,7 +109,7 @@ pub fn run(args: Args) -> Result<()> {
         if m.stopped_early { " (early stop)" } else { "" },
         m.train_seconds
     );
-    println!("wrote {}", args.out.display());
+    println!("wrote {}", out.display());
     Ok(())
 }
 

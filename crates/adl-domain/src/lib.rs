@@ -34,6 +34,14 @@ pub trait Domain: Sync {
     /// Sample one task from the distribution D, deterministically from `seed`.
     fn sample_task(&self, seed: u64) -> Self::Task;
 
+    /// The finite ground set D is uniform over, when it is one (Lego: every image of every
+    /// part); `None` (the default) for a continuous distribution. With a ground set, Algorithm 1
+    /// draws its test and training tasks from it without replacement (all of it when m or n is
+    /// its size, as in the paper); [`Domain::sample_task`] still draws with replacement.
+    fn ground_set(&self) -> Option<Vec<Self::Task>> {
+        None
+    }
+
     /// A stable identifier of the task: the same task always has the same id and two tasks with
     /// the same id are the same task.
     fn task_id(&self, task: &Self::Task) -> String;

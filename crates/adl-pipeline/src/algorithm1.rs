@@ -19,6 +19,10 @@
 //! ([`adl_domain::derive_seed`]). "Evaluate" runs the skill `trials` times on tau', each with
 //! fresh execution noise, and keeps the number of successes, so both a binary label and a
 //! success rate are available.
+//!
+//! "Sample from D" is [`draw_task`]: independent draws for a continuous distribution (block
+//! insertion); for a domain with a finite ground set (Lego: 150 part images) a draw without
+//! replacement, so that m = n = the ground set's size uses every task once, as the paper does.
 
 use std::time::Instant;
 
@@ -94,13 +98,51 @@ pub struct Iteration<T, S> {
     pub rollouts: u64,
 }
 
-/// `S <- sample m tasks from D`.
+/// Task `idx` of the `count` tasks that seed stream `stream` samples from D: an independent
+/// draw (`Domain::sample_task`) for a continuous distribution; for a domain with a ground set,
+/// the `idx`-th (in ground-set order) of `count` tasks drawn without replacement, which is the
+/// whole ground set when `count` is its size (beyond its size, independent draws again; gen-data
+/// refuses such counts).
+pub fn draw_task<D: Domain>(
+    domain: &D,
+    seed: u64,
+    stream: u64,
+    idx: usize,
+    count: usize,
+) -> D::Task {
+    let independent = || domain.sample_task(derive_seed(seed, &[stream, idx as u64]));
+    match domain.ground_set() {
+        Some(ground) if count <= ground.len() && idx < count => {
+            let chosen = ground_subset(ground.len(), count, derive_seed(seed, &[stream]));
+            ground[chosen[idx]].clone()
+        }
+        _ => independent(),
+    }
+}
+
+/// `count` distinct indices of `0..len` drawn uniformly from `seed` (a partial Fisher-Yates
+/// shuffle), sorted ascending; all of `0..len` when `count == len`.
+pub fn ground_subset(len: usize, count: usize, seed: u64) -> Vec<usize> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut order: Vec<usize> = (0..len).collect();
+    let count = count.min(len);
+    for i in 0..count {
+        let j = rng.random_range(i..len);
+        order.swap(i, j);
+    }
+    let mut chosen = order[..count].to_vec();
+    chosen.sort_unstable();
+    chosen
+}
+
+/// `S <- sample m tasks from D` (see [`draw_task`]).
 pub fn sample_test_tasks<D: Domain>(domain: &D, params: &Params) -> Vec<TaskEntry<D::Task>> {
     (0..params.m)
         .map(|j| {
             TaskEntry::new(
                 domain,
-                domain.sample_task(derive_seed(params.seed, &[stream::TEST_TASK, j as u64])),
+                draw_task(domain, params.seed, stream::TEST_TASK, j, params.m),
             )
         })
         .collect()
@@ -134,7 +176,7 @@ pub fn iteration<D: Domain>(
 ) -> Iteration<D::Task, D::Skill> {
     let seed = params.seed;
     let i64 = i as u64;
-    let tau = domain.sample_task(derive_seed(seed, &[stream::TRAIN_TASK, i64]));
+    let tau = draw_task(domain, seed, stream::TRAIN_TASK, i, params.n);
     let started = Instant::now();
     let pi = domain.learn_skill(&tau, derive_seed(seed, &[stream::LEARN, i64]));
     let learn_s = started.elapsed().as_secs_f64();

@@ -1,15 +1,98 @@
 //! The concrete domains the command line can run, built from files: block insertion from a
-//! directory of scene files. A second domain adds a function here; Algorithm 1, the model and
-//! the planner do not change.
+//! directory of scene files, Lego stacking from a directory of part files. A domain adds
+//! functions here; Algorithm 1, the model and the planner do not change.
 
 use std::path::Path;
 
+use adl_lego::Lego;
 use adl_sim::BlockInsertion;
 use anyhow::{Context, Result};
 use serde_json::{Value, json};
 
 use crate::gen_data::{self, GenDataOptions, GenDataOutcome};
-use crate::scenes::load_scenes;
+use crate::scenes::{load_parts, load_scenes};
+
+/// Default directory of the Lego part files.
+pub const DEFAULT_LEGO_PARTS_DIR: &str = "scenes/lego";
+/// Default gen-data output directory of the Lego domain.
+pub const DEFAULT_LEGO_DATA_DIR: &str = "out/gen-data-lego";
+/// Default (committed) model directory of the Lego domain.
+pub const DEFAULT_LEGO_MODEL_DIR: &str = "models/precond-lego";
+/// Default output directory of the Lego figure.
+pub const DEFAULT_LEGO_FIGURE_DIR: &str = "out/figure-lego";
+
+/// The Lego domain over the parts in `parts_dir`, with default rendering and tapping settings,
+/// and its configuration as recorded in manifests (parts included).
+pub fn lego(parts_dir: &Path) -> Result<(Lego, Value)> {
+    let parts = load_parts(parts_dir)?;
+    let domain = Lego::new(parts)
+        .with_context(|| format!("cannot build the Lego domain from {}", parts_dir.display()))?;
+    let config = json!({
+        "parts": domain.parts(),
+        "lego": domain.config,
+    });
+    Ok((domain, config))
+}
+
+/// Run gen-data on the Lego domain with the parts in `parts_dir`.
+pub fn lego_gen_data(parts_dir: &Path, options: &GenDataOptions) -> Result<GenDataOutcome> {
+    let (domain, config) = lego(parts_dir)?;
+    gen_data::gen_data(&domain, config, options)
+}
+
+/// The paper's Lego evaluation settings: 10 sets of 10 tasks drawn from the ground set, an empty
+/// library (0 pre-trained skills), the paper's costs, the compared policies and the oracle.
+pub fn lego_figure_config() -> crate::evaluation::EvaluationConfig {
+    crate::evaluation::EvaluationConfig {
+        pretrained_levels: vec![0],
+        sequences: 10,
+        n_tasks: 10,
+        ..crate::evaluation::EvaluationConfig::default()
+    }
+}
+
+/// The paper's Lego bar plot: evaluate the policies of `config` on the parts in `parts_dir`
+/// with the model in `model_dir` (plans executed in the coverage simulation), and write
+/// `figure.svg`, `figure.png` (bars at the first pretraining level of `config`), `figure.csv`,
+/// `report.json` and, with a CBA grid, `cba-grid.csv` into `out` (atomically).
+pub fn lego_figure(
+    parts_dir: &Path,
+    model_dir: &Path,
+    config: &crate::evaluation::EvaluationConfig,
+    out: &Path,
+) -> Result<crate::evaluation::EvaluationReport> {
+    use crate::evaluation;
+    let (domain, _) = lego(parts_dir)?;
+    let report = reports(&domain, model_dir, config, &[config.costs])?
+        .pop()
+        .context("one cost setting, one report")?;
+    let shown = evaluation::shown_points(&report);
+    let level = config.pretrained_levels.first().copied().unwrap_or(0);
+    let bars: Vec<evaluation::Point> = shown
+        .iter()
+        .filter(|p| p.pretrained == level)
+        .cloned()
+        .collect();
+    let c = &config.costs;
+    let title = format!(
+        "Lego stacking: {} sets of {} tasks, {level} pre-trained skills, costs rob {} hum {} fail {} demo {}",
+        config.sequences, config.n_tasks, c.rob, c.hum, c.fail, c.demo
+    );
+    crate::fsutil::write_atomic(
+        &out.join("figure.svg"),
+        crate::bars::bar_svg(&bars, config.n_tasks, &title).as_bytes(),
+    )?;
+    crate::fsutil::write_atomic(
+        &out.join("figure.png"),
+        &crate::bars::bar_png(&bars, config.n_tasks, &title).to_png(),
+    )?;
+    crate::fsutil::write_atomic(&out.join("figure.csv"), &evaluation::points_csv(&shown)?)?;
+    if let Some(grid) = &report.cba_grid {
+        crate::fsutil::write_atomic(&out.join("cba-grid.csv"), &evaluation::cba_grid_csv(grid)?)?;
+    }
+    crate::fsutil::write_json(&out.join("report.json"), &report)?;
+    Ok(report)
+}
 
 /// The block-insertion domain over the scenes in `scenes_dir`, with default simulator, task and
 /// learner settings, and its configuration as recorded in manifests (scenes included, so a data
@@ -43,8 +126,18 @@ fn block_insertion_reports(
     config: &crate::evaluation::EvaluationConfig,
     cost_settings: &[adl_planner::Costs],
 ) -> Result<Vec<crate::evaluation::EvaluationReport>> {
-    use adl_domain::Domain;
     let (domain, _) = block_insertion(scenes_dir)?;
+    reports(&domain, model_dir, config, cost_settings)
+}
+
+/// Evaluate `domain` with the model in `model_dir` under each of `cost_settings` (see
+/// [`crate::evaluation::evaluate_costs`]), with progress bars on stderr.
+fn reports<D: adl_domain::Domain>(
+    domain: &D,
+    model_dir: &Path,
+    config: &crate::evaluation::EvaluationConfig,
+    cost_settings: &[adl_planner::Costs],
+) -> Result<Vec<crate::evaluation::EvaluationReport>> {
     let model = crate::train::load_model(model_dir, &domain.feature_names())?;
     let bars: std::sync::Mutex<Vec<(String, crate::progress::Progress)>> =
         std::sync::Mutex::new(Vec::new());
@@ -61,7 +154,7 @@ fn block_insertion_reports(
         }
     };
     let reports =
-        crate::evaluation::evaluate_costs(&domain, &model, config, cost_settings, &on_progress)?;
+        crate::evaluation::evaluate_costs(domain, &model, config, cost_settings, &on_progress)?;
     for (_, bar) in bars.into_inner().unwrap_or_else(|p| p.into_inner()) {
         bar.finish();
     }

@@ -167,6 +167,16 @@ pub fn gen_data<D: Domain>(
     if let Some(t) = options.threads {
         ensure!(t >= 1, "--threads must be at least 1");
     }
+    if let Some(ground) = domain.ground_set() {
+        for (flag, count) in [("--m", params.m), ("--n", params.n)] {
+            ensure!(
+                count <= ground.len(),
+                "{flag} {count} exceeds the {} tasks of the {} domain's ground set (tasks are drawn without replacement)",
+                ground.len(),
+                domain.name()
+            );
+        }
+    }
     let out = &options.out;
     std::fs::create_dir_all(progress_dir(out))
         .with_context(|| format!("cannot create output directory {}", out.display()))?;

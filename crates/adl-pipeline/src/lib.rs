@@ -5,6 +5,7 @@
 //! and writes results atomically (write a temporary file, then rename).
 
 pub mod algorithm1;
+pub mod bars;
 pub mod dataset;
 pub mod domains;
 pub mod evaluation;

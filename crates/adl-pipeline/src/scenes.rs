@@ -1,4 +1,5 @@
-//! Loading the block-insertion scenes (`scenes/*.toml`) from a directory.
+//! Loading the block-insertion scenes (`scenes/*.toml`) and the Lego parts
+//! (`scenes/lego/*.toml`) from a directory.
 
 use std::path::Path;
 
@@ -40,6 +41,45 @@ pub fn load_scenes(dir: &Path) -> Result<Vec<adl_sim::Scene>> {
     Ok(scenes)
 }
 
+/// The `*.toml` files of `dir`, sorted; `what` names them in errors.
+fn toml_files(dir: &Path, what: &str) -> Result<Vec<std::path::PathBuf>> {
+    let entries = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read {what} directory {}", dir.display()))?;
+    let mut paths = Vec::new();
+    for entry in entries {
+        let entry =
+            entry.with_context(|| format!("cannot read {what} directory {}", dir.display()))?;
+        let path = entry.path();
+        if path.extension().is_some_and(|e| e == "toml") && path.is_file() {
+            paths.push(path);
+        }
+    }
+    paths.sort();
+    Ok(paths)
+}
+
+/// Load every `*.toml` file of `dir` as an [`adl_lego::Part`] named after its file stem, sorted
+/// by name. Errors are one line and name the file and the field; a directory without parts is
+/// an error.
+pub fn load_parts(dir: &Path) -> Result<Vec<adl_lego::Part>> {
+    let mut parts = Vec::new();
+    for path in toml_files(dir, "part")? {
+        let name = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or_default()
+            .to_string();
+        let text = read_to_string(&path)?;
+        let part = adl_lego::Part::from_toml_str(&name, &text)
+            .with_context(|| format!("in {}", path.display()))?;
+        parts.push(part);
+    }
+    if parts.is_empty() {
+        bail!("no part files (*.toml) in {}", dir.display());
+    }
+    Ok(parts)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -65,5 +105,20 @@ mod tests {
                 .to_string()
                 .contains("no scene files")
         );
+    }
+
+    #[test]
+    fn the_committed_parts_load_and_a_bad_part_names_file_and_field() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/lego");
+        let parts = load_parts(&dir).unwrap();
+        assert_eq!(parts.len(), 15);
+        let tmp = tempfile::tempdir().unwrap();
+        std::fs::write(
+            tmp.path().join("bad.toml"),
+            "[[bricks]]\nx = 0\ny = 0\nw = 0\nh = 1\n",
+        )
+        .unwrap();
+        let e = format!("{:#}", load_parts(tmp.path()).unwrap_err());
+        assert!(e.contains("bad.toml") && e.contains("bricks[0].w"), "{e}");
     }
 }

@@ -72,6 +72,9 @@ pub enum SplitBy {
     /// discrete task distribution many skills share a feature vector, and the by-skill split
     /// lets a lookup of an identical twin do well).
     Geometry,
+    /// By the training task's family (`Domain::task_family`; Lego: the part): validation
+    /// skills were learned on families no training skill was learned on.
+    Family,
 }
 
 impl TrainOverrides {
@@ -100,8 +103,9 @@ impl std::str::FromStr for SplitBy {
         match text {
             "skill" => Ok(SplitBy::Skill),
             "geometry" => Ok(SplitBy::Geometry),
+            "family" => Ok(SplitBy::Family),
             other => Err(format!(
-                "unknown split {other:?} (expected skill or geometry)"
+                "unknown split {other:?} (expected skill, geometry or family)"
             )),
         }
     }
@@ -112,10 +116,21 @@ impl std::str::FromStr for SplitBy {
 pub fn training_set(ds: &Dataset, split: SplitBy) -> TrainingSet {
     // Geometry groups: index of the training feature vector in order of first appearance.
     let mut classes: Vec<&[f64]> = Vec::new();
+    let mut families: Vec<&str> = Vec::new();
     let mut groups = Vec::with_capacity(ds.pairs.len());
     for p in &ds.pairs {
         groups.push(match split {
             SplitBy::Skill => p.train_idx,
+            SplitBy::Family => {
+                let family = ds.train_families[p.train_idx].as_str();
+                match families.iter().position(|f| *f == family) {
+                    Some(k) => k,
+                    None => {
+                        families.push(family);
+                        families.len() - 1
+                    }
+                }
+            }
             SplitBy::Geometry => match classes
                 .iter()
                 .position(|c| *c == p.train_features.as_slice())
