@@ -44,7 +44,7 @@ pub struct Args {
     #[arg(long, default_value_t = 20)]
     oracle_rollouts: usize,
     /// A small smoke run for tests: 2 sequences of 6 tasks, levels 0 and 3, 4 oracle rollouts
-    /// (overrides --sequences, --tasks, --pretrained and --oracle-rollouts)
+    /// (lego: 2 sequences of 5 tasks, level 0) (overrides --sequences, --tasks, --pretrained and --oracle-rollouts)
     #[arg(long)]
     quick: bool,
     /// The paper's cost study instead of the figure: the same evaluation under c_demo in

@@ -99,7 +99,10 @@ pub fn run(args: Args) -> Result<()> {
     let outcome = train::train_model(&data, &out, &overrides, true)?;
     let m = &outcome.metrics;
     if m.split_by == SplitBy::Family {
-        println!("split by family: each validation group is a family (part) the model never saw");
+        println!(
+            "split by family: the validation skills were learned on {} (families the model never saw)",
+            m.validation_families.join(", ")
+        );
     }
     print!("{}", train::metrics_table(&m.validation));
     println!(

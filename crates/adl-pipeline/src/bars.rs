@@ -26,7 +26,7 @@ fn nice_step(raw: f64) -> f64 {
 
 /// The y axis: top of the axis and tick step.
 fn y_axis(points: &[Point]) -> (f64, f64) {
-    let y_max = points.iter().map(|p| p.ci95_high).fold(1.0_f64, f64::max) * 1.12;
+    let y_max = points.iter().map(|p| p.ci95_high).fold(1.0_f64, f64::max) * 1.2;
     let step = nice_step(y_max / 5.0);
     ((y_max / step).ceil() * step, step)
 }
@@ -37,11 +37,13 @@ fn bar_x(k: usize, n: usize) -> (f64, f64) {
     (LEFT + slot * (k as f64 + 0.5), slot * 0.6)
 }
 
-fn counts_label(p: &Point) -> String {
-    format!(
-        "D {:.1} H {:.1} F {:.1}",
-        p.mean_demos, p.mean_delegations, p.mean_failures
-    )
+/// The three lines printed above a bar, top to bottom.
+fn counts_lines(p: &Point) -> [String; 3] {
+    [
+        format!("D {:.1}", p.mean_demos),
+        format!("H {:.1}", p.mean_delegations),
+        format!("F {:.1}", p.mean_failures),
+    ]
 }
 
 /// The bar plot as SVG: one bar per point (in order), error bars of the 95 % interval, the
@@ -102,12 +104,13 @@ pub fn bar_svg(points: &[Point], n_tasks: usize, title: &str) -> String {
             x - 6.0,
             x + 6.0
         );
-        let _ = writeln!(
-            s,
-            r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle" font-size="11">{}</text>"#,
-            py(p.ci95_high) - 6.0,
-            counts_label(p)
-        );
+        for (line, text) in counts_lines(p).iter().enumerate() {
+            let _ = writeln!(
+                s,
+                r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle" font-size="11">{text}</text>"#,
+                py(p.ci95_high) - 6.0 - 13.0 * (2 - line) as f64
+            );
+        }
         let _ = writeln!(
             s,
             r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text><text x="{x:.1}" y="{:.1}" text-anchor="middle" font-size="11">{:.0}</text>"#,
@@ -169,7 +172,9 @@ pub fn bar_png(points: &[Point], n_tasks: usize, title: &str) -> Canvas {
         c.line(x, lo, x, hi, colors::BLACK);
         c.line(x - 6, lo, x + 6, lo, colors::BLACK);
         c.line(x - 6, hi, x + 6, hi, colors::BLACK);
-        c.text_centred(x, hi - 14, &counts_label(p), 1, colors::BLACK);
+        for (line, text) in counts_lines(p).iter().enumerate() {
+            c.text_centred(x, hi - 14 - 12 * (2 - line) as i64, text, 1, colors::BLACK);
+        }
         c.text_centred(x, bottom + 10, &display_name(&p.policy), 1, colors::BLACK);
         c.text_centred(
             x,
@@ -221,7 +226,7 @@ mod tests {
         ];
         let svg = bar_svg(&points, 10, "Lego");
         assert_eq!(svg.matches("<rect x=").count(), 3);
-        assert!(svg.contains("ADL") && svg.contains("D 1.0 H 2.0 F 0.5"));
+        assert!(svg.contains("ADL") && svg.contains("D 1.0") && svg.contains("F 0.5"));
         let (top, _) = y_axis(&points);
         assert!(top >= 1020.0);
         let png = bar_png(&points, 10, "Lego").to_png();

@@ -75,7 +75,7 @@ pub fn lego_figure(
         .collect();
     let c = &config.costs;
     let title = format!(
-        "Lego stacking: {} sets of {} tasks, {level} pre-trained skills, costs rob {} hum {} fail {} demo {}",
+        "Lego: {} sets of {} tasks, {level} pre-trained, rob/hum/fail/demo {}/{}/{}/{}",
         config.sequences, config.n_tasks, c.rob, c.hum, c.fail, c.demo
     );
     crate::fsutil::write_atomic(

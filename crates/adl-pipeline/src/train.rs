@@ -184,6 +184,9 @@ pub struct MetricsFile {
     pub stopped_early: bool,
     /// Training wall time in seconds.
     pub train_seconds: f64,
+    /// With the split by family: the families (Lego: parts) held out for validation.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub validation_families: Vec<String>,
     /// Metrics of the MLP and baselines on the validation split.
     pub validation: Comparison,
     /// Training and validation loss of every epoch.
@@ -259,7 +262,28 @@ pub fn train_model(
         );
     }
     let (trained, comparison) = train_set(&config, &set, progress)?;
+    // Family groups are numbered in order of first appearance among the pairs.
+    let mut families: Vec<&str> = Vec::new();
+    for p in &ds.pairs {
+        let f = ds.train_families[p.train_idx].as_str();
+        if !families.contains(&f) {
+            families.push(f);
+        }
+    }
+    let validation_families = if overrides.split == SplitBy::Family {
+        let mut v: Vec<String> = trained
+            .split
+            .validation_groups
+            .iter()
+            .filter_map(|&g| families.get(g).map(|f| f.to_string()))
+            .collect();
+        v.sort();
+        v
+    } else {
+        Vec::new()
+    };
     let metrics = MetricsFile {
+        validation_families,
         domain: set.domain.clone(),
         dataset_hash: set.dataset_hash.clone(),
         dataset_dir: data_dir.display().to_string(),
