@@ -71,3 +71,26 @@ fn committed_model_refuses_other_features() {
     assert!(text.contains("feature"), "{text}");
     assert_eq!(text.lines().count(), 1, "{text}");
 }
+
+/// The committed Lego model (`models/precond-lego/`) loads against the Lego domain's 66
+/// features and has learned the coverage simulation's transfer: a skill transfers to other
+/// images of its own part, a small part's skill does not press a large plate home, and the large
+/// plate's skill (taps all over) presses a small plate.
+#[test]
+fn committed_lego_model_predicts_within_part_and_small_to_large_transfer() {
+    let root = workspace();
+    let (domain, _) = adl_pipeline::domains::lego(&root.join("scenes/lego")).unwrap();
+    let model =
+        adl_pipeline::train::load_model(&root.join("models/precond-lego"), &domain.feature_names())
+            .unwrap();
+    let f = |id: &str| domain.features(&domain.task_from_id(id).unwrap());
+    let p = |a: &str, b: &str| model.transfer_matrix(&[f(a)], &[f(b)]).unwrap()[0][0];
+    let own = p("l-6x6#0", "l-6x6#1");
+    let small_to_large = p("plate-4x4#0", "plate-16x16#0");
+    let large_to_small = p("plate-16x16#0", "plate-4x4#0");
+    eprintln!(
+        "own part {own:.3}, small to large {small_to_large:.3}, large to small {large_to_small:.3}"
+    );
+    assert!(own > 0.7 && large_to_small > 0.7, "{own} {large_to_small}");
+    assert!(small_to_large < 0.3, "{small_to_large}");
+}

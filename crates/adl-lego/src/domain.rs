@@ -115,10 +115,13 @@ impl Lego {
                 "canvas_px must be in 16..=4096 and grid in 1..=canvas_px",
             ));
         }
-        if !(r.px_per_m > 0.0 && r.px_per_m.is_finite())
-            || !(0.0..1.0).contains(&r.scale_jitter)
-            || !(r.rotation_max_rad >= 0.0 && r.offset_max_px >= 0.0 && r.pixel_noise >= 0.0)
-        {
+        let render_ok = r.px_per_m > 0.0
+            && r.px_per_m.is_finite()
+            && (0.0..1.0).contains(&r.scale_jitter)
+            && r.rotation_max_rad >= 0.0
+            && r.offset_max_px >= 0.0
+            && r.pixel_noise >= 0.0;
+        if !render_ok {
             return Err(invalid(
                 "render",
                 "px_per_m must be positive, scale_jitter in [0, 1), the rest non-negative",

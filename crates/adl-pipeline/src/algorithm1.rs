@@ -355,6 +355,85 @@ mod tests {
         assert_eq!(some, vec![all[4].clone(), all[1].clone()]);
     }
 
+    /// The toy domain with its 16 grid points as a ground set.
+    struct GroundToy;
+
+    impl Domain for GroundToy {
+        type Task = [u8; 2];
+        type Skill = [u8; 2];
+        fn name(&self) -> &str {
+            "ground-toy"
+        }
+        fn feature_names(&self) -> Vec<String> {
+            Toy.feature_names()
+        }
+        fn feature_ranges(&self) -> Vec<(f64, f64)> {
+            Toy.feature_ranges()
+        }
+        fn sample_task(&self, seed: u64) -> [u8; 2] {
+            Toy.sample_task(seed)
+        }
+        fn ground_set(&self) -> Option<Vec<[u8; 2]>> {
+            Some((0..4).flat_map(|x| (0..4).map(move |y| [x, y])).collect())
+        }
+        fn task_id(&self, t: &[u8; 2]) -> String {
+            Toy.task_id(t)
+        }
+        fn task_family(&self, t: &[u8; 2]) -> String {
+            Toy.task_family(t)
+        }
+        fn features(&self, t: &[u8; 2]) -> Vec<f64> {
+            Toy.features(t)
+        }
+        fn learn_skill(&self, t: &[u8; 2], seed: u64) -> [u8; 2] {
+            Toy.learn_skill(t, seed)
+        }
+        fn execute(&self, s: &[u8; 2], t: &[u8; 2], seed: u64) -> bool {
+            Toy.execute(s, t, seed)
+        }
+    }
+
+    #[test]
+    fn a_ground_set_is_drawn_without_replacement_and_whole_at_its_size() {
+        let ground = GroundToy.ground_set().unwrap();
+        let whole = Params {
+            m: 16,
+            n: 16,
+            trials: 1,
+            seed: 3,
+        };
+        let s: Vec<[u8; 2]> = sample_test_tasks(&GroundToy, &whole)
+            .into_iter()
+            .map(|e| e.task)
+            .collect();
+        assert_eq!(
+            s, ground,
+            "m = |ground set| takes every task once, in order"
+        );
+        let train: Vec<[u8; 2]> = (0..16)
+            .map(|i| draw_task(&GroundToy, 3, stream::TRAIN_TASK, i, 16))
+            .collect();
+        assert_eq!(train, ground);
+        let some = Params { m: 6, ..whole };
+        let s: Vec<[u8; 2]> = sample_test_tasks(&GroundToy, &some)
+            .into_iter()
+            .map(|e| e.task)
+            .collect();
+        let mut distinct = s.clone();
+        distinct.dedup();
+        assert_eq!(distinct.len(), 6);
+        assert_ne!(
+            s,
+            ground[..6].to_vec(),
+            "a random subset, not the first six"
+        );
+        // Without a ground set, draws are the independent ones they always were.
+        assert_eq!(
+            draw_task(&Toy, 3, stream::TEST_TASK, 2, 5),
+            Toy.sample_task(derive_seed(3, &[stream::TEST_TASK, 2]))
+        );
+    }
+
     #[test]
     fn own_task_outcome_reflects_the_domain() {
         // In the toy domain a skill succeeds on its own task with probability 0.9 and on the far

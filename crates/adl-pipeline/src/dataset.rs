@@ -136,7 +136,8 @@ pub struct Dataset {
     /// SHA-256 of `pairs.csv`, `tasks.json` and `skills.json`, hex: identifies the data set a
     /// model saw (timings in the manifest do not change it).
     pub hash: String,
-    /// Family (`Domain::task_family`) of each training task, by `train_idx` (from `tasks.json`).
+    /// Family (`Domain::task_family`) of each training task, by `train_idx` (from `tasks.json`;
+    /// empty when it lists no training tasks).
     pub train_families: Vec<String>,
 }
 
@@ -167,21 +168,18 @@ impl Dataset {
         let skills = std::fs::read(dir.join(SKILLS_FILE))
             .with_context(|| format!("cannot read {}", dir.join(SKILLS_FILE).display()))?;
         let hash = sha256_hex(&[&csv_bytes, &tasks, &skills]);
-        let tasks_path = dir.join(TASKS_FILE);
-        let listed: serde_json::Value = serde_json::from_slice(&tasks)
-            .with_context(|| format!("malformed {}", tasks_path.display()))?;
-        let train_families = listed["train"]
+        // Families of the training tasks; empty when tasks.json has no train list (a hand-made
+        // data set), which only the split by family needs.
+        let listed: serde_json::Value = serde_json::from_slice(&tasks).unwrap_or_default();
+        let train_families: Vec<String> = listed["train"]
             .as_array()
-            .with_context(|| format!("{}: no train list", tasks_path.display()))?
-            .iter()
-            .map(|t| t["family"].as_str().unwrap_or_default().to_string())
-            .collect::<Vec<_>>();
-        ensure!(
-            pairs.iter().all(|p| p.train_idx < train_families.len()),
-            "{}: lists {} training tasks, fewer than the pairs name",
-            tasks_path.display(),
-            train_families.len()
-        );
+            .map(|train| {
+                train
+                    .iter()
+                    .map(|t| t["family"].as_str().unwrap_or_default().to_string())
+                    .collect()
+            })
+            .unwrap_or_default();
         Ok(Self {
             manifest,
             pairs,

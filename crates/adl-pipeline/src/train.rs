@@ -22,7 +22,7 @@ use adl_precond::{
     Comparison, EpochReport, PrecondConfig, Predictor, Sample, Trained, TrainingSet,
     compare_on_validation,
 };
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 
 use crate::dataset::Dataset;
@@ -122,7 +122,10 @@ pub fn training_set(ds: &Dataset, split: SplitBy) -> TrainingSet {
         groups.push(match split {
             SplitBy::Skill => p.train_idx,
             SplitBy::Family => {
-                let family = ds.train_families[p.train_idx].as_str();
+                let family = ds
+                    .train_families
+                    .get(p.train_idx)
+                    .map_or("", String::as_str);
                 match families.iter().position(|f| *f == family) {
                     Some(k) => k,
                     None => {
@@ -249,6 +252,16 @@ pub fn train_model(
     progress: bool,
 ) -> Result<TrainOutcome> {
     let ds = Dataset::load(data_dir)?;
+    if overrides.split == SplitBy::Family {
+        ensure!(
+            ds.pairs
+                .iter()
+                .all(|p| p.train_idx < ds.train_families.len()),
+            "{}: the split by family needs the training tasks' families, which {} does not list",
+            data_dir.display(),
+            crate::dataset::TASKS_FILE
+        );
+    }
     let set = training_set(&ds, overrides.split);
     let config = overrides.config(set.feature_names.len());
     if progress {
@@ -265,7 +278,10 @@ pub fn train_model(
     // Family groups are numbered in order of first appearance among the pairs.
     let mut families: Vec<&str> = Vec::new();
     for p in &ds.pairs {
-        let f = ds.train_families[p.train_idx].as_str();
+        let f = ds
+            .train_families
+            .get(p.train_idx)
+            .map_or("", String::as_str);
         if !families.contains(&f) {
             families.push(f);
         }
