@@ -164,9 +164,15 @@ pub fn run(args: Args) -> Result<()> {
             return Ok(());
         }
         print_table(&report);
+        print_cba_grid(&report);
         println!(
-            "wrote {}/figure.svg, figure.png, figure.csv, report.json",
-            out.display()
+            "wrote {}/figure.svg, figure.png, figure.csv, report.json{}",
+            out.display(),
+            if report.cba_grid.is_some() {
+                ", cba-grid.csv"
+            } else {
+                ""
+            }
         );
         return Ok(());
     }
@@ -197,36 +203,7 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     print_table(&report);
-    if let Some(grid) = &report.cba_grid {
-        println!();
-        println!("CBA threshold grid: mean realised cost by number of pre-trained skills");
-        let mut head = format!("{:>6}", "theta");
-        for l in &grid.levels {
-            head.push_str(&format!(" {l:>8}"));
-        }
-        println!("{head} {:>9}", "mean");
-        for (theta, row) in grid.thetas.iter().zip(&grid.mean_cost) {
-            let mut line = format!("{theta:>6}");
-            for c in row {
-                line.push_str(&format!(" {c:>8.1}"));
-            }
-            println!(
-                "{line} {:>9.1}",
-                row.iter().sum::<f64>() / row.len().max(1) as f64
-            );
-        }
-        let per_level: Vec<String> = grid
-            .levels
-            .iter()
-            .zip(&grid.best_theta_per_level)
-            .map(|(l, t)| format!("{l}: {t}"))
-            .collect();
-        println!(
-            "best threshold over all levels: {} (per level: {})",
-            grid.best_theta,
-            per_level.join(", ")
-        );
-    }
+    print_cba_grid(&report);
     println!(
         "wrote {}/figure.svg, figure.png, figure.csv, report.json{}",
         out.display(),
@@ -278,6 +255,40 @@ fn print_table(report: &adl_pipeline::evaluation::EvaluationReport) {
             p.mean_demos,
             p.mean_delegations,
             p.mean_failures
+        );
+    }
+}
+
+/// The CBA threshold grid's table, when the evaluation ran one.
+fn print_cba_grid(report: &adl_pipeline::evaluation::EvaluationReport) {
+    if let Some(grid) = &report.cba_grid {
+        println!();
+        println!("CBA threshold grid: mean realised cost by number of pre-trained skills");
+        let mut head = format!("{:>6}", "theta");
+        for l in &grid.levels {
+            head.push_str(&format!(" {l:>8}"));
+        }
+        println!("{head} {:>9}", "mean");
+        for (theta, row) in grid.thetas.iter().zip(&grid.mean_cost) {
+            let mut line = format!("{theta:>6}");
+            for c in row {
+                line.push_str(&format!(" {c:>8.1}"));
+            }
+            println!(
+                "{line} {:>9.1}",
+                row.iter().sum::<f64>() / row.len().max(1) as f64
+            );
+        }
+        let per_level: Vec<String> = grid
+            .levels
+            .iter()
+            .zip(&grid.best_theta_per_level)
+            .map(|(l, t)| format!("{l}: {t}"))
+            .collect();
+        println!(
+            "best threshold over all levels: {} (per level: {})",
+            grid.best_theta,
+            per_level.join(", ")
         );
     }
 }
