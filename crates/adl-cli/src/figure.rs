@@ -1,26 +1,34 @@
 //! `adl figure`: reproduce the paper's block-insertion figure (total cost of a task sequence
-//! against the number of pre-trained skills) with plans executed in the simulator.
+//! against the number of pre-trained skills) with plans executed in the simulator, or with
+//! `--domain lego` its Lego bar plot (plans executed in the coverage simulation).
 
 use std::path::PathBuf;
 
 use adl_pipeline::evaluation::EvaluationConfig;
 use adl_planner::Costs;
-use anyhow::{Context, Result, ensure};
+use anyhow::{Context, Result, bail, ensure};
+
+use crate::DomainArg;
 
 /// Flags of `adl figure`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Numbers of pre-trained skills to compare, comma-separated
-    #[arg(long, default_value = "0,2,4,6,8,10", value_delimiter = ',')]
-    pretrained: Vec<usize>,
+    /// Task domain: block-insertion (the line plot against pre-trained skills) or lego (the
+    /// paper's bar plot: 10 sets of 10 tasks from the ground set, an empty library)
+    #[arg(long, value_enum, default_value_t = DomainArg::BlockInsertion)]
+    domain: DomainArg,
+    /// Numbers of pre-trained skills to compare, comma-separated [default: 0,2,4,6,8,10; lego:
+    /// 0]
+    #[arg(long, value_delimiter = ',')]
+    pretrained: Option<Vec<usize>>,
     /// Random task sequences averaged per point (14 keeps the whole command, the oracle's
     /// measurements included, within 10 minutes on 2 cores; without adl-oracle in --policies,
-    /// 30 sequences take about 5 minutes)
-    #[arg(long, default_value_t = 14)]
-    sequences: usize,
-    /// Tasks per sequence
-    #[arg(long, default_value_t = 20)]
-    tasks: usize,
+    /// 30 sequences take about 5 minutes) [default: 14; lego: 10]
+    #[arg(long)]
+    sequences: Option<usize>,
+    /// Tasks per sequence [default: 20; lego: 10]
+    #[arg(long)]
+    tasks: Option<usize>,
     /// Costs rob,hum,fail,demo (the paper's figure uses 10,100,100,200)
     #[arg(long, default_value = "10,100,100,200")]
     costs: String,
@@ -36,7 +44,7 @@ pub struct Args {
     #[arg(long, default_value_t = 20)]
     oracle_rollouts: usize,
     /// A small smoke run for tests: 2 sequences of 6 tasks, levels 0 and 3, 4 oracle rollouts
-    /// (overrides --sequences, --tasks, --pretrained and --oracle-rollouts)
+    /// (lego: 2 sequences of 5 tasks, level 0) (overrides --sequences, --tasks, --pretrained and --oracle-rollouts)
     #[arg(long)]
     quick: bool,
     /// The paper's cost study instead of the figure: the same evaluation under c_demo in
@@ -52,15 +60,16 @@ pub struct Args {
     /// Base seed
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Precondition model directory
-    #[arg(long, default_value = "models/precond")]
-    model: PathBuf,
-    /// Directory of scene files (`*.toml`)
-    #[arg(long, default_value = "scenes")]
-    scenes: PathBuf,
-    /// Output directory (figure.svg, figure.png, figure.csv, report.json)
-    #[arg(long, default_value = "out/figure")]
-    out: PathBuf,
+    /// Precondition model directory [default: models/precond; lego: models/precond-lego]
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Directory of scene files (`*.toml`) [default: scenes; lego: scenes/lego, part files]
+    #[arg(long)]
+    scenes: Option<PathBuf>,
+    /// Output directory (figure.svg, figure.png, figure.csv, report.json) [default:
+    /// out/figure; lego: out/figure-lego]
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Print the figure's data as JSON instead of a table
     #[arg(long)]
     json: bool,
@@ -96,13 +105,42 @@ pub(crate) fn parse_costs(text: &str) -> Result<Costs> {
 
 /// Run `adl figure`.
 pub fn run(args: Args) -> Result<()> {
-    let (pretrained, sequences, tasks, oracle_rollouts) = if args.quick {
-        (vec![0, 3], 2, 6, 4)
+    use adl_pipeline::domains as d;
+    let lego = args.domain == DomainArg::Lego;
+    let (levels, n_seq, n_tasks, model, scenes, out) = if lego {
+        let c = d::lego_figure_config();
+        (
+            c.pretrained_levels,
+            c.sequences,
+            c.n_tasks,
+            d::DEFAULT_LEGO_MODEL_DIR,
+            d::DEFAULT_LEGO_PARTS_DIR,
+            d::DEFAULT_LEGO_FIGURE_DIR,
+        )
     } else {
         (
-            args.pretrained,
-            args.sequences,
-            args.tasks,
+            vec![0, 2, 4, 6, 8, 10],
+            14,
+            20,
+            "models/precond",
+            "scenes",
+            "out/figure",
+        )
+    };
+    let model = args.model.clone().unwrap_or_else(|| PathBuf::from(model));
+    let scenes = args.scenes.clone().unwrap_or_else(|| PathBuf::from(scenes));
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from(out));
+    let (pretrained, sequences, tasks, oracle_rollouts) = if args.quick {
+        if lego {
+            (vec![0], 2, 5, 4)
+        } else {
+            (vec![0, 3], 2, 6, 4)
+        }
+    } else {
+        (
+            args.pretrained.clone().unwrap_or(levels),
+            args.sequences.unwrap_or(n_seq),
+            args.tasks.unwrap_or(n_tasks),
             args.oracle_rollouts,
         )
     };
@@ -116,13 +154,31 @@ pub fn run(args: Args) -> Result<()> {
         cba_grid: args.cba_grid,
         seed: args.seed,
     };
+    if lego {
+        if args.cost_sweep {
+            bail!("--cost-sweep is for block insertion only");
+        }
+        let report = d::lego_figure(&scenes, &model, &config, &out)?;
+        if args.json {
+            println!("{}", serde_json::to_string(&report.points)?);
+            return Ok(());
+        }
+        print_table(&report);
+        print_cba_grid(&report);
+        println!(
+            "wrote {}/figure.svg, figure.png, figure.csv, report.json{}",
+            out.display(),
+            if report.cba_grid.is_some() {
+                ", cba-grid.csv"
+            } else {
+                ""
+            }
+        );
+        return Ok(());
+    }
     if args.cost_sweep {
-        let reports = adl_pipeline::domains::block_insertion_cost_sweep(
-            &args.scenes,
-            &args.model,
-            &config,
-            &args.out,
-        )?;
+        let reports =
+            adl_pipeline::domains::block_insertion_cost_sweep(&scenes, &model, &config, &out)?;
         if args.json {
             println!("{}", serde_json::to_string(&reports)?);
             return Ok(());
@@ -137,54 +193,20 @@ pub fn run(args: Args) -> Result<()> {
         }
         println!(
             "wrote {}/costs.svg, costs.png, costs.csv, costs.json",
-            args.out.display()
+            out.display()
         );
         return Ok(());
     }
-    let report = adl_pipeline::domains::block_insertion_figure(
-        &args.scenes,
-        &args.model,
-        &config,
-        &args.out,
-    )?;
+    let report = adl_pipeline::domains::block_insertion_figure(&scenes, &model, &config, &out)?;
     if args.json {
         println!("{}", serde_json::to_string(&report.points)?);
         return Ok(());
     }
     print_table(&report);
-    if let Some(grid) = &report.cba_grid {
-        println!();
-        println!("CBA threshold grid: mean realised cost by number of pre-trained skills");
-        let mut head = format!("{:>6}", "theta");
-        for l in &grid.levels {
-            head.push_str(&format!(" {l:>8}"));
-        }
-        println!("{head} {:>9}", "mean");
-        for (theta, row) in grid.thetas.iter().zip(&grid.mean_cost) {
-            let mut line = format!("{theta:>6}");
-            for c in row {
-                line.push_str(&format!(" {c:>8.1}"));
-            }
-            println!(
-                "{line} {:>9.1}",
-                row.iter().sum::<f64>() / row.len().max(1) as f64
-            );
-        }
-        let per_level: Vec<String> = grid
-            .levels
-            .iter()
-            .zip(&grid.best_theta_per_level)
-            .map(|(l, t)| format!("{l}: {t}"))
-            .collect();
-        println!(
-            "best threshold over all levels: {} (per level: {})",
-            grid.best_theta,
-            per_level.join(", ")
-        );
-    }
+    print_cba_grid(&report);
     println!(
         "wrote {}/figure.svg, figure.png, figure.csv, report.json{}",
-        args.out.display(),
+        out.display(),
         if report.cba_grid.is_some() {
             ", cba-grid.csv"
         } else {
@@ -233,6 +255,40 @@ fn print_table(report: &adl_pipeline::evaluation::EvaluationReport) {
             p.mean_demos,
             p.mean_delegations,
             p.mean_failures
+        );
+    }
+}
+
+/// The CBA threshold grid's table, when the evaluation ran one.
+fn print_cba_grid(report: &adl_pipeline::evaluation::EvaluationReport) {
+    if let Some(grid) = &report.cba_grid {
+        println!();
+        println!("CBA threshold grid: mean realised cost by number of pre-trained skills");
+        let mut head = format!("{:>6}", "theta");
+        for l in &grid.levels {
+            head.push_str(&format!(" {l:>8}"));
+        }
+        println!("{head} {:>9}", "mean");
+        for (theta, row) in grid.thetas.iter().zip(&grid.mean_cost) {
+            let mut line = format!("{theta:>6}");
+            for c in row {
+                line.push_str(&format!(" {c:>8.1}"));
+            }
+            println!(
+                "{line} {:>9.1}",
+                row.iter().sum::<f64>() / row.len().max(1) as f64
+            );
+        }
+        let per_level: Vec<String> = grid
+            .levels
+            .iter()
+            .zip(&grid.best_theta_per_level)
+            .map(|(l, t)| format!("{l}: {t}"))
+            .collect();
+        println!(
+            "best threshold over all levels: {} (per level: {})",
+            grid.best_theta,
+            per_level.join(", ")
         );
     }
 }

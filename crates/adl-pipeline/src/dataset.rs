@@ -136,6 +136,9 @@ pub struct Dataset {
     /// SHA-256 of `pairs.csv`, `tasks.json` and `skills.json`, hex: identifies the data set a
     /// model saw (timings in the manifest do not change it).
     pub hash: String,
+    /// Family (`Domain::task_family`) of each training task, by `train_idx` (from `tasks.json`;
+    /// empty when it lists no training tasks).
+    pub train_families: Vec<String>,
 }
 
 impl Dataset {
@@ -165,10 +168,23 @@ impl Dataset {
         let skills = std::fs::read(dir.join(SKILLS_FILE))
             .with_context(|| format!("cannot read {}", dir.join(SKILLS_FILE).display()))?;
         let hash = sha256_hex(&[&csv_bytes, &tasks, &skills]);
+        // Families of the training tasks; empty when tasks.json has no train list (a hand-made
+        // data set), which only the split by family needs.
+        let listed: serde_json::Value = serde_json::from_slice(&tasks).unwrap_or_default();
+        let train_families: Vec<String> = listed["train"]
+            .as_array()
+            .map(|train| {
+                train
+                    .iter()
+                    .map(|t| t["family"].as_str().unwrap_or_default().to_string())
+                    .collect()
+            })
+            .unwrap_or_default();
         Ok(Self {
             manifest,
             pairs,
             hash,
+            train_families,
         })
     }
 }

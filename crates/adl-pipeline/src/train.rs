@@ -22,7 +22,7 @@ use adl_precond::{
     Comparison, EpochReport, PrecondConfig, Predictor, Sample, Trained, TrainingSet,
     compare_on_validation,
 };
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 
 use crate::dataset::Dataset;
@@ -72,6 +72,9 @@ pub enum SplitBy {
     /// discrete task distribution many skills share a feature vector, and the by-skill split
     /// lets a lookup of an identical twin do well).
     Geometry,
+    /// By the training task's family (`Domain::task_family`; Lego: the part): validation
+    /// skills were learned on families no training skill was learned on.
+    Family,
 }
 
 impl TrainOverrides {
@@ -100,8 +103,9 @@ impl std::str::FromStr for SplitBy {
         match text {
             "skill" => Ok(SplitBy::Skill),
             "geometry" => Ok(SplitBy::Geometry),
+            "family" => Ok(SplitBy::Family),
             other => Err(format!(
-                "unknown split {other:?} (expected skill or geometry)"
+                "unknown split {other:?} (expected skill, geometry or family)"
             )),
         }
     }
@@ -112,10 +116,24 @@ impl std::str::FromStr for SplitBy {
 pub fn training_set(ds: &Dataset, split: SplitBy) -> TrainingSet {
     // Geometry groups: index of the training feature vector in order of first appearance.
     let mut classes: Vec<&[f64]> = Vec::new();
+    let mut families: Vec<&str> = Vec::new();
     let mut groups = Vec::with_capacity(ds.pairs.len());
     for p in &ds.pairs {
         groups.push(match split {
             SplitBy::Skill => p.train_idx,
+            SplitBy::Family => {
+                let family = ds
+                    .train_families
+                    .get(p.train_idx)
+                    .map_or("", String::as_str);
+                match families.iter().position(|f| *f == family) {
+                    Some(k) => k,
+                    None => {
+                        families.push(family);
+                        families.len() - 1
+                    }
+                }
+            }
             SplitBy::Geometry => match classes
                 .iter()
                 .position(|c| *c == p.train_features.as_slice())
@@ -169,6 +187,9 @@ pub struct MetricsFile {
     pub stopped_early: bool,
     /// Training wall time in seconds.
     pub train_seconds: f64,
+    /// With the split by family: the families (Lego: parts) held out for validation.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub validation_families: Vec<String>,
     /// Metrics of the MLP and baselines on the validation split.
     pub validation: Comparison,
     /// Training and validation loss of every epoch.
@@ -231,6 +252,16 @@ pub fn train_model(
     progress: bool,
 ) -> Result<TrainOutcome> {
     let ds = Dataset::load(data_dir)?;
+    if overrides.split == SplitBy::Family {
+        ensure!(
+            ds.pairs
+                .iter()
+                .all(|p| p.train_idx < ds.train_families.len()),
+            "{}: the split by family needs the training tasks' families, which {} does not list",
+            data_dir.display(),
+            crate::dataset::TASKS_FILE
+        );
+    }
     let set = training_set(&ds, overrides.split);
     let config = overrides.config(set.feature_names.len());
     if progress {
@@ -244,7 +275,31 @@ pub fn train_model(
         );
     }
     let (trained, comparison) = train_set(&config, &set, progress)?;
+    // Family groups are numbered in order of first appearance among the pairs.
+    let mut families: Vec<&str> = Vec::new();
+    for p in &ds.pairs {
+        let f = ds
+            .train_families
+            .get(p.train_idx)
+            .map_or("", String::as_str);
+        if !families.contains(&f) {
+            families.push(f);
+        }
+    }
+    let validation_families = if overrides.split == SplitBy::Family {
+        let mut v: Vec<String> = trained
+            .split
+            .validation_groups
+            .iter()
+            .filter_map(|&g| families.get(g).map(|f| f.to_string()))
+            .collect();
+        v.sort();
+        v
+    } else {
+        Vec::new()
+    };
     let metrics = MetricsFile {
+        validation_families,
         domain: set.domain.clone(),
         dataset_hash: set.dataset_hash.clone(),
         dataset_dir: data_dir.display().to_string(),
