@@ -138,8 +138,8 @@ fn bad_problem_files_fail_naming_the_field() {
 #[test]
 fn unknown_policy_fails() {
     assert_one_line_error(
-        &["plan", "--problem", &example(), "--policy", "greedy"],
-        "policy: unknown policy `greedy`",
+        &["plan", "--problem", &example(), "--policy", "greedier"],
+        "policy: unknown policy `greedier`",
     );
     assert_one_line_error(
         &["plan", "--problem", &example(), "--policy", "cba:2"],
@@ -276,4 +276,86 @@ fn plan_from_tasks_errors_are_one_line() {
         full.extend(args.iter().copied());
         assert_one_line_error(&full, needle);
     }
+}
+
+/// Three tasks where only the last one's skill helps the first two: a free order learns it first.
+const LAST_HELPS_FIRST: &str = r#"{"costs": {"rob": 10, "hum": 100, "fail": 100, "demo": 200},
+ "tasks": [{"id": "a"}, {"id": "b"}, {"id": "c"}],
+ "transfer": [[0, 0, 0], [0, 0, 0], [0.95, 0.95, 0]]}"#;
+
+#[test]
+fn free_order_learns_a_later_task_first_and_lists_its_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("p.json");
+    std::fs::write(&path, LAST_HELPS_FIRST).unwrap();
+    let path = path.to_str().unwrap();
+    let given = adl(&["plan", "--problem", path, "--json"]);
+    assert!(given.status.success(), "{}", stderr(&given));
+    let given: serde_json::Value = serde_json::from_str(&stdout(&given)).unwrap();
+    // Given order: nothing helps a or b, and c's skill would come too late; delegate all three.
+    assert_eq!(given["expected_cost"].as_f64().unwrap(), 300.0);
+    assert!(given.get("order").is_none());
+    let free = adl(&["plan", "--problem", path, "--order", "free", "--json"]);
+    assert!(free.status.success(), "{}", stderr(&free));
+    let free: serde_json::Value = serde_json::from_str(&stdout(&free)).unwrap();
+    assert_eq!(free["policy"], "adl-free-order");
+    assert_eq!(free["status"], "optimal");
+    // Learn c (200), then act on a and b with its skill (10 + 0.05 x 100 each).
+    assert!((free["expected_cost"].as_f64().unwrap() - 230.0).abs() < 1e-9);
+    assert_eq!(free["order"], serde_json::json!(["c", "a", "b"]));
+    assert_eq!(free["decisions"][0]["skill"], "c");
+    // The table lists the plan in its order, and `all` compares both orders and the greedy.
+    let table = adl(&[
+        "plan",
+        "--problem",
+        path,
+        "--order",
+        "free",
+        "--policy",
+        "all",
+    ]);
+    let text = stdout(&table);
+    for name in [
+        "ADL (free order)",
+        "greedy (free order)",
+        "exact (free order)",
+        "ADL ",
+        "greedy ",
+    ] {
+        assert!(text.contains(name), "{name} missing: {text}");
+    }
+    let one = stdout(&adl(&[
+        "plan",
+        "--problem",
+        path,
+        "--order",
+        "free",
+        "--policy",
+        "greedy",
+    ]));
+    let rows: Vec<&str> = one
+        .lines()
+        .filter(|l| l.starts_with(['a', 'b', 'c']))
+        .collect();
+    assert!(rows[0].starts_with("c "), "learned task first: {one}");
+}
+
+#[test]
+fn a_free_order_for_a_rule_or_an_unknown_order_is_a_one_line_error() {
+    assert_one_line_error(
+        &[
+            "plan",
+            "--problem",
+            &example(),
+            "--policy",
+            "alm",
+            "--order",
+            "free",
+        ],
+        "order: policy alm follows the given order; a free order applies to adl, greedy and exact",
+    );
+    assert_one_line_error(
+        &["plan", "--problem", &example(), "--order", "sideways"],
+        "invalid value 'sideways' for '--order <ORDER>'",
+    );
 }

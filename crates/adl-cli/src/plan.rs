@@ -104,7 +104,7 @@ pub struct BenchArgs {
     #[arg(long, value_delimiter = ',', default_value = "given,free")]
     pub orders: Vec<String>,
     /// Seeded instances per size below --large (seeds seed, seed+1, ...)
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 3)]
     pub instances: u64,
     /// Sizes from this n on get --large-instances instances (a 10,000-task table is 800 MB)
     #[arg(long, default_value_t = 5000)]

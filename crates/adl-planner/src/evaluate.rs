@@ -269,18 +269,21 @@ pub(crate) fn best_free_actions_for_learn_set(
     learned: &[bool],
 ) -> (Vec<Action>, Vec<usize>) {
     let n = problem.n();
-    let learned_ids: Vec<usize> = (0..n).filter(|&j| learned[j]).collect();
+    // Row by row (the table is stored by source task): every task's best probability.
+    let mut p: Vec<f64> = (0..n).map(|i| problem.rho_pre(i)).collect();
+    for j in (0..n).filter(|&j| learned[j]) {
+        for (i, (best, &t)) in p.iter_mut().zip(&problem.transfer[j]).enumerate() {
+            if i != j && t > *best {
+                *best = t;
+            }
+        }
+    }
     let actions = (0..n)
         .map(|i| {
-            if learned[i] {
-                return Action::Learn;
-            }
-            let p = learned_ids
-                .iter()
-                .map(|&j| problem.transfer[j][i])
-                .fold(problem.rho_pre(i), f64::max);
             let c = problem.task_costs(i);
-            if c.act(p) < c.hum {
+            if learned[i] {
+                Action::Learn
+            } else if c.act(p[i]) < c.hum {
                 Action::Act
             } else {
                 Action::Delegate

@@ -60,24 +60,26 @@ pub fn harmonic(n: usize) -> f64 {
 /// learning it and acting with the best skill any learn set could give it.
 pub fn per_task_lower_bound(problem: &Problem, order: Order) -> f64 {
     let n = problem.n();
-    (0..n)
-        .map(|i| {
+    // Row by row (the table is stored by source task), keeping every task's best probability.
+    let mut p: Vec<f64> = (0..n).map(|i| problem.rho_pre(i)).collect();
+    for (j, row) in problem.transfer.iter().enumerate() {
+        let start = match order {
+            Order::Given => j + 1,
+            Order::Free => 0,
+        };
+        for (i, (best, &t)) in p.iter_mut().zip(row).enumerate().skip(start) {
+            if i != j && t > *best {
+                *best = t;
+            }
+        }
+    }
+    p.iter()
+        .enumerate()
+        .map(|(i, &p)| {
             let c = problem.task_costs(i);
-            let p = sources(order, n, i)
-                .map(|j| problem.transfer[j][i])
-                .fold(problem.rho_pre(i), f64::max);
             c.hum.min(c.demo).min(c.act(p))
         })
         .sum()
-}
-
-/// The tasks whose skills may serve task `i`.
-fn sources(order: Order, n: usize, i: usize) -> impl Iterator<Item = usize> {
-    let end = match order {
-        Order::Given => i,
-        Order::Free => n,
-    };
-    (0..end).filter(move |&j| j != i)
 }
 
 /// A priority-queue entry: smaller ratio first, then clients served alone, then index.
@@ -116,15 +118,22 @@ pub fn greedy(problem: &Problem, order: Order) -> Result<GreedyResult, PlanError
         .collect();
     // clients[j]: (service cost, client) for the useful pairs of facility j, cheapest first.
     let mut clients: Vec<Vec<(f64, usize)>> = vec![Vec::new(); n];
-    for i in 0..n {
-        if alone[i] > 0.0 {
-            clients[i].push((0.0, i));
+    let costs: Vec<_> = (0..n).map(|i| problem.task_costs(i)).collect();
+    for (j, row) in problem.transfer.iter().enumerate() {
+        let list = &mut clients[j];
+        if alone[j] > 0.0 {
+            list.push((0.0, j));
         }
-        let c = problem.task_costs(i);
-        for j in sources(order, n, i) {
-            let s = c.act(problem.transfer[j][i]);
-            if s < alone[i] {
-                clients[j].push((s, i));
+        let start = match order {
+            Order::Given => j + 1,
+            Order::Free => 0,
+        };
+        for (i, &t) in row.iter().enumerate().skip(start) {
+            if i != j {
+                let s = costs[i].act(t);
+                if s < alone[i] {
+                    list.push((s, i));
+                }
             }
         }
     }

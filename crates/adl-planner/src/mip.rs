@@ -121,30 +121,41 @@ pub fn solve_adl_ordered(
         .map(|i| add(&mut vars, variable().binary(), problem.task_costs(i).hum).0)
         .collect();
 
+    // The useful learned sources of every task, found row by row (the table is stored by
+    // source task), each list in increasing j.
+    let useful = |i: usize, p: f64| {
+        let c = problem.task_costs(i);
+        c.act(p) < c.hum.min(c.demo)
+    };
+    let mut learned_sources: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+    for (j, row) in problem.transfer.iter().enumerate() {
+        let start = match order {
+            Order::Given => j + 1,
+            Order::Free => 0,
+        };
+        for (i, &t) in row.iter().enumerate().skip(start) {
+            if i != j && t > problem.rho_pre(i) && useful(i, t) {
+                learned_sources[i].push((j, t));
+            }
+        }
+    }
+
     // S_i after pruning, and the objective.
     let mut sources: Vec<Vec<SourceVar>> = Vec::with_capacity(n);
     let mut objective = Expression::with_capacity(4 * n);
     for i in 0..n {
         let c = problem.task_costs(i);
-        let useful = |p: f64| c.act(p) < c.hum.min(c.demo);
         let mut s_i = Vec::new();
         let rho = problem.rho_pre(i);
-        if useful(rho) {
+        if useful(i, rho) {
             let (var, _) = add(&mut vars, variable().min(0.0).max(1.0), c.act(rho));
             objective.add_mul(c.act(rho), var);
             s_i.push(SourceVar { from: None, var });
         }
-        let js = match order {
-            Order::Given => 0..i,
-            Order::Free => 0..n,
-        };
-        for j in js.filter(|&j| j != i) {
-            let t = problem.transfer[j][i];
-            if t > rho && useful(t) {
-                let (var, _) = add(&mut vars, variable().min(0.0).max(1.0), c.act(t));
-                objective.add_mul(c.act(t), var);
-                s_i.push(SourceVar { from: Some(j), var });
-            }
+        for &(j, t) in &learned_sources[i] {
+            let (var, _) = add(&mut vars, variable().min(0.0).max(1.0), c.act(t));
+            objective.add_mul(c.act(t), var);
+            s_i.push(SourceVar { from: Some(j), var });
         }
         objective.add_mul(c.demo, x[i]);
         objective.add_mul(c.hum, y[i]);
