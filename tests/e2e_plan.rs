@@ -359,3 +359,44 @@ fn a_free_order_for_a_rule_or_an_unknown_order_is_a_one_line_error() {
         "invalid value 'sideways' for '--order <ORDER>'",
     );
 }
+
+#[test]
+fn bench_plan_prints_both_orders_the_greedy_and_agreeing_searches() {
+    let out = adl(&[
+        "bench-plan",
+        "--sizes",
+        "40",
+        "--exact-sizes",
+        "7",
+        "--instances",
+        "2",
+        "--time-limit",
+        "20",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let rows = |pattern: &[&str]| {
+        text.lines()
+            .filter(|l| {
+                let cols: Vec<&str> = l.split_whitespace().collect();
+                cols.len() > 4 && pattern.iter().zip(&cols).all(|(p, c)| p == c)
+            })
+            .count()
+    };
+    for generator in ["clustered", "random"] {
+        for order in ["given", "free"] {
+            for n in ["7", "40"] {
+                assert_eq!(
+                    rows(&[n, generator, order, "adl"]),
+                    1,
+                    "{n} {generator} {order}"
+                );
+                assert_eq!(rows(&[n, generator, order, "greedy"]), 1, "{text}");
+            }
+            assert_eq!(rows(&["7", generator, order, "exact"]), 1, "{text}");
+        }
+    }
+    // Every MIP proved optimal and every exact search agreed with it.
+    assert_eq!(text.matches("2/2 optimal").count(), 8, "{text}");
+    assert_eq!(text.matches("2/2 = adl").count(), 6, "{text}");
+}

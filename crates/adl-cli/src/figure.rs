@@ -33,7 +33,9 @@ pub struct Args {
     #[arg(long, default_value = "10,100,100,200")]
     costs: String,
     /// Policies to compare, comma-separated (adl, ad, cba:THETA, alm, delegate, exact, and
-    /// adl-oracle: ADL planned on success rates measured in the simulator)
+    /// adl-oracle: ADL planned on success rates measured in the simulator; adl-free-order: ADL
+    /// choosing the order of the tasks too; greedy and greedy-free-order: the facility-location
+    /// greedy)
     #[arg(
         long,
         default_value = "adl,ad,cba:0.5,cba:0.2,alm,adl-oracle",
@@ -224,7 +226,7 @@ fn print_table(report: &adl_pipeline::evaluation::EvaluationReport) {
         report.config.n_tasks, report.config.sequences
     );
     println!(
-        "{:>10}  {:<13} {:>22} {:>24} {:>9} {:>6} {:>6} {:>6}",
+        "{:>10}  {:<19} {:>22} {:>24} {:>9} {:>6} {:>6} {:>6}",
         "pretrained",
         "policy",
         "cost [95% CI]",
@@ -244,7 +246,7 @@ fn print_table(report: &adl_pipeline::evaluation::EvaluationReport) {
             _ => "-".to_string(),
         };
         println!(
-            "{:>10}  {:<13} {:>7.1} [{:>6.1}, {:>6.1}] {:>24} {:>9.1} {:>6.1} {:>6.1} {:>6.1}",
+            "{:>10}  {:<19} {:>7.1} [{:>6.1}, {:>6.1}] {:>24} {:>9.1} {:>6.1} {:>6.1} {:>6.1}",
             p.pretrained,
             adl_pipeline::evaluation::display_name(&p.policy),
             p.mean_cost,
