@@ -84,6 +84,10 @@ pub struct Args {
     /// HiGHS relative MIP gap at which to stop (adl only; 0 = prove optimality)
     #[arg(long, default_value_t = 0.0)]
     pub gap: f64,
+    /// Refuse a MIP with more assignment variables than this (about 4.4 KB of memory each;
+    /// 0 = no limit)
+    #[arg(long, default_value_t = adl_planner::DEFAULT_MAX_ASSIGNMENTS)]
+    pub max_assignments: usize,
 }
 
 /// Arguments of `adl bench-plan` (the generators are described in the help's footer).
@@ -124,6 +128,9 @@ pub struct BenchArgs {
     /// Mean number of tasks a skill transfers to in the random generator
     #[arg(long, default_value_t = 20)]
     pub degree: usize,
+    /// Skip the MIP (row `too large`) above this many assignment variables (0 = no limit)
+    #[arg(long, default_value_t = adl_planner::DEFAULT_MAX_ASSIGNMENTS)]
+    pub max_assignments: usize,
 }
 
 const GENERATOR: &str = "Generators (adl_planner::generate), costs rob 10, hum 100, fail 100, demo 200, \
@@ -243,6 +250,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let options = SolverOptions {
         time_limit_s: args.time_limit,
         mip_rel_gap: args.gap,
+        max_assignments: Some(args.max_assignments).filter(|&m| m > 0),
         ..SolverOptions::default()
     };
     let (problem, plans) = match source {
@@ -431,6 +439,11 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// `-` for NaN (a MIP too large to build has no cost), else `f(v)`.
+fn dash_nan(v: f64, f: impl Fn(f64) -> String) -> String {
+    if v.is_nan() { "-".to_string() } else { f(v) }
+}
+
 /// Peak resident memory of this process (`VmHWM`), in MiB; `None` where /proc is unavailable.
 fn peak_rss_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -531,6 +544,7 @@ pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
     );
     let options = SolverOptions {
         time_limit_s: Some(args.time_limit),
+        max_assignments: Some(args.max_assignments).filter(|&m| m > 0),
         ..SolverOptions::default()
     };
     let mut sizes: Vec<(usize, bool)> = args.exact_sizes.iter().map(|&n| (n, true)).collect();
@@ -563,11 +577,20 @@ pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
                 for &order in &orders {
                     let o = usize::from(order == Order::Free);
                     let mip = measured(|| {
-                        let r = adl_planner::solve_adl_ordered(&problem, order, &options)?;
-                        let cost = adl_planner::evaluate_in_order(&problem, &r.order, &r.actions)?
-                            .expected_cost;
-                        let vars = (2 * n + r.assignments) as f64;
-                        Ok((cost, r.bound, r.status == SolveStatus::Optimal, vars))
+                        match adl_planner::solve_adl_ordered(&problem, order, &options) {
+                            Ok(r) => {
+                                let cost =
+                                    adl_planner::evaluate_in_order(&problem, &r.order, &r.actions)?
+                                        .expected_cost;
+                                let vars = (2 * n + r.assignments) as f64;
+                                Ok((cost, r.bound, r.status == SolveStatus::Optimal, vars))
+                            }
+                            // Too large to build: a row without cost or bound.
+                            Err(adl_planner::PlanError::ModelTooLarge { assignments, .. }) => {
+                                Ok((f64::NAN, 0.0, false, (2 * n + assignments) as f64))
+                            }
+                            Err(e) => Err(e.into()),
+                        }
                     })?;
                     best_bounds[o][k] = best_bounds[o][k].max(mip.bound);
                     push(order, "adl", mip);
@@ -606,9 +629,16 @@ pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
                 let gaps: Vec<f64> = solved
                     .iter()
                     .zip(bounds)
-                    .map(|(s, b)| (s.cost - b).max(0.0) / s.cost.max(1.0))
+                    .map(|(s, b)| {
+                        if s.cost.is_nan() {
+                            f64::NAN
+                        } else {
+                            (s.cost - b).max(0.0) / s.cost.max(1.0)
+                        }
+                    })
                     .collect();
                 let status = match *policy {
+                    "adl" if solved.iter().any(|s| s.cost.is_nan()) => "too large".to_string(),
                     "adl" => {
                         let optimal = solved.iter().filter(|s| s.optimal).count();
                         format!("{optimal}/{} optimal", solved.len())
@@ -630,16 +660,19 @@ pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
                 };
                 let rss: Vec<f64> = solved.iter().filter_map(|s| s.rss).collect();
                 println!(
-                    "{n:>6}  {generator:<9}  {:<5}  {policy:<6}  {:>10.2}  {status:<14}  {:>11.2}  \
-                     {:>11.2}  {:>8.3}%  {:>10.0}  {:>8}",
+                    "{n:>6}  {generator:<9}  {:<5}  {policy:<6}  {:>10.2}  {status:<14}  {:>11}  \
+                     {:>11.2}  {:>9}  {:>10.0}  {:>8}",
                     match order {
                         Order::Given => "given",
                         Order::Free => "free",
                     },
                     median(solved.iter().map(|s| s.ms).collect()),
-                    median(solved.iter().map(|s| s.cost).collect()),
+                    dash_nan(
+                        median(solved.iter().map(|s| s.cost).collect()),
+                        |c| format!("{c:.2}")
+                    ),
                     median(bounds.clone()),
-                    100.0 * median(gaps),
+                    dash_nan(100.0 * median(gaps), |g| format!("{g:.3}%")),
                     median(solved.iter().map(|s| s.size).collect()),
                     if rss.is_empty() {
                         "-".to_string()

@@ -57,6 +57,16 @@ pub enum PlanError {
         /// The limit, [`EXACT_MAX_TASKS`].
         max: usize,
     },
+    /// The MIP would exceed [`SolverOptions::max_assignments`].
+    #[error(
+        "the MIP would have {assignments} assignment variables, above the limit of {max} (about 4.4 KB each): plan with the greedy or raise --max-assignments"
+    )]
+    ModelTooLarge {
+        /// Assignment variables after pruning.
+        assignments: usize,
+        /// The limit.
+        max: usize,
+    },
     /// HiGHS failed or reported something unexpected.
     #[error("solver: {0}")]
     Solver(String),
@@ -245,7 +255,20 @@ pub struct SolverOptions {
     pub threads: u32,
     /// HiGHS random seed (default 0).
     pub seed: i32,
+    /// Refuse to build a MIP with more assignment variables than this (after pruning; `None`:
+    /// no limit). Memory grows by about 4.4 KB per assignment variable (measured: 1.5 GB for
+    /// 351,000 on a dense 1,000-task table), so the default of 4,000,000 keeps a solve under
+    /// about 18 GB.
+    #[serde(default = "default_max_assignments")]
+    pub max_assignments: Option<usize>,
 }
+
+fn default_max_assignments() -> Option<usize> {
+    Some(DEFAULT_MAX_ASSIGNMENTS)
+}
+
+/// The default of [`SolverOptions::max_assignments`].
+pub const DEFAULT_MAX_ASSIGNMENTS: usize = 4_000_000;
 
 impl Default for SolverOptions {
     fn default() -> SolverOptions {
@@ -254,6 +277,7 @@ impl Default for SolverOptions {
             mip_rel_gap: 0.0,
             threads: 1,
             seed: 0,
+            max_assignments: Some(DEFAULT_MAX_ASSIGNMENTS),
         }
     }
 }

@@ -29,7 +29,9 @@ pub struct MipResult {
     /// HiGHS's status, mapped; `Optimal` only when HiGHS proved optimality within
     /// [`MIP_ABS_GAP`].
     pub status: SolveStatus,
-    /// HiGHS's objective value of the incumbent, in the user's cost unit.
+    /// The plan's cost, in the user's cost unit: HiGHS's objective value of its optimum; for a
+    /// stopped solve, the expected cost of the best of HiGHS's incumbent and the fallback plans
+    /// (no learning, ALM's learn set, the greedy's).
     pub objective: f64,
     /// HiGHS's dual (lower) bound on the optimal cost (`mip_dual_bound`).
     pub bound: f64,
@@ -140,6 +142,17 @@ pub fn solve_adl_ordered(
         }
     }
 
+    let kept: usize = learned_sources.iter().map(Vec::len).sum::<usize>()
+        + (0..n).filter(|&i| useful(i, problem.rho_pre(i))).count();
+    if let Some(max) = options.max_assignments
+        && kept > max
+    {
+        return Err(PlanError::ModelTooLarge {
+            assignments: kept,
+            max,
+        });
+    }
+
     // S_i after pruning, and the objective.
     let mut sources: Vec<Vec<SourceVar>> = Vec::with_capacity(n);
     let mut objective = Expression::with_capacity(4 * n);
@@ -221,7 +234,7 @@ pub fn solve_adl_ordered(
         }
     };
     let feasible = format!("{:?}", solved.primal_solution_status()) == "Feasible";
-    let (actions, objective) = if feasible {
+    let incumbent = if feasible {
         let values = solved.get_solution();
         let values = values.columns();
         // Guard against a solution that does not match the reported objective.
@@ -243,31 +256,42 @@ pub fn solve_adl_ordered(
                 }
             })
             .collect();
-        (actions, objective)
-    } else if stopped.is_some() {
-        // Stopped before any incumbent: the best of "learn nothing", ALM's learn set and the
-        // greedy's, each completed with the best act/delegate choice for the order.
-        let alm: Vec<bool> = baselines::act_learn_myopic(problem)
-            .iter()
-            .map(|&a| a == Action::Learn)
-            .collect();
-        let greedy: Vec<bool> = crate::greedy::greedy(problem, order)?
-            .actions
-            .iter()
-            .map(|&a| a == Action::Learn)
-            .collect();
-        let mut best = (Vec::new(), f64::INFINITY);
-        for learned in [vec![false; n], alm, greedy] {
-            let (actions, cost) = plan_for_learn_set(problem, order, &learned)?;
-            if cost < best.1 {
-                best = (actions, cost);
-            }
-        }
-        best
+        Some((actions, objective))
     } else {
-        return Err(PlanError::Solver(format!(
-            "HiGHS reported {highs_status} without a feasible plan"
-        )));
+        None
+    };
+    let (actions, objective) = match (incumbent, stopped) {
+        (Some(incumbent), None) => incumbent,
+        (incumbent, Some(_)) => {
+            // Stopped: the best of HiGHS's incumbent (if any), "learn nothing", ALM's learn set
+            // and the greedy's, each completed with the best act/delegate choice for the order
+            // and compared by expected cost. On large instances the greedy often beats the
+            // incumbent HiGHS has when the time runs out.
+            let learned_of = |actions: &[Action]| -> Vec<bool> {
+                actions.iter().map(|&a| a == Action::Learn).collect()
+            };
+            let mut candidates = vec![
+                vec![false; n],
+                learned_of(&baselines::act_learn_myopic(problem)),
+                learned_of(&crate::greedy::greedy(problem, order)?.actions),
+            ];
+            if let Some((actions, _)) = &incumbent {
+                candidates.insert(0, learned_of(actions));
+            }
+            let mut best = (Vec::new(), f64::INFINITY);
+            for learned in candidates {
+                let (actions, cost) = plan_for_learn_set(problem, order, &learned)?;
+                if cost < best.1 {
+                    best = (actions, cost);
+                }
+            }
+            best
+        }
+        (None, None) => {
+            return Err(PlanError::Solver(format!(
+                "HiGHS reported {highs_status} without a feasible plan"
+            )));
+        }
     };
     // HiGHS's definition of the relative gap, recomputed so that it also covers the fallback.
     let gap = ((objective - bound) / objective.abs().max(1.0)).max(0.0);

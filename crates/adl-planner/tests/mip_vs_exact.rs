@@ -111,11 +111,19 @@ fn stopped_solves_are_never_called_optimal() {
         time_limit_s: Some(0.0),
         ..SolverOptions::default()
     };
-    let p = plan(&problem, &Policy::Adl, &options).unwrap();
-    assert_eq!(p.status, SolveStatus::TimeLimit);
-    assert_eq!(p.decisions.len(), 300);
-    if let Some(bound) = p.bound {
-        assert!(bound <= p.expected_cost + 1e-6);
+    for (policy, greedy) in [
+        (Policy::Adl, Policy::Greedy),
+        (Policy::AdlFreeOrder, Policy::GreedyFreeOrder),
+    ] {
+        let p = plan(&problem, &policy, &options).unwrap();
+        assert_eq!(p.status, SolveStatus::TimeLimit);
+        assert_eq!(p.decisions.len(), 300);
+        if let Some(bound) = p.bound {
+            assert!(bound <= p.expected_cost + 1e-6);
+        }
+        // A stopped solve keeps the best plan it knows, the greedy's among them.
+        let g = plan(&problem, &greedy, &options).unwrap();
+        assert!(p.expected_cost <= g.expected_cost + 1e-6, "{policy}");
     }
     // A generous gap: HiGHS may stop early; only a closed gap may be called optimal.
     let options = SolverOptions {
@@ -132,6 +140,23 @@ fn stopped_solves_are_never_called_optimal() {
     if p.status == SolveStatus::Optimal {
         assert!(p.expected_cost - bound <= 1e-5, "optimal with a gap: {p:?}");
     }
+}
+
+#[test]
+fn a_mip_above_the_assignment_limit_is_refused_with_a_one_line_error() {
+    let problem = clustered(50, 1);
+    let options = SolverOptions {
+        max_assignments: Some(10),
+        ..SolverOptions::default()
+    };
+    let err = plan(&problem, &Policy::Adl, &options).unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(
+        err,
+        adl_planner::PlanError::ModelTooLarge { max: 10, .. }
+    ));
+    assert!(text.starts_with("the MIP would have "), "{text}");
+    assert!(!text.contains('\n'));
 }
 
 #[test]
