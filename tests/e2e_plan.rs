@@ -400,3 +400,22 @@ fn bench_plan_prints_both_orders_the_greedy_and_agreeing_searches() {
     assert_eq!(text.matches("2/2 optimal").count(), 8, "{text}");
     assert_eq!(text.matches("2/2 = adl").count(), 6, "{text}");
 }
+
+#[test]
+fn a_free_order_of_model_planned_tasks_uses_skills_learned_on_later_tasks() {
+    let out = adl(&[
+        "plan", "--sample", "20", "--seed", "1", "--policy", "all", "--order", "free", "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let plans: Vec<serde_json::Value> = serde_json::from_str(&stdout(&out)).unwrap();
+    let cost = |name: &str| {
+        plans.iter().find(|p| p["policy"] == name).unwrap()["expected_cost"]
+            .as_f64()
+            .unwrap()
+    };
+    // The model fills T[j][i] for j > i too, so the free order can learn a later task first
+    // (this sequence's best teacher is its fifth task).
+    assert!(cost("adl-free-order") < cost("adl") - 1.0, "{plans:?}");
+    assert!((cost("adl-free-order") - cost("exact-free-order")).abs() < 1e-6);
+    assert!(cost("greedy-free-order") >= cost("adl-free-order") - 1e-6);
+}

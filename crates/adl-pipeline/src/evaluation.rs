@@ -272,7 +272,8 @@ fn best_source(rates: &[Vec<f64>], i: usize) -> (f64, Option<usize>) {
 /// The planning problem of a task sequence `tasks` (problem id and feature vector of each, in
 /// order) for a robot whose library holds skills learned on tasks with the features `library`:
 /// `rho_pre(i)` is the model's best predicted success of a library skill on task i and `T[j][i]`
-/// its predicted success on task i of the skill learned on task j. Also returns, per task, the
+/// its predicted success on task i of the skill learned on task j, for every j != i (the given
+/// order uses j < i, a free order all of them; the diagonal is 0). Also returns, per task, the
 /// index of the library skill attaining `rho_pre` (`None` when the library is empty or predicts 0).
 pub fn problem_from_features(
     library: &[Vec<f64>],
@@ -305,7 +306,7 @@ pub fn problem_from_features(
         .map(|(j, row)| {
             row.into_iter()
                 .enumerate()
-                .map(|(i, p)| if j < i { p } else { 0.0 })
+                .map(|(i, p)| if j != i { p } else { 0.0 })
                 .collect()
         })
         .collect();
@@ -891,10 +892,17 @@ impl Scale {
 }
 
 /// The figure as SVG (opens in any browser): mean realised total cost against the number of
-/// pre-trained skills, one line per policy, error bars of one standard error.
+/// pre-trained skills, one line per policy, 95 % confidence-interval bars.
 pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
     use std::fmt::Write;
-    let (w, h, left, right, top, bottom) = (720.0, 440.0, 70.0, 150.0, 30.0, 50.0);
+    // The legend's width follows the longest policy name (about 7 px a character).
+    let longest = points
+        .iter()
+        .map(|p| display_name(&p.policy).chars().count())
+        .max()
+        .unwrap_or(0);
+    let right = 150f64.max(40.0 + 7.0 * longest as f64);
+    let (w, h, left, top, bottom) = (720.0, 440.0, 70.0, 30.0, 50.0);
     let scale = Scale::of(points);
     let px = |x: f64| left + scale.x_frac(x) * (w - left - right);
     let py = |y: f64| h - bottom - scale.y_frac(y) * (h - top - bottom);
@@ -987,7 +995,14 @@ pub fn figure_svg(points: &[Point], n_tasks: usize) -> String {
 /// policy with 95 % confidence-interval bars, axis labels and a legend.
 pub fn figure_png(points: &[Point], n_tasks: usize) -> crate::plot::Canvas {
     use crate::plot::{Canvas, GLYPH, colors};
-    let (w, h, left, right, top, bottom) = (720i64, 440i64, 76i64, 130i64, 30i64, 52i64);
+    // The legend's width follows the longest policy name (8-pixel glyphs).
+    let longest = points
+        .iter()
+        .map(|p| display_name(&p.policy).chars().count() as i64)
+        .max()
+        .unwrap_or(0);
+    let right = 130i64.max(48 + 8 * longest);
+    let (w, h, left, top, bottom) = (720i64, 440i64, 76i64, 30i64, 52i64);
     let mut c = Canvas::new(w as usize, h as usize, colors::WHITE);
     let scale = Scale::of(points);
     let px = |x: f64| left + (scale.x_frac(x) * (w - left - right) as f64).round() as i64;
