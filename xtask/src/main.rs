@@ -20,7 +20,8 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   figure        reproduce the paper's block-insertion figure with the committed model
                 (plans from the model, executed in the simulator; writes out/figure/);
                 --domain lego: the paper's Lego bar plot (writes out/figure-lego/)
-  plan          plan a task sequence from a problem file (see scenes/example-problem.json)
+  plan          plan a task sequence from a problem file (see scenes/example-problem.json) or
+                the simulator's tasks; --order free: the planner also orders the tasks
   gen-data      Algorithm 1: labelled (train task, test task) pairs from the simulator
                 (--domain lego: from the Lego coverage simulation)
   merge         join the shards of a sharded gen-data run

@@ -37,6 +37,18 @@ fn bar_x(k: usize, n: usize) -> (f64, f64) {
     (LEFT + slot * (k as f64 + 0.5), slot * 0.6)
 }
 
+/// A policy's name under its bar: one line when it fits the bar's slot (`slot_chars`
+/// characters), else split before its parenthesis (`ADL` / `(free order)`).
+fn label_lines(policy: &str, slot_chars: usize) -> Vec<String> {
+    let name = display_name(policy);
+    match name.find(" (") {
+        Some(at) if name.chars().count() > slot_chars => {
+            vec![name[..at].to_string(), name[at + 1..].to_string()]
+        }
+        _ => vec![name],
+    }
+}
+
 /// The three lines printed above a bar, top to bottom.
 fn counts_lines(p: &Point) -> [String; 3] {
     [
@@ -111,12 +123,19 @@ pub fn bar_svg(points: &[Point], n_tasks: usize, title: &str) -> String {
                 py(p.ci95_high) - 6.0 - 13.0 * (2 - line) as f64
             );
         }
+        let slot_chars = ((W - LEFT - RIGHT) / points.len().max(1) as f64 / 7.0) as usize;
+        let lines = label_lines(&p.policy, slot_chars);
+        for (l, text) in lines.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle">{text}</text>"#,
+                H - BOTTOM + 16.0 + 13.0 * l as f64,
+            );
+        }
         let _ = writeln!(
             s,
-            r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text><text x="{x:.1}" y="{:.1}" text-anchor="middle" font-size="11">{:.0}</text>"#,
-            H - BOTTOM + 18.0,
-            display_name(&p.policy),
-            H - BOTTOM + 34.0,
+            r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle" font-size="11">{:.0}</text>"#,
+            H - BOTTOM + 20.0 + 13.0 * lines.len() as f64,
             p.mean_cost
         );
     }
@@ -175,10 +194,14 @@ pub fn bar_png(points: &[Point], n_tasks: usize, title: &str) -> Canvas {
         for (line, text) in counts_lines(p).iter().enumerate() {
             c.text_centred(x, hi - 14 - 12 * (2 - line) as i64, text, 1, colors::BLACK);
         }
-        c.text_centred(x, bottom + 10, &display_name(&p.policy), 1, colors::BLACK);
+        let slot_chars = ((W - LEFT - RIGHT) / points.len().max(1) as f64 / 8.0) as usize;
+        let lines = label_lines(&p.policy, slot_chars.saturating_sub(1));
+        for (l, text) in lines.iter().enumerate() {
+            c.text_centred(x, bottom + 10 + 11 * l as i64, text, 1, colors::BLACK);
+        }
         c.text_centred(
             x,
-            bottom + 26,
+            bottom + 16 + 11 * lines.len() as i64,
             &format!("{:.0}", p.mean_cost),
             1,
             colors::BLACK,
