@@ -552,8 +552,10 @@ pub fn bench(args: BenchArgs) -> anyhow::Result<()> {
     // Sizes with the exact search first, so that dedup keeps them.
     sizes.sort_by_key(|&(n, exact)| (n, !exact));
     sizes.dedup_by_key(|s| s.0);
-    for generator in &args.generators {
-        for &(n, with_exact) in &sizes {
+    // Sizes outermost and increasing: memory a larger instance leaves with the allocator would
+    // otherwise inflate the peak RSS of the smaller ones after it.
+    for &(n, with_exact) in &sizes {
+        for generator in &args.generators {
             let count = if n >= args.large {
                 args.large_instances
             } else {
