@@ -161,22 +161,7 @@ pub fn run(args: Args) -> Result<()> {
             bail!("--cost-sweep is for block insertion only");
         }
         let report = d::lego_figure(&scenes, &model, &config, &out)?;
-        if args.json {
-            println!("{}", serde_json::to_string(&report.points)?);
-            return Ok(());
-        }
-        print_table(&report);
-        print_cba_grid(&report);
-        println!(
-            "wrote {}/figure.svg, figure.png, figure.csv, report.json{}",
-            out.display(),
-            if report.cba_grid.is_some() {
-                ", cba-grid.csv"
-            } else {
-                ""
-            }
-        );
-        return Ok(());
+        return print_report(&report, &out, args.json);
     }
     if args.cost_sweep {
         let reports =
@@ -200,12 +185,21 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     let report = adl_pipeline::domains::block_insertion_figure(&scenes, &model, &config, &out)?;
-    if args.json {
+    print_report(&report, &out, args.json)
+}
+
+/// Print a figure's report: its points as JSON, or the table, the CBA grid and what was written.
+fn print_report(
+    report: &adl_pipeline::evaluation::EvaluationReport,
+    out: &std::path::Path,
+    json: bool,
+) -> Result<()> {
+    if json {
         println!("{}", serde_json::to_string(&report.points)?);
         return Ok(());
     }
-    print_table(&report);
-    print_cba_grid(&report);
+    print_table(report);
+    print_cba_grid(report);
     println!(
         "wrote {}/figure.svg, figure.png, figure.csv, report.json{}",
         out.display(),

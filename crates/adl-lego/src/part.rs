@@ -90,21 +90,11 @@ impl Part {
     pub fn from_toml_str(name: &str, text: &str) -> Result<Part, PartError> {
         let spec: PartFile = toml::from_str(text).map_err(|e| PartError::Malformed {
             name: name.to_string(),
-            message: e
-                .message()
-                .lines()
-                .next()
-                .unwrap_or("")
-                .trim_end_matches('.')
-                .to_string()
-                + &e.span()
-                    .map(|s| {
-                        format!(
-                            " (line {})",
-                            text.get(..s.start).unwrap_or(text).matches('\n').count() + 1
-                        )
-                    })
-                    .unwrap_or_default(),
+            message: adl_domain::one_line_parse_error(
+                e.message(),
+                e.span().map(|s| s.start),
+                text,
+            ),
         })?;
         Part::new(name, spec)
     }

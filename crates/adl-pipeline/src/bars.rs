@@ -2,7 +2,7 @@
 //! confidence interval, and the mean numbers of demonstrations, delegations and failures
 //! printed above each bar (SVG and PNG with the same content and colours).
 
-use crate::evaluation::{Point, display_name};
+use crate::evaluation::{Point, display_name, nice_step};
 use crate::plot::{Canvas, GLYPH, colors};
 
 /// Plot geometry shared by [`bar_svg`] and [`bar_png`], pixels.
@@ -12,17 +12,6 @@ const LEFT: f64 = 80.0;
 const RIGHT: f64 = 20.0;
 const TOP: f64 = 40.0;
 const BOTTOM: f64 = 70.0;
-
-/// A round axis step (1, 2 or 5 times a power of ten) close to `raw`.
-fn nice_step(raw: f64) -> f64 {
-    let raw = raw.max(1e-9);
-    let magnitude = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .iter()
-        .map(|m| m * magnitude)
-        .find(|s| *s >= raw)
-        .unwrap_or(10.0 * magnitude)
-}
 
 /// The y axis: top of the axis and tick step.
 fn y_axis(points: &[Point]) -> (f64, f64) {

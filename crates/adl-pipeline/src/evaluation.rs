@@ -1178,7 +1178,7 @@ pub fn shown_points(r: &EvaluationReport) -> Vec<Point> {
 }
 
 /// A round axis step (1, 2 or 5 times a power of ten) close to `raw`.
-fn nice_step(raw: f64) -> f64 {
+pub(crate) fn nice_step(raw: f64) -> f64 {
     let raw = raw.max(1e-9);
     let magnitude = 10f64.powf(raw.log10().floor());
     [1.0, 2.0, 5.0, 10.0]

@@ -10,18 +10,7 @@ use crate::fsutil::read_to_string;
 /// Load every `*.toml` file of `dir` as an [`adl_sim::Scene`] named after its file stem, sorted
 /// by name. Errors name the file; a directory without scenes is an error.
 pub fn load_scenes(dir: &Path) -> Result<Vec<adl_sim::Scene>> {
-    let entries = std::fs::read_dir(dir)
-        .with_context(|| format!("cannot read scene directory {}", dir.display()))?;
-    let mut paths = Vec::new();
-    for entry in entries {
-        let entry =
-            entry.with_context(|| format!("cannot read scene directory {}", dir.display()))?;
-        let path = entry.path();
-        if path.extension().is_some_and(|e| e == "toml") && path.is_file() {
-            paths.push(path);
-        }
-    }
-    paths.sort();
+    let paths = toml_files(dir, "scene")?;
     let mut scenes = Vec::new();
     for path in paths {
         let name = path
