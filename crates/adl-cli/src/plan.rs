@@ -2,11 +2,15 @@
 //! the ADL MIP and of the exact search on seeded random instances).
 //!
 //! The problem file format is documented in `adl_planner::problem` (example:
-//! `scenes/example-problem.json`).
+//! `scenes/example-problem.json`); task lists given by feature vectors (`--tasks-file`, a lab's
+//! own tasks) in `adl_pipeline::feature_tasks` (example: `scenes/own-data/tasks.json`).
 
 use std::path::PathBuf;
 
 use adl_domain::{Domain, derive_seed};
+use adl_pipeline::feature_tasks::{
+    feature_problem, is_feature_task_list, parse_task_list, plan_named,
+};
 use adl_pipeline::plan_tasks::{learn_library, plan_tasks, read_library};
 use adl_planner::generate::clustered_with;
 use adl_planner::{
@@ -33,7 +37,9 @@ pub struct Args {
     /// env2@0.0734,-0.0412,env1@-0.0300,0.0250
     #[arg(long)]
     pub tasks: Option<String>,
-    /// JSON file with a list of task ids, in order
+    /// JSON file with a list of task ids, in order; or tasks given by their feature vectors
+    /// (a lab's own tasks, the model's feature names): {"costs"?, "tasks": [{"id"?, "features":
+    /// {name: value} or [values], "costs"?} or [values]]}, see scenes/own-data/tasks.json
     #[arg(long)]
     pub tasks_file: Option<PathBuf>,
     /// Draw a sequence of N tasks from the task distribution D (with --seed)
@@ -46,7 +52,9 @@ pub struct Args {
     #[arg(long, conflicts_with = "library")]
     pub pretrained: Option<String>,
     /// Library file of skills saved earlier (JSON list of {"train_task", "skill"}, e.g. a gen-data
-    /// skills.json or a file written by --save-library)
+    /// skills.json or a file written by --save-library); with tasks given by feature vectors,
+    /// the feature vectors of the tasks the pretrained skills were learned on (the task-list
+    /// format of --tasks-file)
     #[arg(long)]
     pub library: Option<PathBuf>,
     /// Learn the --pretrained skills (seeded by --seed) and save them as a library file (the
@@ -59,9 +67,10 @@ pub struct Args {
     /// Directory of scene files (`*.toml`)
     #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,
-    /// Costs rob,hum,fail,demo of every task (the paper's 10,100,100,200)
-    #[arg(long, default_value = "10,100,100,200")]
-    pub costs: String,
+    /// Costs rob,hum,fail,demo of every task [default: a feature task list's own "costs", else
+    /// the paper's 10,100,100,200]
+    #[arg(long)]
+    pub costs: Option<String>,
     /// Write the problem the model produced to this file (`--problem FILE` replans it exactly)
     #[arg(long)]
     pub emit_problem: Option<PathBuf>,
@@ -165,6 +174,12 @@ fn source_problem(args: &Args) -> anyhow::Result<SourcePlan> {
         let problem = Problem::from_json_str(&text).with_context(|| name.clone())?;
         return Ok(SourcePlan::Problem(problem));
     }
+    if let Some(file) = &args.tasks_file {
+        let value: serde_json::Value = adl_pipeline::fsutil::read_json(file)?;
+        if is_feature_task_list(&value) {
+            return feature_source(args, file, &value);
+        }
+    }
     let (domain, _) = adl_pipeline::domains::block_insertion(&args.scenes)?;
     let ids: Vec<String> = if let Some(list) = &args.tasks {
         split_ids(list)
@@ -205,10 +220,63 @@ fn source_problem(args: &Args) -> anyhow::Result<SourcePlan> {
     })
 }
 
+/// Tasks given by feature vectors (`--tasks-file`), the library's feature vectors
+/// (`--library`), the model (any feature names): the problem the model fills.
+fn feature_source(
+    args: &Args,
+    file: &std::path::Path,
+    value: &serde_json::Value,
+) -> anyhow::Result<SourcePlan> {
+    if args.pretrained.is_some() || args.save_library.is_some() {
+        bail!(
+            "--pretrained and --save-library name block-insertion tasks; with tasks given by \
+             feature vectors, --library gives the library's feature vectors"
+        );
+    }
+    let model = adl_pipeline::train::load_model_unchecked(&args.model)?;
+    let names = model.info().feature_names.clone();
+    let list = parse_task_list(value, &names, "tasks")
+        .with_context(|| format!("{}", file.display()))?;
+    if list.tasks.is_empty() {
+        bail!("{}: no tasks to plan", file.display());
+    }
+    let library = match &args.library {
+        Some(path) => {
+            let v: serde_json::Value = adl_pipeline::fsutil::read_json(path)?;
+            let lib = parse_task_list(&v, &names, "library")
+                .with_context(|| format!("{}", path.display()))?;
+            if lib.costs.is_some() {
+                bail!("{}: a library has no costs", path.display());
+            }
+            lib.tasks
+        }
+        None => Vec::new(),
+    };
+    let costs = match (&args.costs, list.costs) {
+        (Some(text), _) => crate::figure::parse_costs(text)?,
+        (None, Some(c)) => c,
+        (None, None) => adl_planner::Costs::PAPER,
+    };
+    let (problem, best) = feature_problem(&model, &list.tasks, &library, &costs)
+        .with_context(|| format!("{}", file.display()))?;
+    Ok(SourcePlan::Features {
+        problem,
+        best,
+        library: library.into_iter().map(|t| t.id).collect(),
+    })
+}
+
 /// Where the problem comes from.
 enum SourcePlan {
     /// A problem file.
     Problem(Problem),
+    /// Tasks given by feature vectors: the problem the model filled, and per task the library
+    /// task whose skill attains rho_pre.
+    Features {
+        problem: Problem,
+        best: Vec<Option<String>>,
+        library: Vec<String>,
+    },
     /// The domain's tasks, with the library and the model that fill the tables.
     Tasks {
         domain: Box<adl_sim::BlockInsertion>,
@@ -223,7 +291,7 @@ enum SourcePlan {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let source = source_problem(&args)?;
     let n = match &source {
-        SourcePlan::Problem(p) => p.n(),
+        SourcePlan::Problem(p) | SourcePlan::Features { problem: p, .. } => p.n(),
         SourcePlan::Tasks { tasks, .. } => tasks.len(),
     };
     let order: Order = args.order.parse()?;
@@ -253,13 +321,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .collect::<Result<Vec<Plan>, _>>()?;
             (problem, plans)
         }
+        SourcePlan::Features {
+            problem,
+            best,
+            library,
+        } => {
+            let plans = policies
+                .iter()
+                .map(|policy| plan_named(&problem, &best, policy, &options))
+                .collect::<anyhow::Result<Vec<Plan>>>()?;
+            if !args.json {
+                println!(
+                    "{} tasks (feature vectors); library: {}",
+                    problem.n(),
+                    library_text(&library)
+                );
+            }
+            (problem, plans)
+        }
         SourcePlan::Tasks {
             domain,
             model,
             tasks,
             library,
         } => {
-            let costs = crate::figure::parse_costs(&args.costs)?;
+            let costs = match &args.costs {
+                Some(text) => crate::figure::parse_costs(text)?,
+                None => adl_planner::Costs::PAPER,
+            };
             let r = plan_tasks(
                 domain.as_ref(),
                 model.as_ref(),
@@ -270,12 +359,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 &options,
             )?;
             if !args.json {
-                let library = match r.library.len() {
-                    0 => "empty".to_string(),
-                    k @ 1..=8 => format!("{k} skills, learned on {}", r.library.join(" ")),
-                    k => format!("{k} skills"),
-                };
-                println!("{} tasks; library: {library}", tasks.len());
+                println!("{} tasks; library: {}", tasks.len(), library_text(&r.library));
             }
             (r.problem, r.plans)
         }
@@ -301,6 +385,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         print_plan(&plans[0]);
     }
     Ok(())
+}
+
+/// The library as the table's header says it.
+fn library_text(library: &[String]) -> String {
+    match library.len() {
+        0 => "empty".to_string(),
+        k @ 1..=8 => format!("{k} skills, learned on {}", library.join(" ")),
+        k => format!("{k} skills"),
+    }
 }
 
 /// A greedy plan's bound is its own certified one; when the MIP of the same order was solved

@@ -1,5 +1,5 @@
-//! `adl train` and `adl bench-train`: train the precondition model on a gen-data output and
-//! benchmark training and inference.
+//! `adl train` and `adl bench-train`: train the precondition model on a gen-data output (or on
+//! a lab's own CSV of pairs, `--pairs`) and benchmark training and inference.
 
 use std::path::PathBuf;
 
@@ -40,8 +40,73 @@ pub struct Args {
     /// a training-task feature vector no training skill was learned on) or by `family` (skills
     /// learned on task families, Lego parts, that no training skill was learned on) [default:
     /// skill; lego: family]
-    #[arg(long)]
+    #[arg(long, conflicts_with = "pairs")]
     split_by: Option<SplitBy>,
+    /// Own data: a CSV of (train task, test task, outcome) pairs (format in README, "Labs with
+    /// their own robot"); needs --features, --schema or a schema file beside the CSV
+    /// (`<stem>.schema.toml|json` or `schema.toml|json`); --out defaults to out/own-model
+    #[arg(long, conflicts_with_all = ["data", "domain"])]
+    pairs: Option<PathBuf>,
+    /// With --pairs: the feature names, comma-separated (columns train_<f> and test_<f>,
+    /// ranges from the data, outcome successes + trials or success, group train_task)
+    #[arg(long, requires = "pairs", conflicts_with = "schema", value_delimiter = ',')]
+    features: Option<Vec<String>>,
+    /// With --pairs: a schema file (TOML or JSON) naming the feature columns, their ranges,
+    /// the outcome and the group column [default: the schema file beside the CSV]
+    #[arg(long, requires = "pairs")]
+    schema: Option<PathBuf>,
+}
+
+/// Default model directory of `train --pairs`.
+pub const DEFAULT_OWN_MODEL_DIR: &str = "out/own-model";
+
+/// `adl train --pairs`: train on a lab's own CSV.
+fn run_own(args: &Args, pairs: &std::path::Path) -> Result<()> {
+    use adl_pipeline::own_data::{Schema, schema_beside, train_own};
+    let schema = match (&args.features, &args.schema) {
+        (Some(names), _) => Schema::from_feature_names(names),
+        (None, Some(path)) => Schema::load(path)?,
+        (None, None) => match schema_beside(pairs) {
+            Some(path) => {
+                eprintln!("train: schema {}", path.display());
+                Schema::load(&path)?
+            }
+            None => bail!(
+                "{}: no schema (pass --features a,b,c or --schema FILE, or put schema.toml beside the CSV)",
+                pairs.display()
+            ),
+        },
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_OWN_MODEL_DIR));
+    let overrides = TrainOverrides {
+        seed: args.seed,
+        hidden: args.hidden,
+        epochs: args.epochs,
+        lr: args.lr,
+        split: SplitBy::Skill,
+    };
+    let (m, data) = train_own(pairs, &schema, &out, &overrides, true)?;
+    println!(
+        "split by {}: validation skills {}",
+        data.schema
+            .group
+            .as_deref()
+            .map_or("training-task features".to_string(), |g| format!("column {g}")),
+        m.validation_families.join(", ")
+    );
+    print!("{}", train::metrics_table(&m.validation));
+    println!(
+        "kept epoch {} of {}{}, training took {:.1} s",
+        m.best_epoch,
+        m.epochs_run,
+        if m.stopped_early { " (early stop)" } else { "" },
+        m.train_seconds
+    );
+    println!("wrote {}", out.display());
+    Ok(())
 }
 
 /// Flags of `adl bench-train`.
@@ -63,6 +128,9 @@ pub struct BenchArgs {
 
 /// Run `adl train`.
 pub fn run(args: Args) -> Result<()> {
+    if let Some(pairs) = &args.pairs {
+        return run_own(&args, pairs);
+    }
     let (data_dir, out_dir, split, name) = match args.domain {
         DomainArg::BlockInsertion => (
             DEFAULT_DATA_DIR,

@@ -165,6 +165,10 @@ pub fn training_set(ds: &Dataset, split: SplitBy) -> TrainingSet {
     }
 }
 
+/// `metrics.json`'s note on the labels the metrics use.
+pub const LABEL_NOTE: &str = "roc_auc, accuracy (threshold 0.5) and brier use binary labels y = success_rate >= 0.5; \
+                              brier_rate, log_loss and ece (10 equal-width bins) use the success rates";
+
 /// Content of `metrics.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MetricsFile {
@@ -187,7 +191,8 @@ pub struct MetricsFile {
     pub stopped_early: bool,
     /// Training wall time in seconds.
     pub train_seconds: f64,
-    /// With the split by family: the families (Lego: parts) held out for validation.
+    /// With the split by family: the families (Lego: parts) held out for validation; for a
+    /// model trained on own data (`own_data`): the values of the group column held out.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub validation_families: Vec<String>,
     /// Metrics of the MLP and baselines on the validation split.
@@ -303,9 +308,7 @@ pub fn train_model(
         domain: set.domain.clone(),
         dataset_hash: set.dataset_hash.clone(),
         dataset_dir: data_dir.display().to_string(),
-        label_note: "roc_auc, accuracy (threshold 0.5) and brier use binary labels y = success_rate >= 0.5; \
-                     brier_rate, log_loss and ece (10 equal-width bins) use the success rates"
-            .into(),
+        label_note: LABEL_NOTE.into(),
         split_by: overrides.split,
         best_epoch: trained.best_epoch,
         epochs_run: trained.history.len(),
@@ -321,6 +324,17 @@ pub fn train_model(
 /// Write a model directory: config, weights, metrics, calibration table and plot, replacing any
 /// existing directory at `out_dir` only once all files are written.
 pub fn write_model_dir(out_dir: &Path, predictor: &Predictor, metrics: &MetricsFile) -> Result<()> {
+    write_model_dir_with(out_dir, predictor, metrics, &[])
+}
+
+/// [`write_model_dir`] with `extra` files (name, content) beside the usual ones (e.g. the
+/// schema of a model trained on own data).
+pub fn write_model_dir_with(
+    out_dir: &Path,
+    predictor: &Predictor,
+    metrics: &MetricsFile,
+    extra: &[(&str, Vec<u8>)],
+) -> Result<()> {
     let (config_json, weights) = predictor.to_bytes().context("cannot serialize the model")?;
     let mut metrics_json =
         serde_json::to_string_pretty(metrics).context("cannot serialize metrics")?;
@@ -331,13 +345,14 @@ pub fn write_model_dir(out_dir: &Path, predictor: &Predictor, metrics: &MetricsF
         ("logistic", &curves.logistic),
         ("knn", &curves.knn),
     ];
-    let files: Vec<(&str, Vec<u8>)> = vec![
+    let mut files: Vec<(&str, Vec<u8>)> = vec![
         (CONFIG_FILE, config_json.into_bytes()),
         (WEIGHTS_FILE, weights),
         (METRICS_FILE, metrics_json.into_bytes()),
         (CALIBRATION_CSV, calibration_csv(&series).into_bytes()),
         (CALIBRATION_PNG, calibration_plot(&series).to_png()),
     ];
+    files.extend(extra.iter().cloned());
     replace_dir(out_dir, &files)
 }
 

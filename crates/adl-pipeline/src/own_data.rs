@@ -1,0 +1,557 @@
+//! A lab's own transfer data: a CSV of (train task, test task, outcome) records described by a
+//! schema, turned into the same [`TrainingSet`] that gen-data's data sets give, and trained into
+//! a model directory that records the schema (`schema.json`).
+//!
+//! # The CSV
+//! One row per (train task, test task) pair with a header row: for every feature `f` of the
+//! schema a column with its value on the training task (the task the skill was learned on,
+//! default name `train_<f>`) and one with its value on the test task (default `test_<f>`); the
+//! outcome, either a success count and a trial count (`successes`, `trials`) or one column
+//! `success` holding a 0/1 outcome or a success rate in [0, 1] (several rows may then repeat a
+//! pair); and the group column (default `train_task`) naming the skill, so that the validation
+//! split holds out whole skills. Other columns are ignored.
+//!
+//! # The schema (JSON or TOML)
+//! ```toml
+//! domain = "franka-peg"           # recorded in the model (default "own-data")
+//! group = "train_task"            # column naming the skill (default train_task)
+//! [outcome]                       # successes + trials, or success
+//! successes = "successes"
+//! trials = "trials"
+//! [[features]]
+//! name = "clearance_mm"
+//! range = [0.1, 2.0]              # optional: default the data's min and max
+//! # train_column = "train_clearance_mm", test_column = "test_clearance_mm" (the defaults)
+//! ```
+//! Without a schema file, `--features a,b,c` names the features with the default columns and
+//! ranges, the outcome `successes` + `trials` when both columns exist, else `success`.
+//!
+//! Errors are one line naming the file, the line (the header is line 1) and the column.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use adl_precond::{Sample, TrainingSet};
+use anyhow::{Context, Result, bail, ensure};
+use serde::{Deserialize, Serialize};
+
+use crate::dataset::sha256_hex;
+use crate::fsutil;
+use crate::train::{MetricsFile, SplitBy, TrainOverrides, write_model_dir_with};
+
+/// The schema file written into a model directory trained on own data.
+pub const SCHEMA_FILE: &str = "schema.json";
+/// Default group column.
+pub const DEFAULT_GROUP: &str = "train_task";
+/// Default domain name recorded in the model.
+pub const DEFAULT_DOMAIN: &str = "own-data";
+
+/// One feature of the schema.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureSpec {
+    /// Feature name (the model's input name).
+    pub name: String,
+    /// Column of the training task's value (default `train_<name>`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub train_column: Option<String>,
+    /// Column of the test task's value (default `test_<name>`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub test_column: Option<String>,
+    /// `[min, max]` of the feature, used to normalise the model's inputs (default: the data's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<(f64, f64)>,
+}
+
+impl FeatureSpec {
+    fn train_col(&self) -> String {
+        self.train_column
+            .clone()
+            .unwrap_or_else(|| format!("train_{}", self.name))
+    }
+    fn test_col(&self) -> String {
+        self.test_column
+            .clone()
+            .unwrap_or_else(|| format!("test_{}", self.name))
+    }
+}
+
+/// The outcome columns: `successes` and `trials`, or `success`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutcomeSpec {
+    /// Column of the number of successful executions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub successes: Option<String>,
+    /// Column of the number of executions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trials: Option<String>,
+    /// Column of a 0/1 outcome or a success rate in [0, 1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub success: Option<String>,
+}
+
+/// A schema: the features, the outcome and the group column of a CSV of pairs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Schema {
+    /// Name recorded in the model as its domain (default `own-data`).
+    #[serde(default = "default_domain")]
+    pub domain: String,
+    /// Column naming the skill of each pair; the validation split holds out whole groups
+    /// (default `train_task`; when the CSV has no such column, pairs are grouped by the
+    /// training task's feature vector).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
+    /// The outcome columns.
+    #[serde(default)]
+    pub outcome: OutcomeSpec,
+    /// The features, in the model's input order.
+    pub features: Vec<FeatureSpec>,
+}
+
+fn default_domain() -> String {
+    DEFAULT_DOMAIN.to_string()
+}
+
+impl Schema {
+    /// A schema naming only the features (default columns, ranges and outcome).
+    pub fn from_feature_names(names: &[String]) -> Schema {
+        Schema {
+            domain: default_domain(),
+            group: None,
+            outcome: OutcomeSpec::default(),
+            features: names
+                .iter()
+                .map(|n| FeatureSpec {
+                    name: n.clone(),
+                    train_column: None,
+                    test_column: None,
+                    range: None,
+                })
+                .collect(),
+        }
+    }
+
+    /// Parse a schema file: TOML when the name ends in `.toml`, JSON otherwise.
+    pub fn load(path: &Path) -> Result<Schema> {
+        let text = fsutil::read_to_string(path)?;
+        let name = path.display();
+        let schema: Schema = if path.extension().is_some_and(|e| e == "toml") {
+            toml::from_str(&text)
+                .map_err(|e| anyhow::anyhow!("{}", one_line(&e.to_string())))
+                .with_context(|| format!("malformed schema {name}"))?
+        } else {
+            serde_json::from_str(&text).with_context(|| format!("malformed schema {name}"))?
+        };
+        schema.check().with_context(|| format!("schema {name}"))?;
+        Ok(schema)
+    }
+
+    /// The feature names, in order.
+    pub fn feature_names(&self) -> Vec<String> {
+        self.features.iter().map(|f| f.name.clone()).collect()
+    }
+
+    fn check(&self) -> Result<()> {
+        ensure!(!self.features.is_empty(), "features: none given");
+        let mut seen = HashMap::new();
+        for (i, f) in self.features.iter().enumerate() {
+            ensure!(!f.name.trim().is_empty(), "features[{i}].name: is empty");
+            if let Some(first) = seen.insert(f.name.as_str(), i) {
+                bail!(
+                    "features[{i}].name: duplicate feature \"{}\" (also features[{first}])",
+                    f.name
+                );
+            }
+            if let Some((lo, hi)) = f.range {
+                ensure!(
+                    lo.is_finite() && hi.is_finite() && lo < hi,
+                    "features[{i}].range: [{lo}, {hi}] is not a finite range with min < max"
+                );
+            }
+        }
+        let o = &self.outcome;
+        match (&o.successes, &o.trials, &o.success) {
+            (Some(_), Some(_), None) | (None, None, Some(_)) | (None, None, None) => Ok(()),
+            _ => bail!("outcome: give successes and trials, or success (a 0/1 outcome or rate)"),
+        }
+    }
+}
+
+/// The schema file beside a CSV, if any: `<stem>.schema.toml`, `<stem>.schema.json`,
+/// `schema.toml` or `schema.json` in the CSV's directory.
+pub fn schema_beside(csv: &Path) -> Option<PathBuf> {
+    let dir = csv.parent().unwrap_or(Path::new("."));
+    let stem = csv.file_stem()?.to_string_lossy().into_owned();
+    [
+        format!("{stem}.schema.toml"),
+        format!("{stem}.schema.json"),
+        "schema.toml".to_string(),
+        "schema.json".to_string(),
+    ]
+    .into_iter()
+    .map(|n| dir.join(n))
+    .find(|p| p.is_file())
+}
+
+/// A CSV of pairs read against a schema: the training set and the resolved schema (every
+/// column, range, outcome and group made explicit), which the model directory records.
+#[derive(Clone, Debug)]
+pub struct OwnData {
+    /// The training set (group = index of the group value in order of first appearance).
+    pub set: TrainingSet,
+    /// The schema with the defaults filled in.
+    pub schema: Schema,
+    /// Group values in order of group index.
+    pub groups: Vec<String>,
+}
+
+/// Parse a number cell, naming its place on error.
+fn number(cell: &str, at: impl Fn() -> String) -> Result<f64> {
+    let v: f64 = cell
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("{}: {cell:?} is not a number", at()))?;
+    ensure!(v.is_finite(), "{}: {cell:?} is not a finite number", at());
+    Ok(v)
+}
+
+/// Read `csv_bytes` (named `name` in errors) against `schema`.
+pub fn read_pairs(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<OwnData> {
+    schema.check().context("schema")?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(csv::Trim::All)
+        .from_reader(csv_bytes);
+    let headers: Vec<String> = reader
+        .headers()
+        .with_context(|| format!("{name}: cannot read the header row"))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let col = |c: &str, why: &str| -> Result<usize> {
+        headers.iter().position(|h| h == c).with_context(|| {
+            format!(
+                "{name}: no column \"{c}\" ({why}); the header has {}",
+                headers.join(",")
+            )
+        })
+    };
+    let mut resolved = schema.clone();
+    let mut feature_cols = Vec::new();
+    for f in &mut resolved.features {
+        let (tc, sc) = (f.train_col(), f.test_col());
+        let why_t = format!("feature {} of the training task", f.name);
+        let why_s = format!("feature {} of the test task", f.name);
+        feature_cols.push((col(&tc, &why_t)?, col(&sc, &why_s)?));
+        f.train_column = Some(tc);
+        f.test_column = Some(sc);
+    }
+    let has = |c: &str| headers.iter().any(|h| h == c);
+    let o = &mut resolved.outcome;
+    if o.successes.is_none() && o.success.is_none() {
+        if has("successes") && has("trials") {
+            o.successes = Some("successes".into());
+            o.trials = Some("trials".into());
+        } else if has("success") {
+            o.success = Some("success".into());
+        } else {
+            bail!(
+                "{name}: no outcome columns (successes and trials, or success); the header has {}",
+                headers.join(",")
+            );
+        }
+    }
+    enum Outcome {
+        Counts(usize, usize),
+        Rate(usize),
+    }
+    let outcome = match (&o.successes, &o.trials, &o.success) {
+        (Some(s), Some(t), _) => Outcome::Counts(col(s, "outcome")?, col(t, "outcome")?),
+        (_, _, Some(s)) => Outcome::Rate(col(s, "outcome")?),
+        _ => unreachable!("checked by Schema::check"),
+    };
+    if resolved.group.is_none() && has(DEFAULT_GROUP) {
+        resolved.group = Some(DEFAULT_GROUP.into());
+    }
+    let group_col = match &resolved.group {
+        Some(g) => Some(col(g, "the group column of the validation split")?),
+        None => None,
+    };
+
+    let k = resolved.features.len();
+    let mut samples = Vec::new();
+    let mut groups: Vec<String> = Vec::new();
+    let mut group_index: HashMap<String, usize> = HashMap::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| anyhow::anyhow!("{name}: {}", one_line(&e.to_string())))?;
+        let line = record.position().map_or(0, |p| p.line());
+        let cell = |c: usize| record.get(c).unwrap_or("");
+        let at = |c: usize| format!("{name}: line {line}, column {}", headers[c]);
+        let mut a = Vec::with_capacity(k);
+        let mut b = Vec::with_capacity(k);
+        for &(tc, sc) in &feature_cols {
+            a.push(number(cell(tc), || at(tc))?);
+            b.push(number(cell(sc), || at(sc))?);
+        }
+        let target = match outcome {
+            Outcome::Counts(s, t) => {
+                let successes = number(cell(s), || at(s))?;
+                let trials = number(cell(t), || at(t))?;
+                let count = |v: f64, c: usize| -> Result<()> {
+                    ensure!(
+                        v >= 0.0 && v.fract() == 0.0,
+                        "{}: {v} is not a count (a whole number >= 0)",
+                        at(c)
+                    );
+                    Ok(())
+                };
+                count(successes, s)?;
+                count(trials, t)?;
+                ensure!(trials > 0.0, "{}: 0 trials", at(t));
+                ensure!(
+                    successes <= trials,
+                    "{}: {successes} successes in {trials} trials (rate {} is outside [0, 1])",
+                    at(s),
+                    successes / trials
+                );
+                successes / trials
+            }
+            Outcome::Rate(c) => {
+                let v = number(cell(c), || at(c))?;
+                ensure!(
+                    (0.0..=1.0).contains(&v),
+                    "{}: {v} is outside [0, 1] (a 0/1 outcome or a success rate)",
+                    at(c)
+                );
+                v
+            }
+        };
+        for (j, f) in resolved.features.iter().enumerate() {
+            if let Some((lo, hi)) = f.range {
+                for (v, c) in [(a[j], feature_cols[j].0), (b[j], feature_cols[j].1)] {
+                    ensure!(
+                        (lo..=hi).contains(&v),
+                        "{}: {v} is outside the schema's range [{lo}, {hi}] of {}",
+                        at(c),
+                        f.name
+                    );
+                }
+            }
+        }
+        let key = match group_col {
+            Some(g) => cell(g).to_string(),
+            None => format!("{a:?}"),
+        };
+        let next = groups.len();
+        let group = *group_index.entry(key.clone()).or_insert_with(|| {
+            groups.push(key);
+            next
+        });
+        samples.push(Sample {
+            a,
+            b,
+            target,
+            group,
+        });
+    }
+    ensure!(!samples.is_empty(), "{name}: no rows after the header");
+    ensure!(
+        groups.len() >= 2,
+        "{name}: the validation split holds out whole skills ({}) and needs at least 2, found {}",
+        resolved
+            .group
+            .as_deref()
+            .map_or("by training-task features".to_string(), |g| format!(
+                "column {g}"
+            )),
+        groups.len()
+    );
+    for (j, f) in resolved.features.iter_mut().enumerate() {
+        if f.range.is_none() {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for s in &samples {
+                for v in [s.a[j], s.b[j]] {
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+            }
+            if hi <= lo {
+                // A constant feature: any non-degenerate range around it.
+                (lo, hi) = (lo - 0.5, hi + 0.5);
+            }
+            f.range = Some((lo, hi));
+        }
+    }
+    let schema_json = serde_json::to_vec(&resolved)?;
+    let set = TrainingSet {
+        domain: resolved.domain.clone(),
+        dataset_hash: sha256_hex(&[csv_bytes, &schema_json]),
+        feature_names: resolved.feature_names(),
+        feature_ranges: resolved.features.iter().filter_map(|f| f.range).collect(),
+        samples,
+    };
+    Ok(OwnData {
+        set,
+        schema: resolved,
+        groups,
+    })
+}
+
+/// Train the model on the CSV `csv` read against `schema` (default config with `overrides`;
+/// the split is by the schema's group column), evaluate against the baselines and write the
+/// model directory `out_dir` with `schema.json` beside the usual files.
+pub fn train_own(
+    csv: &Path,
+    schema: &Schema,
+    out_dir: &Path,
+    overrides: &TrainOverrides,
+    progress: bool,
+) -> Result<(MetricsFile, OwnData)> {
+    let bytes = std::fs::read(csv).with_context(|| format!("cannot read {}", csv.display()))?;
+    let data = read_pairs(&csv.display().to_string(), &bytes, schema)?;
+    let set = &data.set;
+    let config = overrides.config(set.feature_names.len());
+    if progress {
+        eprintln!(
+            "train: {} pairs from {} skills, {} features ({}), data {}",
+            set.samples.len(),
+            data.groups.len(),
+            set.feature_names.len(),
+            set.feature_names.join(", "),
+            &set.dataset_hash[..12]
+        );
+    }
+    let (trained, comparison) = crate::train::train_set(&config, set, progress)?;
+    let mut validation_groups: Vec<String> = trained
+        .split
+        .validation_groups
+        .iter()
+        .filter_map(|&g| data.groups.get(g).cloned())
+        .collect();
+    validation_groups.sort();
+    let metrics = MetricsFile {
+        domain: set.domain.clone(),
+        dataset_hash: set.dataset_hash.clone(),
+        dataset_dir: csv.display().to_string(),
+        label_note: crate::train::LABEL_NOTE.into(),
+        split_by: SplitBy::Skill,
+        best_epoch: trained.best_epoch,
+        epochs_run: trained.history.len(),
+        stopped_early: trained.stopped_early,
+        train_seconds: trained.seconds,
+        validation_families: validation_groups,
+        validation: comparison,
+        history: trained.history.clone(),
+    };
+    let mut schema_json = serde_json::to_string_pretty(&data.schema)?;
+    schema_json.push('\n');
+    write_model_dir_with(
+        out_dir,
+        &trained.predictor,
+        &metrics,
+        &[(SCHEMA_FILE, schema_json.into_bytes())],
+    )?;
+    Ok((metrics, data))
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn schema() -> Schema {
+        Schema::from_feature_names(&["a".to_string(), "b".to_string()])
+    }
+
+    const CSV: &str = "train_task,test_task,train_a,train_b,test_a,test_b,trials,successes\n\
+                       s1,t1,0.1,0.2,0.1,0.2,10,9\n\
+                       s1,t2,0.1,0.2,0.9,0.8,10,1\n\
+                       s2,t1,0.9,0.8,0.1,0.2,10,2\n\
+                       s2,t2,0.9,0.8,0.9,0.8,10,10\n";
+
+    fn err(csv: &str, schema: &Schema) -> String {
+        let e = format!("{:#}", read_pairs("p.csv", csv.as_bytes(), schema).unwrap_err());
+        assert!(!e.contains('\n'), "{e}");
+        e
+    }
+
+    #[test]
+    fn a_csv_with_default_columns_reads_into_a_training_set_grouped_by_skill() {
+        let d = read_pairs("p.csv", CSV.as_bytes(), &schema()).unwrap();
+        assert_eq!(d.set.samples.len(), 4);
+        assert_eq!(d.groups, ["s1", "s2"]);
+        assert_eq!(d.set.samples[2].group, 1);
+        assert_eq!(d.set.samples[0].target, 0.9);
+        assert_eq!(d.set.samples[1].b, vec![0.9, 0.8]);
+        assert_eq!(d.set.feature_ranges, vec![(0.1, 0.9), (0.2, 0.8)]);
+        assert_eq!(d.schema.group.as_deref(), Some("train_task"));
+        assert_eq!(d.schema.outcome.trials.as_deref(), Some("trials"));
+        assert_eq!(d.schema.features[1].test_column.as_deref(), Some("test_b"));
+        // Same bytes, same hash; the resolved schema reads the CSV identically.
+        let again = read_pairs("p.csv", CSV.as_bytes(), &d.schema).unwrap();
+        assert_eq!(again.set.samples, d.set.samples);
+    }
+
+    #[test]
+    fn a_binary_outcome_column_is_a_rate() {
+        let csv = "train_task,train_a,train_b,test_a,test_b,success\ns1,0,0,0,0,1\ns2,1,1,0,0,0\n";
+        let d = read_pairs("p.csv", csv.as_bytes(), &schema()).unwrap();
+        assert_eq!(
+            d.set.samples.iter().map(|s| s.target).collect::<Vec<_>>(),
+            [1.0, 0.0]
+        );
+    }
+
+    #[test]
+    fn bad_csvs_are_one_line_errors_naming_the_line_and_column() {
+        let s = schema();
+        let e = err(&CSV.replace("test_b,", "test_c,"), &s);
+        assert!(e.contains("no column \"test_b\""), "{e}");
+        let e = err(&CSV.replace("s1,t2,0.1,0.2,0.9", "s1,t2,0.1,x,0.9"), &s);
+        assert!(e.contains("line 3, column train_b: \"x\" is not a number"), "{e}");
+        let e = err(&CSV.replace("10,10", "10,11"), &s);
+        assert!(e.contains("line 5, column successes") && e.contains("outside [0, 1]"), "{e}");
+        let rate = "train_task,train_a,train_b,test_a,test_b,success\ns1,0,0,0,0,1.5\n";
+        let e = err(rate, &s);
+        assert!(e.contains("line 2, column success: 1.5 is outside [0, 1]"), "{e}");
+        let mut ranged = s.clone();
+        ranged.features[0].range = Some((0.0, 0.5));
+        let e = err(CSV, &ranged);
+        assert!(e.contains("line 3, column test_a: 0.9 is outside the schema's range"), "{e}");
+        let one = "train_task,train_a,train_b,test_a,test_b,success\ns1,0,0,0,0,1\n";
+        assert!(err(one, &s).contains("at least 2"));
+        let e = err("train_a,train_b,test_a,test_b\n0,0,0,0\n", &s);
+        assert!(e.contains("no outcome columns"), "{e}");
+        let mut bad = s.clone();
+        bad.outcome.success = Some("success".into());
+        bad.outcome.trials = Some("trials".into());
+        assert!(err(CSV, &bad).contains("outcome: give successes and trials, or success"));
+    }
+
+    #[test]
+    fn schema_files_in_toml_and_json_parse_and_unknown_fields_fail() {
+        let dir = tempfile::tempdir().unwrap();
+        let toml_path = dir.path().join("schema.toml");
+        std::fs::write(
+            &toml_path,
+            "domain = \"x\"\ngroup = \"skill\"\n[outcome]\nsuccess = \"ok\"\n\
+             [[features]]\nname = \"a\"\nrange = [0, 1]\n",
+        )
+        .unwrap();
+        let s = Schema::load(&toml_path).unwrap();
+        assert_eq!(s.features[0].range, Some((0.0, 1.0)));
+        assert_eq!(s.group.as_deref(), Some("skill"));
+        let json_path = dir.path().join("s.json");
+        std::fs::write(&json_path, r#"{"features": [{"name": "a", "rnage": [0, 1]}]}"#).unwrap();
+        let e = format!("{:#}", Schema::load(&json_path).unwrap_err());
+        assert!(e.contains("rnage") && !e.contains('\n'), "{e}");
+        let csv = dir.path().join("pairs.csv");
+        std::fs::write(&csv, CSV).unwrap();
+        assert_eq!(schema_beside(&csv), Some(toml_path));
+    }
+}
