@@ -7,8 +7,13 @@
 //! `apt-get` when it can do so non-interactively (as root), and otherwise prints the exact
 //! command and exits non-zero.
 //!
-//! Every command other than `test` is forwarded to the `adl` binary (`crates/adl-cli`), built in
-//! the workspace's single, optimised profile.
+//! Every command other than `test`, `test-python` and `bench python` is forwarded to the `adl`
+//! binary (`crates/adl-cli`), built in the workspace's single, optimised profile.
+//!
+//! `test-python` (also the last step of `test`) builds the Python package `adl`
+//! (`crates/adl-py`) into a virtual environment under the target directory (`py-venv`, with the
+//! pinned tools of `crates/adl-py/requirements-test.txt`) and runs its pytest suite; `bench
+//! python` runs `crates/adl-py/bench/bench.py` there.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -29,11 +34,14 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   train         train the precondition model (writes models/precond/ by default;
                 --domain lego: models/precond-lego/)
   sim-report    learn skills on sampled tasks, cross-evaluate them, print a JSON summary
-  bench <what>  benchmarks printing medians: plan | sim | train
+  bench <what>  benchmarks printing medians: plan | sim | train | python (the Python
+                package against the CLI: planning n = 100, inference on 10,000 pairs)
 
 Commands for developers:
   test          check prerequisites (HiGHS's, and Slurm for its end-to-end test), then run the
-                whole test suite (cargo test --workspace)
+                whole test suite (cargo test --workspace, then test-python)
+  test-python   build the Python package into target/py-venv (pinned maturin, numpy, pytest)
+                and run its pytest suite (crates/adl-py/tests)
   prereqs       only check (and if possible install) the native prerequisites
 ";
 
@@ -92,12 +100,17 @@ fn main() -> ExitCode {
         "prereqs" => ensure_prerequisites().and_then(|()| ensure(&TEST)),
         "test" => ensure_prerequisites()
             .and_then(|()| ensure(&TEST))
-            .and_then(|()| cargo(&["test", "--workspace"], &args[1..])),
+            .and_then(|()| cargo(&["test", "--workspace", "--exclude", "adl-py"], &args[1..]))
+            .and_then(|()| python::test(&[])),
+        "test-python" => ensure_prerequisites().and_then(|()| python::test(&args[1..])),
+        "bench" if args.get(1).is_some_and(|a| a == "python") => {
+            ensure_prerequisites().and_then(|()| python::bench(&args[2..]))
+        }
         "bench" => match args.get(1) {
             Some(what) => {
                 ensure_prerequisites().and_then(|()| adl(&format!("bench-{what}"), &args[2..]))
             }
-            None => Err("usage: cargo xtask bench <plan|sim|train> [args]".to_string()),
+            None => Err("usage: cargo xtask bench <plan|sim|train|python> [args]".to_string()),
         },
         other => ensure_prerequisites().and_then(|()| adl(other, &args[1..])),
     };
@@ -125,6 +138,8 @@ fn adl(command: &str, rest: &[String]) -> Result<(), String> {
     args.extend(rest.iter().map(String::as_str));
     cargo(&args, &[])
 }
+
+mod python;
 
 fn cargo(args: &[&str], extra: &[String]) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());

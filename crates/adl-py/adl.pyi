@@ -1,0 +1,175 @@
+"""Act, Delegate or Learn: plan which tasks a robot acts on, delegates to a human, or learns from a
+demonstration, with a learned precondition model filling the planning tables.
+
+Errors raise :class:`AdlError` (a ``ValueError``) with the one-line message the command line
+prints after ``error:``.
+"""
+
+from collections.abc import Mapping, Sequence
+from os import PathLike
+from typing import Any, Literal, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_ArrayLike = npt.ArrayLike
+_Path = str | PathLike[str]
+_Costs = Mapping[str, float]
+# A task list: an array (n, k), a list of {"id", "features", "costs"} dicts or of feature lists,
+# or a dict {"tasks": [...], "costs": {...}} (the format of `cargo xtask plan --tasks-file`).
+_Tasks = _ArrayLike | Sequence[Mapping[str, Any] | Sequence[float]] | Mapping[str, Any]
+
+class AdlError(ValueError):
+    """An error of adl: one line naming the field, row or column."""
+
+class Problem:
+    """A planning problem: default costs, tasks (id, rho_pre, cost overrides), transfer table.
+
+    ``Problem(data)`` takes the problem file's format as a dict or JSON text::
+
+        Problem({"costs": {"rob": 10, "hum": 100, "fail": 100, "demo": 200},
+                 "tasks": [{"id": "t1", "rho_pre": 0.2}, {"id": "t2"}],
+                 "transfer": [[0, 0.9], [0, 0]]})
+
+    ``Problem(rho_pre=..., transfer=..., costs=..., ids=..., task_costs=...)`` takes arrays:
+    ``rho_pre`` (n,), ``transfer`` (n, n) with ``transfer[j][i]`` the success on task i of the
+    skill learned on task j, ``costs`` the default costs (default the paper's 10, 100, 100,
+    200), ``ids`` (default t1..tn) and ``task_costs`` a list of per-task overrides.
+    """
+
+    def __init__(
+        self,
+        data: Mapping[str, Any] | str | None = None,
+        *,
+        rho_pre: _ArrayLike | None = None,
+        transfer: _ArrayLike | None = None,
+        costs: _Costs | None = None,
+        ids: Sequence[str] | None = None,
+        task_costs: Sequence[_Costs] | None = None,
+    ) -> None: ...
+    @staticmethod
+    def load(path: _Path) -> Problem:
+        """Read a problem file (JSON)."""
+    @property
+    def n(self) -> int:
+        """Number of tasks."""
+    @property
+    def ids(self) -> list[str]:
+        """Task ids, in order."""
+    @property
+    def rho_pre(self) -> npt.NDArray[np.float64]:
+        """rho_pre of each task, shape (n,)."""
+    @property
+    def transfer(self) -> npt.NDArray[np.float64]:
+        """The transfer table, shape (n, n)."""
+    @property
+    def costs(self) -> dict[str, float]:
+        """The default costs."""
+    def to_dict(self) -> dict[str, Any]:
+        """The problem in the problem file's format."""
+    def to_json(self) -> str:
+        """The problem file's JSON text (``cargo xtask plan --problem`` reads it)."""
+    def __len__(self) -> int: ...
+
+class Decision:
+    """One task's decision."""
+
+    @property
+    def task(self) -> str: ...
+    @property
+    def action(self) -> Literal["act", "delegate", "learn"]: ...
+    @property
+    def skill(self) -> str | None:
+        """For an act: "pretrained", "pretrained:<library task>" or the learned task's id."""
+    @property
+    def success(self) -> float | None:
+        """For an act: the skill's success probability."""
+    @property
+    def expected_cost(self) -> float: ...
+
+class Plan:
+    """A plan: one decision per task (in task order), its expected cost and status."""
+
+    @property
+    def policy(self) -> str: ...
+    @property
+    def expected_cost(self) -> float: ...
+    @property
+    def status(self) -> Literal["optimal", "gap_limit", "time_limit", "stopped", "rule", "heuristic"]: ...
+    @property
+    def bound(self) -> float | None: ...
+    @property
+    def gap(self) -> float | None: ...
+    @property
+    def solve_ms(self) -> float: ...
+    @property
+    def order(self) -> list[str] | None:
+        """Free-order plans: the task ids in the order of execution (learned first)."""
+    @property
+    def actions(self) -> list[Literal["act", "delegate", "learn"]]: ...
+    @property
+    def decisions(self) -> list[Decision]: ...
+    def to_dict(self) -> dict[str, Any]:
+        """The plan as ``cargo xtask plan --json`` prints it."""
+
+@overload
+def plan(
+    problem: Problem,
+    policy: Literal["all"],
+    order: Literal["given", "free"] = "given",
+    time_limit: float | None = None,
+    gap: float = 0.0,
+) -> list[Plan]: ...
+@overload
+def plan(
+    problem: Problem,
+    policy: str = "adl",
+    order: Literal["given", "free"] = "given",
+    time_limit: float | None = None,
+    gap: float = 0.0,
+) -> Plan:
+    """Plan with a policy: "adl" (the MIP), "ad", "cba:THETA", "alm", "delegate", "greedy",
+    "exact" (n <= 20) or "all"; ``order="free"`` lets adl, greedy and exact choose the order.
+    ``time_limit`` (seconds) and ``gap`` (relative MIP gap) apply to adl."""
+
+class Predictor:
+    """A trained precondition model: the probability that a skill learned on a task with features
+    a succeeds on a task with features b."""
+
+    @staticmethod
+    def load(path: _Path) -> Predictor:
+        """Load a model directory (written by ``cargo xtask train`` or :func:`train`)."""
+    @property
+    def feature_names(self) -> list[str]: ...
+    @property
+    def feature_ranges(self) -> list[tuple[float, float]]: ...
+    @property
+    def domain(self) -> str: ...
+    @property
+    def schema(self) -> dict[str, Any] | None:
+        """The own-data schema the model was trained with (``schema.json``), or None."""
+    def predict(self, train_features: _ArrayLike, test_features: _ArrayLike) -> npt.NDArray[np.float64]:
+        """Success of the skill learned on each row of ``train_features`` run on the same row of
+        ``test_features``: arrays (n, k), or one of them (k,); returns (n,)."""
+    def transfer_matrix(self, train_features: _ArrayLike, test_features: _ArrayLike) -> npt.NDArray[np.float64]:
+        """Entry [i, j]: the skill learned on row i of (m, k) run on row j of (n, k); (m, n)."""
+    def problem(self, tasks: _Tasks, library: _Tasks | None = None, costs: _Costs | None = None) -> Problem:
+        """The planning problem of ``tasks`` for a robot whose pretrained skills were learned on
+        ``library``, as ``cargo xtask plan --tasks-file F --library L`` makes it."""
+
+def train(
+    pairs: _Path,
+    out: _Path,
+    *,
+    features: Sequence[str] | None = None,
+    schema: _Path | None = None,
+    seed: int | None = None,
+    hidden: int | None = None,
+    epochs: int | None = None,
+    lr: float | None = None,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Train on an own-data CSV (as ``cargo xtask train --pairs``), write the model directory
+    ``out`` and return its ``metrics.json``."""

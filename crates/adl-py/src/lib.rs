@@ -1,0 +1,673 @@
+//! The `adl` Python package: PyO3 bindings over the planner, the precondition model and the
+//! own-data training of `adl-pipeline`. The core crates know nothing of Python; this crate only
+//! converts arguments (dicts and numpy arrays in, numpy arrays and plain objects out), calls
+//! them, and turns their one-line errors into `adl.AdlError` with the same message.
+//!
+//! Typed stubs: `adl.pyi` beside `pyproject.toml` (maturin ships it with `py.typed`).
+
+use std::path::PathBuf;
+
+use adl_pipeline::feature_tasks::{
+    FeatureTask, feature_problem, is_feature_task_list, parse_task_list, plan_named,
+};
+use adl_planner::{Costs, CostOverrides, Order, Plan, Policy, Problem, SolverOptions, Task};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+pyo3::create_exception!(
+    adl,
+    AdlError,
+    PyValueError,
+    "An error of adl: one line naming the field, row or column, as the command line prints it."
+);
+
+/// An `AdlError` with the message of `e` (all causes on one line, as `error: {e:#}` prints).
+fn err(e: impl Into<anyhow::Error>) -> PyErr {
+    let e: anyhow::Error = e.into();
+    AdlError::new_err(format!("{e:#}"))
+}
+
+/// `json.dumps(obj)` parsed as a serde_json value (dicts, lists, numbers, strings).
+fn to_json(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
+    let text: String = py
+        .import("json")?
+        .call_method1("dumps", (obj,))
+        .map_err(|e| AdlError::new_err(format!("not JSON-like data: {e}")))?
+        .extract()?;
+    serde_json::from_str(&text).map_err(err)
+}
+
+/// A serde value as a Python object (through `json.loads`).
+fn from_json<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(err)?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// `obj` as a C-contiguous float64 numpy array (lists, int arrays, ... are converted).
+fn as_f64_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    py.import("numpy")?
+        .call_method1("ascontiguousarray", (obj, "float64"))
+}
+
+/// A 2-D float array (a 1-D one is one row) as row vectors, naming `what` on error.
+fn rows(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vec<f64>>> {
+    let arr = as_f64_array(py, obj)
+        .map_err(|e| AdlError::new_err(format!("{what}: not an array of numbers ({e})")))?;
+    let ndim: usize = arr.getattr("ndim")?.extract()?;
+    let arr = match ndim {
+        1 => arr.call_method1("reshape", (1, -1))?,
+        2 => arr,
+        d => {
+            return Err(AdlError::new_err(format!(
+                "{what}: a {d}-D array, expected 2-D (one row per task)"
+            )));
+        }
+    };
+    let a: PyReadonlyArray2<f64> = arr.extract()?;
+    let view = a.as_array();
+    Ok(view.rows().into_iter().map(|r| r.to_vec()).collect())
+}
+
+/// A planning problem: default costs, the tasks (id, rho_pre, cost overrides) and the transfer
+/// table.
+///
+/// `Problem(data)` takes the problem file's format as a dict (or JSON text);
+/// `Problem(rho_pre=..., transfer=..., costs=..., ids=..., task_costs=...)` takes arrays.
+#[pyclass(module = "adl", name = "Problem", frozen)]
+struct PyProblem {
+    problem: Problem,
+    /// Per task, the library task whose skill attains rho_pre (problems made by a predictor).
+    best: Vec<Option<String>>,
+}
+
+#[pymethods]
+impl PyProblem {
+    #[new]
+    #[pyo3(signature = (data=None, *, rho_pre=None, transfer=None, costs=None, ids=None, task_costs=None))]
+    fn new(
+        py: Python<'_>,
+        data: Option<&Bound<'_, PyAny>>,
+        rho_pre: Option<&Bound<'_, PyAny>>,
+        transfer: Option<&Bound<'_, PyAny>>,
+        costs: Option<&Bound<'_, PyAny>>,
+        ids: Option<Vec<String>>,
+        task_costs: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        if let Some(data) = data {
+            if rho_pre.is_some() || transfer.is_some() || ids.is_some() || task_costs.is_some() {
+                return Err(AdlError::new_err(
+                    "Problem: give either data (a dict) or the arrays, not both",
+                ));
+            }
+            let text = match data.extract::<String>() {
+                Ok(text) => text,
+                Err(_) => serde_json::to_string(&to_json(py, data)?).map_err(err)?,
+            };
+            let problem = Problem::from_json_str(&text).map_err(err)?;
+            let n = problem.n();
+            return Ok(Self {
+                problem,
+                best: vec![None; n],
+            });
+        }
+        let transfer = match transfer {
+            Some(t) => rows(py, t, "transfer")?,
+            None => Vec::new(),
+        };
+        let n = transfer.len();
+        let rho: Vec<f64> = match rho_pre {
+            Some(r) => {
+                let arr = as_f64_array(py, r)?;
+                arr.call_method0("ravel")?.extract::<Vec<f64>>()?
+            }
+            None => vec![0.0; n],
+        };
+        let n = n.max(rho.len());
+        if rho.len() != n {
+            return Err(AdlError::new_err(format!(
+                "rho_pre: {} values, the transfer table has {n} rows",
+                rho.len()
+            )));
+        }
+        let ids = ids.unwrap_or_else(|| (1..=n).map(|i| format!("t{i}")).collect());
+        if ids.len() != n {
+            return Err(AdlError::new_err(format!(
+                "ids: {} ids for {n} tasks",
+                ids.len()
+            )));
+        }
+        let costs: Costs = match costs {
+            Some(c) => serde_json::from_value(to_json(py, c)?)
+                .map_err(|e| AdlError::new_err(format!("costs: {e}")))?,
+            None => Costs::PAPER,
+        };
+        let overrides: Vec<CostOverrides> = match task_costs {
+            Some(t) => serde_json::from_value(to_json(py, t)?)
+                .map_err(|e| AdlError::new_err(format!("task_costs: {e}")))?,
+            None => vec![CostOverrides::default(); n],
+        };
+        if overrides.len() != n {
+            return Err(AdlError::new_err(format!(
+                "task_costs: {} entries for {n} tasks",
+                overrides.len()
+            )));
+        }
+        let problem = Problem {
+            costs,
+            tasks: ids
+                .into_iter()
+                .zip(rho)
+                .zip(overrides)
+                .map(|((id, rho_pre), costs)| Task { id, rho_pre, costs })
+                .collect(),
+            transfer,
+        };
+        problem.validate().map_err(err)?;
+        Ok(Self {
+            problem,
+            best: vec![None; n],
+        })
+    }
+
+    /// Read a problem file (JSON).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| AdlError::new_err(format!("cannot read {}: {e}", path.display())))?;
+        let problem = Problem::from_json_str(&text)
+            .map_err(|e| AdlError::new_err(format!("{}: {e}", path.display())))?;
+        let n = problem.n();
+        Ok(Self {
+            problem,
+            best: vec![None; n],
+        })
+    }
+
+    /// Number of tasks.
+    #[getter]
+    fn n(&self) -> usize {
+        self.problem.n()
+    }
+
+    fn __len__(&self) -> usize {
+        self.problem.n()
+    }
+
+    /// Task ids, in order.
+    #[getter]
+    fn ids(&self) -> Vec<String> {
+        self.problem.tasks.iter().map(|t| t.id.clone()).collect()
+    }
+
+    /// rho_pre of each task, shape (n,).
+    #[getter]
+    fn rho_pre<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = self.problem.tasks.iter().map(|t| t.rho_pre).collect();
+        PyArray1::from_vec(py, v)
+    }
+
+    /// The transfer table T[j][i], shape (n, n).
+    #[getter]
+    fn transfer<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.problem.n();
+        let flat: Vec<f64> = self.problem.transfer.iter().flatten().copied().collect();
+        PyArray1::from_vec(py, flat)
+            .reshape([n, n])
+            .map_err(|e| AdlError::new_err(e.to_string()))
+    }
+
+    /// The default costs as a dict.
+    #[getter]
+    fn costs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        from_json(py, &self.problem.costs)
+    }
+
+    /// The problem in the problem file's format, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        from_json(py, &self.problem)
+    }
+
+    /// The problem file's JSON text (`cargo xtask plan --problem` reads it).
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string_pretty(&self.problem).map_err(err)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Problem(n={})", self.problem.n())
+    }
+}
+
+/// One task's decision in a plan.
+#[pyclass(module = "adl", name = "Decision", frozen, get_all)]
+struct PyDecision {
+    /// The task's id.
+    task: String,
+    /// "act", "delegate" or "learn".
+    action: String,
+    /// For "act": the skill ("pretrained", "pretrained:<library task>" or a learned task's id).
+    skill: Option<String>,
+    /// For "act": the skill's success probability.
+    success: Option<f64>,
+    /// Expected cost of the task.
+    expected_cost: f64,
+}
+
+#[pymethods]
+impl PyDecision {
+    fn __repr__(&self) -> String {
+        format!(
+            "Decision(task={:?}, action={:?}, skill={:?}, expected_cost={})",
+            self.task, self.action, self.skill, self.expected_cost
+        )
+    }
+}
+
+/// A plan: one decision per task (in task order), the expected cost and how it was obtained.
+#[pyclass(module = "adl", name = "Plan", frozen)]
+struct PyPlan {
+    plan: Plan,
+}
+
+#[pymethods]
+impl PyPlan {
+    /// The policy's name ("adl", "ad", "cba:0.2", ..., "adl-free-order").
+    #[getter]
+    fn policy(&self) -> &str {
+        &self.plan.policy
+    }
+    /// Total expected cost, in the problem's cost unit.
+    #[getter]
+    fn expected_cost(&self) -> f64 {
+        self.plan.expected_cost
+    }
+    /// "optimal", "gap_limit", "time_limit", "stopped", "rule" or "heuristic".
+    #[getter]
+    fn status(&self) -> &str {
+        self.plan.status.as_str()
+    }
+    /// Lower bound on the optimum (None for rules).
+    #[getter]
+    fn bound(&self) -> Option<f64> {
+        self.plan.bound
+    }
+    /// Relative gap (None for rules).
+    #[getter]
+    fn gap(&self) -> Option<f64> {
+        self.plan.gap
+    }
+    /// Planning time in milliseconds.
+    #[getter]
+    fn solve_ms(&self) -> f64 {
+        self.plan.solve_ms
+    }
+    /// Free-order plans: the task ids in the order of execution.
+    #[getter]
+    fn order(&self) -> Option<Vec<String>> {
+        self.plan.order.clone()
+    }
+    /// The action of each task, in task order.
+    #[getter]
+    fn actions(&self) -> Vec<&'static str> {
+        self.plan
+            .decisions
+            .iter()
+            .map(|d| d.action.as_str())
+            .collect()
+    }
+    /// One decision per task, in task order.
+    #[getter]
+    fn decisions(&self) -> Vec<PyDecision> {
+        self.plan
+            .decisions
+            .iter()
+            .map(|d| PyDecision {
+                task: d.task.clone(),
+                action: d.action.as_str().to_string(),
+                skill: d.skill.clone(),
+                success: d.success,
+                expected_cost: d.expected_cost,
+            })
+            .collect()
+    }
+    /// The plan as `cargo xtask plan --json` prints it, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        from_json(py, &self.plan)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Plan(policy={:?}, expected_cost={}, status={:?})",
+            self.plan.policy,
+            self.plan.expected_cost,
+            self.plan.status.as_str()
+        )
+    }
+}
+
+/// Plan `problem` with `policy` ("adl", "ad", "cba:THETA", "alm", "delegate", "greedy",
+/// "exact", or "all" for the list the command line compares) in `order` ("given" or "free").
+#[pyfunction]
+#[pyo3(signature = (problem, policy="adl", order="given", time_limit=None, gap=0.0))]
+fn plan<'py>(
+    py: Python<'py>,
+    problem: &Bound<'py, PyProblem>,
+    policy: &str,
+    order: &str,
+    time_limit: Option<f64>,
+    gap: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let p = problem.get();
+    let order: Order = order.parse().map_err(err)?;
+    let policies = if policy == "all" {
+        Policy::all(p.problem.n(), order)
+    } else {
+        vec![
+            policy
+                .parse::<Policy>()
+                .and_then(|x| x.in_order(order))
+                .map_err(err)?,
+        ]
+    };
+    if !(gap.is_finite() && gap >= 0.0) {
+        return Err(AdlError::new_err(format!(
+            "gap: {gap} is not a non-negative number"
+        )));
+    }
+    if let Some(t) = time_limit
+        && !(t.is_finite() && t >= 0.0)
+    {
+        return Err(AdlError::new_err(format!(
+            "time_limit: {t} is not a non-negative number of seconds"
+        )));
+    }
+    let options = SolverOptions {
+        time_limit_s: time_limit,
+        mip_rel_gap: gap,
+        ..SolverOptions::default()
+    };
+    let plans = py
+        .detach(|| {
+            policies
+                .iter()
+                .map(|pol| plan_named(&p.problem, &p.best, pol, &options))
+                .collect::<anyhow::Result<Vec<Plan>>>()
+        })
+        .map_err(err)?;
+    let mut plans: Vec<PyPlan> = plans.into_iter().map(|plan| PyPlan { plan }).collect();
+    if policy == "all" {
+        Ok(PyList::new(py, plans)?.into_any())
+    } else {
+        Ok(Bound::new(py, plans.remove(0))?.into_any())
+    }
+}
+
+/// A trained precondition model: the probability that a skill learned on a task with features
+/// `a` succeeds on a task with features `b`.
+#[pyclass(module = "adl", name = "Predictor", frozen)]
+struct PyPredictor {
+    /// Boxed: the model's tensors ask for 64-byte alignment, more than Python's allocator gives
+    /// the object that holds it.
+    predictor: Box<adl_precond::Predictor>,
+    schema: Option<serde_json::Value>,
+}
+
+impl PyPredictor {
+    /// Tasks given as an array (n, k) (ids t1..tn) or as the task-list format (a list of dicts
+    /// or lists, or a dict with "tasks" and "costs").
+    fn tasks(
+        &self,
+        py: Python<'_>,
+        obj: &Bound<'_, PyAny>,
+        what: &str,
+    ) -> PyResult<(Option<Costs>, Vec<FeatureTask>)> {
+        let names = &self.predictor.info().feature_names;
+        let is_array = obj.hasattr("__array__")? && !obj.is_instance_of::<PyList>();
+        if !is_array {
+            let value = to_json(py, obj)?;
+            if is_feature_task_list(&value) || value.as_array().is_some_and(Vec::is_empty) {
+                let list = parse_task_list(&value, names, what).map_err(err)?;
+                return Ok((list.costs, list.tasks));
+            }
+        }
+        let rows = rows(py, obj, what)?;
+        let k = names.len();
+        let mut tasks = Vec::with_capacity(rows.len());
+        for (i, r) in rows.into_iter().enumerate() {
+            if r.len() != k {
+                return Err(AdlError::new_err(format!(
+                    "{what}[{i}]: {} values, the model takes {k} ({})",
+                    r.len(),
+                    names.join(", ")
+                )));
+            }
+            tasks.push(FeatureTask {
+                id: format!("t{}", i + 1),
+                features: r,
+                costs: CostOverrides::default(),
+            });
+        }
+        Ok((None, tasks))
+    }
+}
+
+#[pymethods]
+impl PyPredictor {
+    /// Load a model directory (`cargo xtask train` or `adl.train` wrote it).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        let predictor = adl_pipeline::train::load_model_unchecked(&path).map_err(err)?;
+        let schema_path = path.join(adl_pipeline::own_data::SCHEMA_FILE);
+        let schema = if schema_path.is_file() {
+            Some(adl_pipeline::fsutil::read_json(&schema_path).map_err(err)?)
+        } else {
+            None
+        };
+        Ok(Self {
+            predictor: Box::new(predictor),
+            schema,
+        })
+    }
+
+    /// Feature names, in input order (k).
+    #[getter]
+    fn feature_names(&self) -> Vec<String> {
+        self.predictor.info().feature_names.clone()
+    }
+
+    /// (min, max) of each feature.
+    #[getter]
+    fn feature_ranges(&self) -> Vec<(f64, f64)> {
+        self.predictor.info().feature_ranges.clone()
+    }
+
+    /// The domain the model was trained for.
+    #[getter]
+    fn domain(&self) -> String {
+        self.predictor.info().domain.clone()
+    }
+
+    /// The schema of the own data the model was trained on (`schema.json`), or None.
+    #[getter]
+    fn schema<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.schema.as_ref().map(|s| from_json(py, s)).transpose()
+    }
+
+    /// Predicted success of the skill learned on each row of `train_features` run on the same
+    /// row of `test_features`: arrays (n, k), or one of them (k,) paired with every row of the
+    /// other; returns shape (n,).
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        train_features: &Bound<'py, PyAny>,
+        test_features: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let k = self.predictor.features();
+        let a_arr = as_f64_array(py, train_features)?;
+        let b_arr = as_f64_array(py, test_features)?;
+        let shape = |arr: &Bound<'py, PyAny>, what: &str| -> PyResult<(usize, Option<usize>)> {
+            let s: Vec<usize> = arr.getattr("shape")?.extract()?;
+            match s.as_slice() {
+                [w] if *w == k => Ok((1, None)),
+                [n, w] if *w == k => Ok((*n, Some(*n))),
+                _ => Err(AdlError::new_err(format!(
+                    "{what}: shape {s:?}, expected (n, {k}) or ({k},) for the model's {k} features ({})",
+                    self.predictor.info().feature_names.join(", ")
+                ))),
+            }
+        };
+        let (na, ra) = shape(&a_arr, "train_features")?;
+        let (nb, rb) = shape(&b_arr, "test_features")?;
+        let n = match (ra, rb) {
+            (Some(x), Some(y)) if x != y => {
+                return Err(AdlError::new_err(format!(
+                    "train_features has {x} rows, test_features {y}"
+                )));
+            }
+            _ => na.max(nb),
+        };
+        let a = a_arr.call_method1("reshape", (-1, k))?;
+        let b = b_arr.call_method1("reshape", (-1, k))?;
+        let a: PyReadonlyArray2<f64> = a.extract()?;
+        let b: PyReadonlyArray2<f64> = b.extract()?;
+        let (a, b) = (a.as_slice().map_err(err)?, b.as_slice().map_err(err)?);
+        let pairs: Vec<(&[f64], &[f64])> = (0..n)
+            .map(|i| {
+                let (ia, ib) = (if na == 1 { 0 } else { i }, if nb == 1 { 0 } else { i });
+                (&a[ia * k..(ia + 1) * k], &b[ib * k..(ib + 1) * k])
+            })
+            .collect();
+        let predictor = &self.predictor;
+        let out = py.detach(|| predictor.predict(&pairs)).map_err(err)?;
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// The transfer table: entry [i, j] is the predicted success of the skill learned on row i
+    /// of `train_features` (m, k) run on row j of `test_features` (n, k); shape (m, n).
+    fn transfer_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        train_features: &Bound<'py, PyAny>,
+        test_features: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let a = rows(py, train_features, "train_features")?;
+        let b = rows(py, test_features, "test_features")?;
+        let predictor = &self.predictor;
+        let m = py
+            .detach(|| predictor.transfer_matrix(&a, &b))
+            .map_err(err)?;
+        PyArray2::from_vec2(py, &m).map_err(|e| AdlError::new_err(e.to_string()))
+    }
+
+    /// The planning problem of `tasks` (in order) for a robot whose pretrained skills were
+    /// learned on `library`, the model filling rho_pre and T exactly as `cargo xtask plan
+    /// --tasks-file F --library L` does. `tasks` and `library`: an array (n, k) or the task-list
+    /// format of the command line (a list of {"id", "features", "costs"} dicts or of lists, or
+    /// a dict with "tasks" and "costs"). `costs`: the default costs (dict rob, hum, fail, demo)
+    /// [default: the task list's "costs", else the paper's 10, 100, 100, 200].
+    #[pyo3(signature = (tasks, library=None, costs=None))]
+    fn problem(
+        &self,
+        py: Python<'_>,
+        tasks: &Bound<'_, PyAny>,
+        library: Option<&Bound<'_, PyAny>>,
+        costs: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyProblem> {
+        let (file_costs, tasks) = self.tasks(py, tasks, "tasks")?;
+        if tasks.is_empty() {
+            return Err(AdlError::new_err("tasks: no tasks to plan"));
+        }
+        let library = match library {
+            Some(l) => {
+                let (c, l) = self.tasks(py, l, "library")?;
+                if c.is_some() {
+                    return Err(AdlError::new_err("library: a library has no costs"));
+                }
+                l
+            }
+            None => Vec::new(),
+        };
+        let costs: Costs = match costs {
+            Some(c) => serde_json::from_value(to_json(py, c)?)
+                .map_err(|e| AdlError::new_err(format!("costs: {e}")))?,
+            None => file_costs.unwrap_or(Costs::PAPER),
+        };
+        let predictor = &self.predictor;
+        let (problem, best) = py
+            .detach(|| feature_problem(predictor, &tasks, &library, &costs))
+            .map_err(err)?;
+        Ok(PyProblem { problem, best })
+    }
+
+    fn __repr__(&self) -> String {
+        let info = self.predictor.info();
+        format!(
+            "Predictor(domain={:?}, features={:?})",
+            info.domain, info.feature_names
+        )
+    }
+}
+
+/// Train the precondition model on a lab's own CSV of pairs (as `cargo xtask train --pairs`)
+/// and write the model directory `out`; returns the content of its `metrics.json` as a dict.
+/// `features` names the features (default columns), or `schema` is a schema file (TOML or
+/// JSON); with neither, the schema file beside the CSV is used.
+#[pyfunction]
+#[pyo3(signature = (pairs, out, *, features=None, schema=None, seed=None, hidden=None, epochs=None, lr=None, progress=false))]
+#[allow(clippy::too_many_arguments)]
+fn train<'py>(
+    py: Python<'py>,
+    pairs: PathBuf,
+    out: PathBuf,
+    features: Option<Vec<String>>,
+    schema: Option<PathBuf>,
+    seed: Option<u64>,
+    hidden: Option<usize>,
+    epochs: Option<usize>,
+    lr: Option<f64>,
+    progress: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    use adl_pipeline::own_data::{Schema, schema_beside, train_own};
+    use adl_pipeline::train::{SplitBy, TrainOverrides};
+    let schema = match (features, schema) {
+        (Some(_), Some(_)) => {
+            return Err(AdlError::new_err("give features or schema, not both"));
+        }
+        (Some(names), None) => Schema::from_feature_names(&names),
+        (None, Some(path)) => Schema::load(&path).map_err(err)?,
+        (None, None) => match schema_beside(&pairs) {
+            Some(path) => Schema::load(&path).map_err(err)?,
+            None => {
+                return Err(AdlError::new_err(format!(
+                    "{}: no schema (pass features=[...] or schema=FILE, or put schema.toml beside the CSV)",
+                    pairs.display()
+                )));
+            }
+        },
+    };
+    let overrides = TrainOverrides {
+        seed,
+        hidden,
+        epochs,
+        lr,
+        split: SplitBy::Skill,
+    };
+    let (metrics, _) = py
+        .detach(|| train_own(&pairs, &schema, &out, &overrides, progress))
+        .map_err(err)?;
+    from_json(py, &metrics)
+}
+
+/// The `adl` module.
+#[pymodule]
+fn adl(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("AdlError", m.py().get_type::<AdlError>())?;
+    m.add_class::<PyProblem>()?;
+    m.add_class::<PyPlan>()?;
+    m.add_class::<PyDecision>()?;
+    m.add_class::<PyPredictor>()?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(train, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,142 @@
+//! `cargo xtask test-python` and `cargo xtask bench python`: the Python package `adl`
+//! (`crates/adl-py`) in a virtual environment under the target directory.
+//!
+//! Steps, each timed on stderr: create `<target>/py-venv` with `python3` (or `$ADL_PYTHON`) if
+//! it is missing; install the pinned tools of `crates/adl-py/requirements-test.txt` when they
+//! changed (a copy of the file in the venv says what is installed); build the `adl` binary (the
+//! tests compare the package with it); `pip install --no-build-isolation ./crates/adl-py`
+//! (maturin, the workspace's dev profile and target directory, so only the bindings compile);
+//! then pytest, or the benchmark script.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use crate::{cargo, workspace_root};
+
+const REQUIREMENTS: &str = "crates/adl-py/requirements-test.txt";
+
+/// The target directory cargo uses (`CARGO_TARGET_DIR`, else `<root>/target`).
+fn target_dir() -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(dir) => {
+            let dir = PathBuf::from(dir);
+            if dir.is_absolute() {
+                dir
+            } else {
+                workspace_root().join(dir)
+            }
+        }
+        None => workspace_root().join("target"),
+    }
+}
+
+fn run(what: &str, command: &mut Command) -> Result<(), String> {
+    let start = Instant::now();
+    let status = command
+        .current_dir(workspace_root())
+        .status()
+        .map_err(|e| format!("{what}: cannot start: {e}"))?;
+    eprintln!(
+        "xtask: {what}: {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status})"))
+    }
+}
+
+/// Create the venv, install the pinned tools, build the CLI and install the package; returns
+/// the venv's python.
+fn prepare() -> Result<PathBuf, String> {
+    let root = workspace_root();
+    let venv = target_dir().join("py-venv");
+    let python = venv.join("bin").join("python");
+    if !python.is_file() {
+        let base = std::env::var("ADL_PYTHON").unwrap_or_else(|_| "python3".to_string());
+        run(
+            &format!("{base} -m venv {}", venv.display()),
+            Command::new(&base).args(["-m", "venv"]).arg(&venv),
+        )
+        .map_err(|e| {
+            format!(
+                "{e}; the Python tests need CPython >= 3.11 with venv and pip \
+                 (Debian: apt-get install python3-venv), or set ADL_PYTHON"
+            )
+        })?;
+    }
+    let wanted = std::fs::read_to_string(root.join(REQUIREMENTS))
+        .map_err(|e| format!("cannot read {REQUIREMENTS}: {e}"))?;
+    let stamp = venv.join("adl-requirements.txt");
+    if std::fs::read_to_string(&stamp).ok().as_deref() != Some(wanted.as_str()) {
+        run(
+            "pip install the pinned tools",
+            Command::new(&python)
+                .args(["-m", "pip", "install", "-q", "-r"])
+                .arg(root.join(REQUIREMENTS)),
+        )?;
+        std::fs::write(&stamp, &wanted).map_err(|e| format!("cannot write {}: {e}", stamp.display()))?;
+    }
+    let start = Instant::now();
+    cargo(&["build", "--quiet", "--package", "adl-cli", "--bin", "adl"], &[])?;
+    eprintln!("xtask: cargo build adl: {:.1} s", start.elapsed().as_secs_f64());
+    run(
+        "pip install ./crates/adl-py",
+        Command::new(&python)
+            .args(["-m", "pip", "install", "-q", "--no-build-isolation", "--force-reinstall", "--no-deps"])
+            .arg(root.join("crates/adl-py"))
+            .env("CARGO_TARGET_DIR", target_dir())
+            .env("PATH", path_with(&venv.join("bin"))),
+    )?;
+    Ok(python)
+}
+
+/// `PATH` with `dir` first (the build backend runs the venv's `maturin` executable).
+fn path_with(dir: &Path) -> std::ffi::OsString {
+    let mut dirs = vec![dir.to_path_buf()];
+    if let Some(path) = std::env::var_os("PATH") {
+        dirs.extend(std::env::split_paths(&path));
+    }
+    std::env::join_paths(dirs).unwrap_or_default()
+}
+
+/// Environment of the tests and the benchmark: the `adl` binary and the workspace root.
+fn with_env<'a>(command: &'a mut Command) -> &'a mut Command {
+    command
+        .env("ADL_BIN", target_dir().join("debug").join("adl"))
+        .env("ADL_ROOT", workspace_root())
+}
+
+/// `cargo xtask test-python [pytest args]`.
+pub fn test(extra: &[String]) -> Result<(), String> {
+    let total = Instant::now();
+    let python = prepare()?;
+    let result = run(
+        "pytest",
+        with_env(
+            Command::new(&python)
+                .args(["-m", "pytest", "-q", "crates/adl-py/tests"])
+                .args(extra),
+        ),
+    );
+    eprintln!(
+        "xtask: test-python: {:.1} s in all",
+        total.elapsed().as_secs_f64()
+    );
+    result
+}
+
+/// `cargo xtask bench python [script args]`.
+pub fn bench(extra: &[String]) -> Result<(), String> {
+    let python = prepare()?;
+    run(
+        "bench.py",
+        with_env(
+            Command::new(&python)
+                .arg(Path::new("crates/adl-py/bench/bench.py"))
+                .args(extra),
+        ),
+    )
+}
