@@ -62,7 +62,8 @@ def main() -> None:
         path.write_text(json.dumps(doc))
         problem = adl.Problem(doc)
         py_plan = adl.plan(problem)
-        py_ms = median_ms(lambda: adl.plan(problem), args.runs)
+        py_plans = []
+        py_ms = median_ms(lambda: py_plans.append(adl.plan(problem)), args.runs)
         py_dict_ms = median_ms(lambda: adl.plan(adl.Problem(doc)), args.runs)
         cli_runs = []
 
@@ -75,7 +76,8 @@ def main() -> None:
     assert all(r["expected_cost"] == py_plan.expected_cost for r in cli_runs), "plans differ"
     print(f"planning n = {args.n} (adl MIP, {args.runs} runs, medians; same cost "
           f"{py_plan.expected_cost:.2f} from both):")
-    print(f"  python adl.plan(problem)              {py_ms:8.2f} ms  (solve_ms {py_plan.solve_ms:.2f})")
+    print(f"  python adl.plan(problem)              {py_ms:8.2f} ms  (solve_ms "
+          f"{statistics.median(q.solve_ms for q in py_plans):.2f})")
     print(f"  python adl.plan(adl.Problem(dict))    {py_dict_ms:8.2f} ms")
     print(f"  cli `adl plan --problem F --json`     {cli_ms:8.2f} ms  (solve_ms "
           f"{statistics.median(r['solve_ms'] for r in cli_runs):.2f})")
