@@ -17,7 +17,11 @@ fn train(out: &std::path::Path) {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(stdout(&o).contains("split by column train_task"), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("split by column train_task"),
+        "{}",
+        stdout(&o)
+    );
 }
 
 #[test]
@@ -40,7 +44,10 @@ fn train_on_the_example_csv_then_plan_its_feature_vector_tasks() {
     }
     let schema: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(model.join("schema.json")).unwrap()).unwrap();
-    assert_eq!(schema["features"][1]["range"], serde_json::json!([0.1, 2.0]));
+    assert_eq!(
+        schema["features"][1]["range"],
+        serde_json::json!([0.1, 2.0])
+    );
     assert_eq!(schema["domain"], "peg-in-hole-example");
 
     let m = model.to_str().unwrap();
@@ -64,11 +71,11 @@ fn train_on_the_example_csv_then_plan_its_feature_vector_tasks() {
     assert_eq!(decisions[0]["task"], "peg01");
     assert_eq!(decisions[15]["task"], "t16");
     assert!(decisions.iter().any(|d| d["action"] == "learn"));
-    assert!(
-        decisions
-            .iter()
-            .any(|d| d["skill"].as_str().is_some_and(|s| s.starts_with("pretrained:lib")))
-    );
+    assert!(decisions.iter().any(|d| {
+        d["skill"]
+            .as_str()
+            .is_some_and(|s| s.starts_with("pretrained:lib"))
+    }));
     // peg04's own costs ({"hum": 60}) are in the problem.
     let problem: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&emitted).unwrap()).unwrap();
@@ -113,7 +120,15 @@ fn own_data_errors_are_one_line_and_name_the_row_column_or_task() {
     let o = out.to_str().unwrap();
     assert_one_line_error(&["train", "--pairs", l, "--out", o], "no schema");
     assert_one_line_error(
-        &["train", "--pairs", l, "--features", "clearance_mm,depth", "--out", o],
+        &[
+            "train",
+            "--pairs",
+            l,
+            "--features",
+            "clearance_mm,depth",
+            "--out",
+            o,
+        ],
         "no column \"train_depth\"",
     );
     let mut lines: Vec<String> = csv.lines().map(str::to_string).collect();
@@ -122,14 +137,25 @@ fn own_data_errors_are_one_line_and_name_the_row_column_or_task() {
     std::fs::write(&bad, lines.join("\n")).unwrap();
     let features = "peg_diameter_mm,clearance_mm,friction";
     assert_one_line_error(
-        &["train", "--pairs", bad.to_str().unwrap(), "--features", features, "--out", o],
+        &[
+            "train",
+            "--pairs",
+            bad.to_str().unwrap(),
+            "--features",
+            features,
+            "--out",
+            o,
+        ],
         "line 6, column successes",
     );
     assert!(!out.exists(), "a failed training wrote {}", out.display());
 
     let tasks = tmp.path().join("tasks.json");
     for (text, needle) in [
-        (r#"{"tasks": [[1, 2]]}"#, "tasks[0]: 2 values, the model takes 3"),
+        (
+            r#"{"tasks": [[1, 2]]}"#,
+            "tasks[0]: 2 values, the model takes 3",
+        ),
         (
             r#"{"tasks": [{"features": {"clearance_mm": 1, "depth": 2}}]}"#,
             "tasks[0].features: unknown feature \"depth\"",
@@ -145,7 +171,15 @@ fn own_data_errors_are_one_line_and_name_the_row_column_or_task() {
     let lib = tmp.path().join("lib.json");
     std::fs::write(&lib, "[[10, 1]]").unwrap();
     assert_one_line_error(
-        &["plan", "--tasks-file", t, "--model", m, "--library", lib.to_str().unwrap()],
+        &[
+            "plan",
+            "--tasks-file",
+            t,
+            "--model",
+            m,
+            "--library",
+            lib.to_str().unwrap(),
+        ],
         "library[0]: 2 values, the model takes 3",
     );
 }

@@ -37,10 +37,7 @@ fn run(what: &str, command: &mut Command) -> Result<(), String> {
         .current_dir(workspace_root())
         .status()
         .map_err(|e| format!("{what}: cannot start: {e}"))?;
-    eprintln!(
-        "xtask: {what}: {:.1} s",
-        start.elapsed().as_secs_f64()
-    );
+    eprintln!("xtask: {what}: {:.1} s", start.elapsed().as_secs_f64());
     if status.success() {
         Ok(())
     } else {
@@ -77,15 +74,30 @@ fn prepare() -> Result<PathBuf, String> {
                 .args(["-m", "pip", "install", "-q", "-r"])
                 .arg(root.join(REQUIREMENTS)),
         )?;
-        std::fs::write(&stamp, &wanted).map_err(|e| format!("cannot write {}: {e}", stamp.display()))?;
+        std::fs::write(&stamp, &wanted)
+            .map_err(|e| format!("cannot write {}: {e}", stamp.display()))?;
     }
     let start = Instant::now();
-    cargo(&["build", "--quiet", "--package", "adl-cli", "--bin", "adl"], &[])?;
-    eprintln!("xtask: cargo build adl: {:.1} s", start.elapsed().as_secs_f64());
+    cargo(
+        &["build", "--quiet", "--package", "adl-cli", "--bin", "adl"],
+        &[],
+    )?;
+    eprintln!(
+        "xtask: cargo build adl: {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
     run(
         "pip install ./crates/adl-py",
         Command::new(&python)
-            .args(["-m", "pip", "install", "-q", "--no-build-isolation", "--force-reinstall", "--no-deps"])
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "-q",
+                "--no-build-isolation",
+                "--force-reinstall",
+                "--no-deps",
+            ])
             .arg(root.join("crates/adl-py"))
             .env("CARGO_TARGET_DIR", target_dir())
             .env("PATH", path_with(&venv.join("bin"))),

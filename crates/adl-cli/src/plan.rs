@@ -235,8 +235,8 @@ fn feature_source(
     }
     let model = adl_pipeline::train::load_model_unchecked(&args.model)?;
     let names = model.info().feature_names.clone();
-    let list = parse_task_list(value, &names, "tasks")
-        .with_context(|| format!("{}", file.display()))?;
+    let list =
+        parse_task_list(value, &names, "tasks").with_context(|| format!("{}", file.display()))?;
     if list.tasks.is_empty() {
         bail!("{}: no tasks to plan", file.display());
     }
@@ -359,7 +359,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 &options,
             )?;
             if !args.json {
-                println!("{} tasks; library: {}", tasks.len(), library_text(&r.library));
+                println!(
+                    "{} tasks; library: {}",
+                    tasks.len(),
+                    library_text(&r.library)
+                );
             }
             (r.problem, r.plans)
         }

@@ -49,7 +49,12 @@ pub struct Args {
     pairs: Option<PathBuf>,
     /// With --pairs: the feature names, comma-separated (columns train_<f> and test_<f>,
     /// ranges from the data, outcome successes + trials or success, group train_task)
-    #[arg(long, requires = "pairs", conflicts_with = "schema", value_delimiter = ',')]
+    #[arg(
+        long,
+        requires = "pairs",
+        conflicts_with = "schema",
+        value_delimiter = ','
+    )]
     features: Option<Vec<String>>,
     /// With --pairs: a schema file (TOML or JSON) naming the feature columns, their ranges,
     /// the outcome and the group column [default: the schema file beside the CSV]
@@ -94,7 +99,9 @@ fn run_own(args: &Args, pairs: &std::path::Path) -> Result<()> {
         data.schema
             .group
             .as_deref()
-            .map_or("training-task features".to_string(), |g| format!("column {g}")),
+            .map_or("training-task features".to_string(), |g| format!(
+                "column {g}"
+            )),
         m.validation_families.join(", ")
     );
     print!("{}", train::metrics_table(&m.validation));

@@ -252,13 +252,25 @@ mod tests {
     #[test]
     fn wrong_lengths_unknown_or_missing_names_are_one_line_errors_naming_the_task() {
         let e = err(json!({"tasks": [[1, 2], [1, 2, 3]]}));
-        assert!(e.contains("tasks[1]: 3 values, the model takes 2 (a, b)"), "{e}");
+        assert!(
+            e.contains("tasks[1]: 3 values, the model takes 2 (a, b)"),
+            "{e}"
+        );
         let e = err(json!({"tasks": [{"features": {"a": 1, "c": 2}}]}));
-        assert!(e.contains("tasks[0].features: unknown feature \"c\""), "{e}");
+        assert!(
+            e.contains("tasks[0].features: unknown feature \"c\""),
+            "{e}"
+        );
         let e = err(json!({"tasks": [{"features": {"a": 1}}]}));
-        assert!(e.contains("tasks[0].features: missing feature \"b\""), "{e}");
+        assert!(
+            e.contains("tasks[0].features: missing feature \"b\""),
+            "{e}"
+        );
         let e = err(json!({"tasks": [{"features": {"a": 1, "b": "x"}}]}));
-        assert!(e.contains("tasks[0].features.b: \"x\" is not a number"), "{e}");
+        assert!(
+            e.contains("tasks[0].features.b: \"x\" is not a number"),
+            "{e}"
+        );
         let e = err(json!({"tasks": [{"feature": [1, 2]}]}));
         assert!(e.contains("unknown field \"feature\""), "{e}");
         let e = err(json!({"tasks": [], "cost": {}}));

@@ -475,7 +475,10 @@ mod tests {
                        s2,t2,0.9,0.8,0.9,0.8,10,10\n";
 
     fn err(csv: &str, schema: &Schema) -> String {
-        let e = format!("{:#}", read_pairs("p.csv", csv.as_bytes(), schema).unwrap_err());
+        let e = format!(
+            "{:#}",
+            read_pairs("p.csv", csv.as_bytes(), schema).unwrap_err()
+        );
         assert!(!e.contains('\n'), "{e}");
         e
     }
@@ -513,16 +516,28 @@ mod tests {
         let e = err(&CSV.replace("test_b,", "test_c,"), &s);
         assert!(e.contains("no column \"test_b\""), "{e}");
         let e = err(&CSV.replace("s1,t2,0.1,0.2,0.9", "s1,t2,0.1,x,0.9"), &s);
-        assert!(e.contains("line 3, column train_b: \"x\" is not a number"), "{e}");
+        assert!(
+            e.contains("line 3, column train_b: \"x\" is not a number"),
+            "{e}"
+        );
         let e = err(&CSV.replace("10,10", "10,11"), &s);
-        assert!(e.contains("line 5, column successes") && e.contains("outside [0, 1]"), "{e}");
+        assert!(
+            e.contains("line 5, column successes") && e.contains("outside [0, 1]"),
+            "{e}"
+        );
         let rate = "train_task,train_a,train_b,test_a,test_b,success\ns1,0,0,0,0,1.5\n";
         let e = err(rate, &s);
-        assert!(e.contains("line 2, column success: 1.5 is outside [0, 1]"), "{e}");
+        assert!(
+            e.contains("line 2, column success: 1.5 is outside [0, 1]"),
+            "{e}"
+        );
         let mut ranged = s.clone();
         ranged.features[0].range = Some((0.0, 0.5));
         let e = err(CSV, &ranged);
-        assert!(e.contains("line 3, column test_a: 0.9 is outside the schema's range"), "{e}");
+        assert!(
+            e.contains("line 3, column test_a: 0.9 is outside the schema's range"),
+            "{e}"
+        );
         let one = "train_task,train_a,train_b,test_a,test_b,success\ns1,0,0,0,0,1\n";
         assert!(err(one, &s).contains("at least 2"));
         let e = err("train_a,train_b,test_a,test_b\n0,0,0,0\n", &s);
@@ -547,7 +562,11 @@ mod tests {
         assert_eq!(s.features[0].range, Some((0.0, 1.0)));
         assert_eq!(s.group.as_deref(), Some("skill"));
         let json_path = dir.path().join("s.json");
-        std::fs::write(&json_path, r#"{"features": [{"name": "a", "rnage": [0, 1]}]}"#).unwrap();
+        std::fs::write(
+            &json_path,
+            r#"{"features": [{"name": "a", "rnage": [0, 1]}]}"#,
+        )
+        .unwrap();
         let e = format!("{:#}", Schema::load(&json_path).unwrap_err());
         assert!(e.contains("rnage") && !e.contains('\n'), "{e}");
         let csv = dir.path().join("pairs.csv");

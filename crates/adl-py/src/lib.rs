@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use adl_pipeline::feature_tasks::{
     FeatureTask, feature_problem, is_feature_task_list, parse_task_list, plan_named,
 };
-use adl_planner::{Costs, CostOverrides, Order, Plan, Policy, Problem, SolverOptions, Task};
+use adl_planner::{CostOverrides, Costs, Order, Plan, Policy, Problem, SolverOptions, Task};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
