@@ -106,6 +106,20 @@ fn train_on_the_example_csv_then_plan_its_feature_vector_tasks() {
 }
 
 #[test]
+fn a_tasks_file_of_block_insertion_ids_still_plans_the_simulators_tasks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ids = tmp.path().join("ids.json");
+    std::fs::write(&ids, r#"["env2@0.0734,-0.0412", "env1@-0.0300,0.0250"]"#).unwrap();
+    let o = adl(&["plan", "--tasks-file", ids.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout(&o).starts_with("2 tasks; library: empty"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
 fn own_data_errors_are_one_line_and_name_the_row_column_or_task() {
     let tmp = tempfile::tempdir().unwrap();
     let model = tmp.path().join("model");
