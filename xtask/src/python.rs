@@ -115,7 +115,7 @@ fn path_with(dir: &Path) -> std::ffi::OsString {
 }
 
 /// Environment of the tests and the benchmark: the `adl` binary and the workspace root.
-fn with_env<'a>(command: &'a mut Command) -> &'a mut Command {
+fn with_env(command: &mut Command) -> &mut Command {
     command
         .env("ADL_BIN", target_dir().join("debug").join("adl"))
         .env("ADL_ROOT", workspace_root())
