@@ -25,14 +25,17 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   figure        reproduce the paper's block-insertion figure with the committed model
                 (plans from the model, executed in the simulator; writes out/figure/);
                 --domain lego: the paper's Lego bar plot (writes out/figure-lego/)
-  plan          plan a task sequence from a problem file (see scenes/example-problem.json)
+  plan          plan a task sequence from a problem file (see scenes/example-problem.json),
+                the simulator's tasks, or tasks given by feature vectors (--tasks-file, see
+                scenes/own-data/tasks.json)
   gen-data      Algorithm 1: labelled (train task, test task) pairs from the simulator
                 (--domain lego: from the Lego coverage simulation)
   merge         join the shards of a sharded gen-data run
   slurm gen-data --shards K [gen-data flags] [--cpus C --time T --partition P] [--submit]
                 sbatch scripts for gen-data as a Slurm job array plus a merge job
   train         train the precondition model (writes models/precond/ by default;
-                --domain lego: models/precond-lego/)
+                --domain lego: models/precond-lego/; --pairs FILE.csv: on your own data,
+                see scenes/own-data/)
   sim-report    learn skills on sampled tasks, cross-evaluate them, print a JSON summary
   bench <what>  benchmarks printing medians: plan | sim | train | python (the Python
                 package against the CLI: planning n = 100, inference on 10,000 pairs)
