@@ -162,6 +162,20 @@ fn own_data_errors_are_one_line_and_name_the_row_column_or_task() {
         ],
         "line 6, column successes",
     );
+    // The same with the schema beside the CSV: still one line on stderr.
+    let beside = tmp.path().join("beside");
+    std::fs::create_dir(&beside).unwrap();
+    std::fs::copy(
+        workspace().join("scenes/own-data/schema.toml"),
+        beside.join("schema.toml"),
+    )
+    .unwrap();
+    std::fs::write(beside.join("pairs.csv"), lines.join("\n")).unwrap();
+    let p = beside.join("pairs.csv");
+    assert_one_line_error(
+        &["train", "--pairs", p.to_str().unwrap(), "--out", o],
+        "line 6, column successes",
+    );
     assert!(!out.exists(), "a failed training wrote {}", out.display());
 
     let tasks = tmp.path().join("tasks.json");

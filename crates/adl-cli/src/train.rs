@@ -68,14 +68,11 @@ pub const DEFAULT_OWN_MODEL_DIR: &str = "out/own-model";
 /// `adl train --pairs`: train on a lab's own CSV.
 fn run_own(args: &Args, pairs: &std::path::Path) -> Result<()> {
     use adl_pipeline::own_data::{Schema, schema_beside, train_own};
-    let schema = match (&args.features, &args.schema) {
-        (Some(names), _) => Schema::from_feature_names(names),
-        (None, Some(path)) => Schema::load(path)?,
+    let (schema, beside) = match (&args.features, &args.schema) {
+        (Some(names), _) => (Schema::from_feature_names(names), None),
+        (None, Some(path)) => (Schema::load(path)?, None),
         (None, None) => match schema_beside(pairs) {
-            Some(path) => {
-                eprintln!("train: schema {}", path.display());
-                Schema::load(&path)?
-            }
+            Some(path) => (Schema::load(&path)?, Some(path)),
             None => bail!(
                 "{}: no schema (pass --features a,b,c or --schema FILE, or put schema.toml beside the CSV)",
                 pairs.display()
@@ -94,6 +91,9 @@ fn run_own(args: &Args, pairs: &std::path::Path) -> Result<()> {
         split: SplitBy::Skill,
     };
     let (m, data) = train_own(pairs, &schema, &out, &overrides, true)?;
+    if let Some(path) = beside {
+        println!("schema: {} (beside the CSV)", path.display());
+    }
     println!(
         "split by {}: validation skills {}",
         data.schema

@@ -118,7 +118,7 @@ def test_bad_csvs_raise_one_line_errors_naming_the_line_and_column(tmp_path):
         adl.train(bad, tmp_path / "m")
     assert str(e.value) == f'{bad}: line 4, column train_friction: "sticky" is not a number'
     cli = adl_cli("train", "--pairs", str(bad), "--out", str(tmp_path / "m"), check=False)
-    assert cli.returncode != 0 and cli.stderr.strip().splitlines()[-1] == f"error: {e.value}"
+    assert cli.returncode != 0 and cli.stderr.strip() == f"error: {e.value}"
     with pytest.raises(adl.AdlError, match='no column "train_x"'):
         adl.train(OWN / "pairs.csv", tmp_path / "m", features=["x"])
     with pytest.raises(adl.AdlError, match="outside"):
