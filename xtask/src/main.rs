@@ -27,7 +27,7 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
                 --domain lego: the paper's Lego bar plot (writes out/figure-lego/)
   plan          plan a task sequence from a problem file (see scenes/example-problem.json),
                 the simulator's tasks, or tasks given by feature vectors (--tasks-file, see
-                scenes/own-data/tasks.json)
+                scenes/own-data/tasks.json); --order free: the planner also orders the tasks
   gen-data      Algorithm 1: labelled (train task, test task) pairs from the simulator
                 (--domain lego: from the Lego coverage simulation)
   merge         join the shards of a sharded gen-data run
