@@ -7,8 +7,13 @@
 //! `apt-get` when it can do so non-interactively (as root), and otherwise prints the exact
 //! command and exits non-zero.
 //!
-//! Every command other than `test` is forwarded to the `adl` binary (`crates/adl-cli`), built in
-//! the workspace's single, optimised profile.
+//! Every command other than `test`, `test-python` and `bench python` is forwarded to the `adl`
+//! binary (`crates/adl-cli`), built in the workspace's single, optimised profile.
+//!
+//! `test-python` (also the last step of `test`) builds the Python package `adl`
+//! (`crates/adl-py`) into a virtual environment under the target directory (`py-venv`, with the
+//! pinned tools of `crates/adl-py/requirements-test.txt`) and runs its pytest suite; `bench
+//! python` runs `crates/adl-py/bench/bench.py` there.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -20,21 +25,26 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   figure        reproduce the paper's block-insertion figure with the committed model
                 (plans from the model, executed in the simulator; writes out/figure/);
                 --domain lego: the paper's Lego bar plot (writes out/figure-lego/)
-  plan          plan a task sequence from a problem file (see scenes/example-problem.json) or
-                the simulator's tasks; --order free: the planner also orders the tasks
+  plan          plan a task sequence from a problem file (see scenes/example-problem.json),
+                the simulator's tasks, or tasks given by feature vectors (--tasks-file, see
+                scenes/own-data/tasks.json); --order free: the planner also orders the tasks
   gen-data      Algorithm 1: labelled (train task, test task) pairs from the simulator
                 (--domain lego: from the Lego coverage simulation)
   merge         join the shards of a sharded gen-data run
   slurm gen-data --shards K [gen-data flags] [--cpus C --time T --partition P] [--submit]
                 sbatch scripts for gen-data as a Slurm job array plus a merge job
   train         train the precondition model (writes models/precond/ by default;
-                --domain lego: models/precond-lego/)
+                --domain lego: models/precond-lego/; --pairs FILE.csv: on your own data,
+                see scenes/own-data/)
   sim-report    learn skills on sampled tasks, cross-evaluate them, print a JSON summary
-  bench <what>  benchmarks printing medians: plan | sim | train
+  bench <what>  benchmarks printing medians: plan | sim | train | python (the Python
+                package against the CLI: planning n = 100, inference on 10,000 pairs)
 
 Commands for developers:
   test          check prerequisites (HiGHS's, and Slurm for its end-to-end test), then run the
-                whole test suite (cargo test --workspace)
+                whole test suite (cargo test --workspace, then test-python)
+  test-python   build the Python package into target/py-venv (pinned maturin, numpy, pytest)
+                and run its pytest suite (crates/adl-py/tests)
   prereqs       only check (and if possible install) the native prerequisites
 ";
 
@@ -93,12 +103,17 @@ fn main() -> ExitCode {
         "prereqs" => ensure_prerequisites().and_then(|()| ensure(&TEST)),
         "test" => ensure_prerequisites()
             .and_then(|()| ensure(&TEST))
-            .and_then(|()| cargo(&["test", "--workspace"], &args[1..])),
+            .and_then(|()| cargo(&["test", "--workspace", "--exclude", "adl-py"], &args[1..]))
+            .and_then(|()| python::test(&[])),
+        "test-python" => ensure_prerequisites().and_then(|()| python::test(&args[1..])),
+        "bench" if args.get(1).is_some_and(|a| a == "python") => {
+            ensure_prerequisites().and_then(|()| python::bench(&args[2..]))
+        }
         "bench" => match args.get(1) {
             Some(what) => {
                 ensure_prerequisites().and_then(|()| adl(&format!("bench-{what}"), &args[2..]))
             }
-            None => Err("usage: cargo xtask bench <plan|sim|train> [args]".to_string()),
+            None => Err("usage: cargo xtask bench <plan|sim|train|python> [args]".to_string()),
         },
         other => ensure_prerequisites().and_then(|()| adl(other, &args[1..])),
     };
@@ -126,6 +141,8 @@ fn adl(command: &str, rest: &[String]) -> Result<(), String> {
     args.extend(rest.iter().map(String::as_str));
     cargo(&args, &[])
 }
+
+mod python;
 
 fn cargo(args: &[&str], extra: &[String]) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
