@@ -104,6 +104,12 @@ fn run_own(args: &Args, pairs: &std::path::Path) -> Result<()> {
             )),
         m.validation_families.join(", ")
     );
+    print_metrics(&m, &out);
+    Ok(())
+}
+
+/// The validation table, the kept epoch and where the model went.
+fn print_metrics(m: &train::MetricsFile, out: &std::path::Path) {
     print!("{}", train::metrics_table(&m.validation));
     println!(
         "kept epoch {} of {}{}, training took {:.1} s",
@@ -113,7 +119,6 @@ fn run_own(args: &Args, pairs: &std::path::Path) -> Result<()> {
         m.train_seconds
     );
     println!("wrote {}", out.display());
-    Ok(())
 }
 
 /// Flags of `adl bench-train`.
@@ -179,15 +184,7 @@ pub fn run(args: Args) -> Result<()> {
             m.validation_families.join(", ")
         );
     }
-    print!("{}", train::metrics_table(&m.validation));
-    println!(
-        "kept epoch {} of {}{}, training took {:.1} s",
-        m.best_epoch,
-        m.epochs_run,
-        if m.stopped_early { " (early stop)" } else { "" },
-        m.train_seconds
-    );
-    println!("wrote {}", out.display());
+    print_metrics(m, &out);
     Ok(())
 }
 

@@ -10,22 +10,7 @@ use crate::fsutil::read_to_string;
 /// Load every `*.toml` file of `dir` as an [`adl_sim::Scene`] named after its file stem, sorted
 /// by name. Errors name the file; a directory without scenes is an error.
 pub fn load_scenes(dir: &Path) -> Result<Vec<adl_sim::Scene>> {
-    let paths = toml_files(dir, "scene")?;
-    let mut scenes = Vec::new();
-    for path in paths {
-        let name = path
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or_default()
-            .to_string();
-        let text = read_to_string(&path)?;
-        let scene = adl_sim::Scene::from_toml_str(&name, &text)
-            .with_context(|| format!("in {}", path.display()))?;
-        scenes.push(scene);
-    }
-    if scenes.is_empty() {
-        bail!("no scene files (*.toml) in {}", dir.display());
-    }
+    let mut scenes = load_named(dir, "scene", adl_sim::Scene::from_toml_str)?;
     scenes.sort_by(|a, b| a.name.cmp(&b.name));
     Ok(scenes)
 }
@@ -51,22 +36,34 @@ fn toml_files(dir: &Path, what: &str) -> Result<Vec<std::path::PathBuf>> {
 /// by name. Errors are one line and name the file and the field; a directory without parts is
 /// an error.
 pub fn load_parts(dir: &Path) -> Result<Vec<adl_lego::Part>> {
-    let mut parts = Vec::new();
-    for path in toml_files(dir, "part")? {
+    load_named(dir, "part", adl_lego::Part::from_toml_str)
+}
+
+/// Parse every `*.toml` file of `dir` (in file-name order) with `parse(stem, text)`; errors name
+/// the file; no file at all is an error naming `what`.
+fn load_named<T, E>(
+    dir: &Path,
+    what: &str,
+    parse: impl Fn(&str, &str) -> std::result::Result<T, E>,
+) -> Result<Vec<T>>
+where
+    E: std::error::Error + Send + Sync + 'static,
+{
+    let mut items = Vec::new();
+    for path in toml_files(dir, what)? {
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
             .unwrap_or_default()
             .to_string();
         let text = read_to_string(&path)?;
-        let part = adl_lego::Part::from_toml_str(&name, &text)
-            .with_context(|| format!("in {}", path.display()))?;
-        parts.push(part);
+        let item = parse(&name, &text).with_context(|| format!("in {}", path.display()))?;
+        items.push(item);
     }
-    if parts.is_empty() {
-        bail!("no part files (*.toml) in {}", dir.display());
+    if items.is_empty() {
+        bail!("no {what} files (*.toml) in {}", dir.display());
     }
-    Ok(parts)
+    Ok(items)
 }
 
 #[cfg(test)]
