@@ -27,13 +27,7 @@ pub fn clustered_with(n: usize, seed: u64, tasks_per_cluster: usize) -> Problem 
     let k = n.div_ceil(tasks_per_cluster.max(1)).max(1);
     let cluster: Vec<usize> = (0..n).map(|_| rng.random_range(0..k)).collect();
     let u: Vec<f64> = (0..n).map(|_| rng.random::<f64>()).collect();
-    let tasks = (0..n)
-        .map(|i| Task {
-            id: format!("t{}", i + 1),
-            rho_pre: 0.6 * rng.random::<f64>(),
-            costs: CostOverrides::default(),
-        })
-        .collect();
+    let tasks = benchmark_tasks(n, &mut rng);
     let transfer = (0..n)
         .map(|j| {
             (0..n)
@@ -68,13 +62,7 @@ pub fn random(n: usize, seed: u64, degree: usize) -> Problem {
     } else {
         (degree as f64 / (n - 1) as f64).min(1.0)
     };
-    let tasks = (0..n)
-        .map(|i| Task {
-            id: format!("t{}", i + 1),
-            rho_pre: 0.6 * rng.random::<f64>(),
-            costs: CostOverrides::default(),
-        })
-        .collect();
+    let tasks = benchmark_tasks(n, &mut rng);
     let transfer = (0..n)
         .map(|j| {
             (0..n)
@@ -93,6 +81,17 @@ pub fn random(n: usize, seed: u64, degree: usize) -> Problem {
         tasks,
         transfer,
     }
+}
+
+/// Tasks `t1..tn` with the default costs and rho_pre ~ U(0, 0.6), drawn in order from `rng`.
+fn benchmark_tasks(n: usize, rng: &mut ChaCha8Rng) -> Vec<Task> {
+    (0..n)
+        .map(|i| Task {
+            id: format!("t{}", i + 1),
+            rho_pre: 0.6 * rng.random::<f64>(),
+            costs: CostOverrides::default(),
+        })
+        .collect()
 }
 
 /// A deliberately awkward generator for correctness tests: per-task cost overrides drawn from a

@@ -8,9 +8,8 @@ use adl_planner::{
     exact_search, exact_search_free, greedy, plan, solve_adl_ordered,
 };
 
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-6 * (1.0 + a.abs().max(b.abs()))
-}
+mod common;
+use common::{all_action_sequences, close};
 
 /// Every permutation of `0..n` (Heap's algorithm).
 fn permutations(n: usize) -> Vec<Vec<usize>> {
@@ -36,15 +35,7 @@ fn brute_force_free(problem: &Problem) -> f64 {
     let n = problem.n();
     let orders = permutations(n);
     let mut best = f64::INFINITY;
-    for code in 0..3usize.pow(n as u32) {
-        let mut c = code;
-        let actions: Vec<Action> = (0..n)
-            .map(|_| {
-                let a = [Action::Act, Action::Delegate, Action::Learn][c % 3];
-                c /= 3;
-                a
-            })
-            .collect();
+    for actions in all_action_sequences(n) {
         for order in &orders {
             let cost = evaluate_in_order(problem, order, &actions)
                 .unwrap()

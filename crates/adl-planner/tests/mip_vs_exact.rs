@@ -7,23 +7,14 @@ use adl_planner::{
     solve_adl,
 };
 
-fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-6 * (1.0 + a.abs().max(b.abs()))
-}
+mod common;
+use common::{all_action_sequences, close};
 
 /// Minimum of `evaluate` over all 3^n action sequences.
 fn brute_force(problem: &Problem) -> f64 {
     let n = problem.n();
     let mut best = f64::INFINITY;
-    for code in 0..3usize.pow(n as u32) {
-        let mut c = code;
-        let actions: Vec<Action> = (0..n)
-            .map(|_| {
-                let a = [Action::Act, Action::Delegate, Action::Learn][c % 3];
-                c /= 3;
-                a
-            })
-            .collect();
+    for actions in all_action_sequences(n) {
         best = best.min(evaluate(problem, &actions).unwrap().expected_cost);
     }
     best
