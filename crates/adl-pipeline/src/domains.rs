@@ -78,20 +78,9 @@ pub fn lego_figure(
         "Lego: {} sets of {} tasks, {level} pre-trained, rob/hum/fail/demo {}/{}/{}/{}",
         config.sequences, config.n_tasks, c.rob, c.hum, c.fail, c.demo
     );
-    crate::fsutil::write_atomic(
-        &out.join("figure.svg"),
-        crate::bars::bar_svg(&bars, config.n_tasks, &title).as_bytes(),
-    )?;
-    crate::fsutil::write_atomic(
-        &out.join("figure.png"),
-        &crate::bars::bar_png(&bars, config.n_tasks, &title).to_png(),
-    )?;
-    crate::fsutil::write_atomic(&out.join("figure.csv"), &evaluation::points_csv(&shown)?)?;
-    if let Some(grid) = &report.cba_grid {
-        crate::fsutil::write_atomic(&out.join("cba-grid.csv"), &evaluation::cba_grid_csv(grid)?)?;
-    }
-    crate::fsutil::write_json(&out.join("report.json"), &report)?;
-    Ok(report)
+    let svg = crate::bars::bar_svg(&bars, config.n_tasks, &title);
+    let png = crate::bars::bar_png(&bars, config.n_tasks, &title).to_png();
+    write_figure_files(out, &svg, &png, &shown, report)
 }
 
 /// The block-insertion domain over the scenes in `scenes_dir`, with default simulator, task and
@@ -177,15 +166,24 @@ pub fn block_insertion_figure(
         .context("one cost setting, one report")?;
     // The figure shows the compared policies; the CBA grid has a table of its own.
     let shown = evaluation::shown_points(&report);
-    crate::fsutil::write_atomic(
-        &out.join("figure.svg"),
-        evaluation::figure_svg(&shown, config.n_tasks).as_bytes(),
-    )?;
-    crate::fsutil::write_atomic(
-        &out.join("figure.png"),
-        &evaluation::figure_png(&shown, config.n_tasks).to_png(),
-    )?;
-    crate::fsutil::write_atomic(&out.join("figure.csv"), &evaluation::points_csv(&shown)?)?;
+    let svg = evaluation::figure_svg(&shown, config.n_tasks);
+    let png = evaluation::figure_png(&shown, config.n_tasks).to_png();
+    write_figure_files(out, &svg, &png, &shown, report)
+}
+
+/// Write a figure's files into `out` (atomically): `figure.svg`, `figure.png`, `figure.csv` of
+/// the `shown` points, `cba-grid.csv` when the report has a CBA grid, and `report.json`.
+fn write_figure_files(
+    out: &Path,
+    svg: &str,
+    png: &[u8],
+    shown: &[crate::evaluation::Point],
+    report: crate::evaluation::EvaluationReport,
+) -> Result<crate::evaluation::EvaluationReport> {
+    use crate::evaluation;
+    crate::fsutil::write_atomic(&out.join("figure.svg"), svg.as_bytes())?;
+    crate::fsutil::write_atomic(&out.join("figure.png"), png)?;
+    crate::fsutil::write_atomic(&out.join("figure.csv"), &evaluation::points_csv(shown)?)?;
     if let Some(grid) = &report.cba_grid {
         crate::fsutil::write_atomic(&out.join("cba-grid.csv"), &evaluation::cba_grid_csv(grid)?)?;
     }
