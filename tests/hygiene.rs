@@ -146,20 +146,25 @@ fn architecture_map_lists_every_crates_internal_imports() {
     }
 }
 
-/// `crate|features` of every crate in the normal and build dependencies of `package`.
-fn features_of(package: &str) -> std::collections::BTreeMap<String, String> {
+/// `crate|features` of every crate in the normal and build dependencies of `package` (with
+/// `features`, comma-separated, when not empty).
+fn features_of(package: &str, features: &str) -> std::collections::BTreeMap<String, String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
-    let out = std::process::Command::new(cargo)
-        .args([
-            "tree",
-            "--offline",
-            "-p",
-            package,
-            "-e",
-            "normal,build",
-            "--prefix",
-            "none",
-        ])
+    let mut command = std::process::Command::new(cargo);
+    command.args([
+        "tree",
+        "--offline",
+        "-p",
+        package,
+        "-e",
+        "normal,build",
+        "--prefix",
+        "none",
+    ]);
+    if !features.is_empty() {
+        command.args(["--features", features]);
+    }
+    let out = command
         .args(["-f", "{p}|{f}"])
         .current_dir(root())
         .output()
@@ -178,25 +183,46 @@ fn features_of(package: &str) -> std::collections::BTreeMap<String, String> {
         .collect()
 }
 
+/// The shared crates whose features differ between the two builds, as messages.
+fn differing_features(
+    (a, a_name): (&std::collections::BTreeMap<String, String>, &str),
+    (b, b_name): (&std::collections::BTreeMap<String, String>, &str),
+) -> Vec<String> {
+    assert!(
+        a.len() > 100 && b.len() > 100,
+        "{} and {} crates",
+        a.len(),
+        b.len()
+    );
+    a.iter()
+        .filter_map(|(p, f)| {
+            b.get(p)
+                .filter(|g| *g != f)
+                .map(|g| format!("{p}: {a_name} {f:?}, {b_name} {g:?}"))
+        })
+        .collect()
+}
+
 #[test]
 fn the_binary_and_the_python_package_ask_for_the_same_features_of_every_shared_crate() {
     // Otherwise maturin's build of adl-py rebuilds those crates and everything above them
     // (burn, rapier: minutes on 2 cores); crates/workspace-hack asks for the union.
-    let (cli, py) = (features_of("adl-cli"), features_of("adl-py"));
-    let differ: Vec<String> = cli
-        .iter()
-        .filter_map(|(p, f)| {
-            py.get(p)
-                .filter(|g| *g != f)
-                .map(|g| format!("{p}: adl-cli {f:?}, adl-py {g:?}"))
-        })
-        .collect();
+    let (cli, py) = (features_of("adl-cli", ""), features_of("adl-py", ""));
+    let differ = differing_features((&cli, "adl-cli"), (&py, "adl-py"));
     assert!(
-        cli.len() > 100 && py.len() > 100,
-        "{} and {} crates",
-        cli.len(),
-        py.len()
+        differ.is_empty(),
+        "add these to crates/workspace-hack: {differ:?}"
     );
+}
+
+#[test]
+fn the_fuzz_binary_asks_for_the_features_of_the_ordinary_build() {
+    // `cargo xtask fuzz` instruments only the workspace's crates and shares every dependency
+    // with the ordinary build in the same target directory; a differing feature (libFuzzer's
+    // cc asks for `parallel`) would build HiGHS, burn and rapier a second time.
+    let cli = features_of("adl-cli", "");
+    let fuzz = features_of("adl-fuzz", "libfuzzer");
+    let differ = differing_features((&cli, "adl-cli"), (&fuzz, "adl-fuzz"));
     assert!(
         differ.is_empty(),
         "add these to crates/workspace-hack: {differ:?}"

@@ -46,3 +46,45 @@ pub fn assert_one_line_error(args: &[&str], needle: &str) {
     );
     assert!(err.contains(needle), "{args:?}: {err}");
 }
+
+/// The path of the `adl` binary, built first if needed (`cargo build -p adl-cli --bin adl`),
+/// for tests that must signal the process itself (a `cargo run` child would take the signal).
+pub fn adl_binary() -> PathBuf {
+    static BINARY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    BINARY
+        .get_or_init(|| {
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+            let out = Command::new(cargo)
+                .args([
+                    "build",
+                    "--quiet",
+                    "-p",
+                    "adl-cli",
+                    "--bin",
+                    "adl",
+                    "--message-format=json",
+                ])
+                .current_dir(workspace())
+                .output()
+                .expect("cannot run cargo");
+            assert!(
+                out.status.success(),
+                "cannot build adl: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let text = String::from_utf8_lossy(&out.stdout);
+            let key = "\"executable\":\"";
+            let path = text
+                .lines()
+                .filter(|l| l.contains("\"name\":\"adl\""))
+                .find_map(|l| {
+                    let start = l.find(key)? + key.len();
+                    let end = start + l[start..].find('"')?;
+                    Some(PathBuf::from(&l[start..end]))
+                })
+                .expect("cargo names the adl executable");
+            assert!(path.is_file(), "{}", path.display());
+            path
+        })
+        .clone()
+}

@@ -45,9 +45,16 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
 
 Commands for developers:
   test          check prerequisites (HiGHS's, and Slurm for its end-to-end test), then run the
-                whole test suite (cargo test --workspace, then test-python)
+                whole test suite (cargo test --workspace, then test-python); the fuzz targets
+                run there over their seeds and the committed regression inputs only
   test-python   build the Python package into target/py-venv (pinned maturin, numpy, pytest)
                 and run its pytest suite (crates/adl-py/tests)
+  fuzz TARGET [--time S] | --all [--time S] | --list
+                coverage-guided fuzzing of one input format (or all of them) with
+                libFuzzer for S seconds each (default 60); --run FILE... replays inputs
+  crash [--kills N]
+                kill -9 gen-data, merge, train, figure and a session N times each at random
+                moments (default 50) and check the outputs and the resumed runs
   prereqs       only check (and if possible install) the native prerequisites
 ";
 
@@ -92,7 +99,19 @@ const TEST: [Prerequisite; 1] = [Prerequisite {
     packages: &["slurm-wlm", "munge"],
 }];
 
+/// Needed by the fuzz targets on top of [`BUILD`]: libFuzzer is C++, compiled by the
+/// `libfuzzer-sys` crate with the machine's C++ compiler.
+const FUZZ: [Prerequisite; 1] = [Prerequisite {
+    name: "a C++ compiler (c++)",
+    why: "libFuzzer (the fuzz targets' engine) builds from source and needs",
+    present: || on_path("c++"),
+    packages: &["g++"],
+}];
+
 fn main() -> ExitCode {
+    if let Some(code) = fuzz::as_rustc_wrapper() {
+        return code;
+    }
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(command) = args.first().map(String::as_str) else {
         print!("{HELP}");
@@ -108,7 +127,11 @@ fn main() -> ExitCode {
             .and_then(|()| ensure(&TEST))
             .and_then(|()| cargo(&["test", "--workspace", "--exclude", "adl-py"], &args[1..]))
             .and_then(|()| python::test(&[])),
+        "crash" => ensure_prerequisites().and_then(|()| crash(&args[1..])),
         "test-python" => ensure_prerequisites().and_then(|()| python::test(&args[1..])),
+        "fuzz" => ensure_prerequisites()
+            .and_then(|()| ensure(&FUZZ))
+            .and_then(|()| fuzz::run(&args[1..])),
         "bench" if args.get(1).is_some_and(|a| a == "python") => {
             ensure_prerequisites().and_then(|()| python::bench(&args[2..]))
         }
@@ -129,6 +152,38 @@ fn main() -> ExitCode {
     }
 }
 
+/// `cargo xtask crash [--kills N]`: the crash tests (`tests/e2e_crash.rs`) with N kills per
+/// command (default 50).
+fn crash(args: &[String]) -> Result<(), String> {
+    let kills = match args {
+        [] => "50".to_string(),
+        [flag, n] if flag == "--kills" && n.parse::<usize>().is_ok() => n.clone(),
+        _ => return Err("usage: cargo xtask crash [--kills N]".into()),
+    };
+    let cargo_bin = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    let status = Command::new(&cargo_bin)
+        .args([
+            "test",
+            "-p",
+            "adl-e2e",
+            "--test",
+            "e2e_crash",
+            "--",
+            "--nocapture",
+        ])
+        .env("ADL_CRASH_KILLS", &kills)
+        .current_dir(workspace_root())
+        .status()
+        .map_err(|e| format!("cannot run {cargo_bin}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "the crash tests with {kills} kills per command failed ({status})"
+        ))
+    }
+}
+
 /// Run `cargo run -p adl-cli -- <command> <rest>` in the workspace root.
 fn adl(command: &str, rest: &[String]) -> Result<(), String> {
     let mut args = vec![
@@ -145,6 +200,7 @@ fn adl(command: &str, rest: &[String]) -> Result<(), String> {
     cargo(&args, &[])
 }
 
+mod fuzz;
 mod python;
 
 fn cargo(args: &[&str], extra: &[String]) -> Result<(), String> {

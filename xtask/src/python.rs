@@ -17,7 +17,7 @@ use crate::{cargo, workspace_root};
 const REQUIREMENTS: &str = "crates/adl-py/requirements-test.txt";
 
 /// The target directory cargo uses (`CARGO_TARGET_DIR`, else `<root>/target`).
-fn target_dir() -> PathBuf {
+pub(crate) fn target_dir() -> PathBuf {
     match std::env::var_os("CARGO_TARGET_DIR") {
         Some(dir) => {
             let dir = PathBuf::from(dir);

@@ -134,6 +134,8 @@ pub fn figure(request: &FigureRequest, on_progress: &Progress) -> Result<FigureR
     }
     let scenes = or_default(&request.scenes, d.scenes);
     let out = or_default(&request.out, d.figure_out);
+    // One writer per output directory (a second figure into it is refused, naming the first).
+    let _lock = adl_data::lock::DirLock::acquire(&out)?;
     let settings = if request.cost_sweep {
         cost_sweep()
     } else {

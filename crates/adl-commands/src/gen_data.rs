@@ -54,7 +54,8 @@ pub struct GenDataReport {
     pub outcome: GenDataOutcome,
 }
 
-/// Run `gen-data`; `on_progress` hears of every finished skill.
+/// Run `gen-data`; `on_progress` hears of every finished skill. The output directory is
+/// locked while it runs ([`adl_data::lock::DirLock`]): a second run into it is refused.
 pub fn gen_data(request: &GenDataRequest, on_progress: &Progress) -> Result<GenDataReport> {
     let entry = domains::get(&request.domain)?;
     let d = entry.defaults();
@@ -65,6 +66,8 @@ pub fn gen_data(request: &GenDataRequest, on_progress: &Progress) -> Result<GenD
     };
     let out = or_default(&request.out, d.data);
     let scenes = or_default(&request.scenes, d.scenes);
+    // One writer per data set directory (a second run is refused, naming the first).
+    let _lock = adl_data::lock::DirLock::acquire(&out)?;
     let run = RunPlace {
         out: &out,
         shard,
@@ -79,8 +82,9 @@ pub fn gen_data(request: &GenDataRequest, on_progress: &Progress) -> Result<GenD
     })
 }
 
-/// Run `merge`: join the shard directories into the data set `out`.
+/// Run `merge`: join the shard directories into the data set `out` (locked while it writes).
 pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Manifest> {
+    let _lock = adl_data::lock::DirLock::acquire(out)?;
     adl_data::gen_data::merge(out, shards)
 }
 

@@ -18,7 +18,7 @@ pub mod domains;
 pub mod figure;
 pub mod gen_data;
 pub mod plan;
-mod scenes;
+pub mod scenes;
 pub mod session;
 pub mod sim_report;
 pub mod train;

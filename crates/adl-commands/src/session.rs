@@ -88,6 +88,9 @@ pub fn open(request: &SessionRequest) -> Result<Session> {
                     path.display()
                 );
             }
+            saved
+                .check()
+                .with_context(|| format!("{} is not a session state", path.display()))?;
             Ok(saved)
         }
         _ => Ok(fresh),

@@ -54,7 +54,9 @@ pub struct TrainReport {
     pub group: Option<String>,
 }
 
-/// Run `train`; `on_event` hears of the start, every epoch and the end of training.
+/// Run `train`; `on_event` hears of the start, every epoch and the end of training. The model
+/// directory is locked while it runs ([`adl_data::lock::DirLock`]): a second run into it is
+/// refused.
 pub fn train(request: &TrainRequest, on_event: &mut dyn FnMut(TrainEvent)) -> Result<TrainReport> {
     if let Some(own) = &request.own {
         if request.data.is_some() || request.split.is_some() {
@@ -63,6 +65,7 @@ pub fn train(request: &TrainRequest, on_event: &mut dyn FnMut(TrainEvent)) -> Re
         let (schema, beside) =
             resolve_schema(&own.pairs, own.features.as_deref(), own.schema.as_deref())?;
         let out = or_default(&request.out, DEFAULT_OWN_MODEL_DIR);
+        let _lock = adl_data::lock::DirLock::acquire(&out)?;
         let overrides = TrainOverrides {
             split: SplitBy::Skill,
             ..request.overrides.clone()
@@ -79,6 +82,7 @@ pub fn train(request: &TrainRequest, on_event: &mut dyn FnMut(TrainEvent)) -> Re
     let d = entry.defaults();
     let data = or_default(&request.data, d.data);
     let out = or_default(&request.out, d.model);
+    let _lock = adl_data::lock::DirLock::acquire(&out)?;
     let manifest = data.join(adl_data::dataset::MANIFEST_FILE);
     if let Ok(m) = adl_data::fsutil::read_json::<serde_json::Value>(&manifest)
         && let Some(domain) = m["domain"].as_str()

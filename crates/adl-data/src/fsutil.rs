@@ -5,6 +5,11 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
+/// The name prefix of the temporary file an atomic write renames into place. A writer that
+/// holds its directory's lock ([`crate::lock::DirLock`]) removes such files left by a killed
+/// writer.
+pub const TEMP_PREFIX: &str = ".adl-tmp-";
+
 /// Permissions asked for on creation of files (0666) and directories (0777) meant for the user
 /// to keep; the process umask then applies, as for any ordinary file (0644 and 0755 under the
 /// usual umask 022), instead of the 0600/0700 a temporary file would keep after its rename.
@@ -35,6 +40,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create directory {}", dir.display()))?;
     let mut tmp = ordinary_builder(false)
+        .prefix(TEMP_PREFIX)
         .tempfile_in(dir)
         .with_context(|| format!("cannot write in directory {}", dir.display()))?;
     tmp.write_all(bytes)

@@ -7,7 +7,9 @@
 //! - [`slurm`]: the shard of a job-array task and the `sbatch` scripts of a sharded run;
 //! - [`own_data`]: a lab's own CSV of outcomes read against a schema;
 //! - [`model`]: training the precondition model and the self-describing model directory;
-//! - [`fsutil`]: atomic writes with ordinary permissions, readable errors.
+//! - [`fsutil`]: atomic writes with ordinary permissions, readable errors;
+//! - [`lock`]: one writer per output directory (an advisory lock naming its holder), and the
+//!   clean-up of what a killed writer left.
 //!
 //! Every output file is written atomically (a temporary file, then a rename); finished work is
 //! on disk before it is counted, so an interrupted job resumes without losing it. Progress is
@@ -18,6 +20,7 @@ pub mod algorithm1;
 pub mod dataset;
 pub mod fsutil;
 pub mod gen_data;
+pub mod lock;
 pub mod model;
 pub mod own_data;
 pub mod slurm;

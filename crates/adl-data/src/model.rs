@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use adl_precond::metrics::CalibrationBin;
 use adl_precond::{
-    Comparison, EpochReport, PrecondConfig, Predictor, Sample, Trained, TrainingSet,
+    Comparison, EpochReport, PrecondConfig, PrecondError, Predictor, Sample, Trained, TrainingSet,
     compare_on_validation,
 };
 use anyhow::{Context, Result, bail, ensure};
@@ -468,21 +468,47 @@ pub fn load_model_unchecked(dir: &Path) -> Result<Predictor> {
     let config = fsutil::read_to_string(&config_path)?;
     let weights = std::fs::read(&weights_path)
         .with_context(|| format!("cannot read {}", weights_path.display()))?;
+    // The error names the file at fault: the config, the weights, or both when the weights do
+    // not fit the config's shapes.
     Predictor::from_bytes(&config, &weights)
+        .map_err(|e| {
+            let files = match e {
+                PrecondError::CorruptWeights(_) => weights_path.display().to_string(),
+                PrecondError::WeightsDoNotFit(_) => {
+                    format!("{} and {}", weights_path.display(), config_path.display())
+                }
+                _ => config_path.display().to_string(),
+            };
+            anyhow::Error::new(e).context(files)
+        })
         .with_context(|| format!("cannot load the model in {}", dir.display()))
 }
 
 /// How far the model in `dir` is off from one unseen skill to the next, in logits, as its
 /// `metrics.json` records it (`validation.skill_offset_sd`; `None` for a model trained before
-/// it was recorded, or with fewer than two validation skills).
+/// it was recorded, or with fewer than two validation skills). A value that is not a number
+/// in `0..=`[`MAX_SKILL_OFFSET_SD`] is an error naming the file and the field.
 pub fn skill_offset_sd(dir: &Path) -> Result<Option<f64>> {
     let path = dir.join(METRICS_FILE);
     if !path.is_file() {
         return Ok(None);
     }
     let metrics: serde_json::Value = fsutil::read_json(&path)?;
-    Ok(metrics["validation"]["skill_offset_sd"].as_f64())
+    match &metrics["validation"]["skill_offset_sd"] {
+        serde_json::Value::Null => Ok(None),
+        value => match value.as_f64() {
+            Some(sd) if (0.0..=MAX_SKILL_OFFSET_SD).contains(&sd) => Ok(Some(sd)),
+            _ => bail!(
+                "{}: validation.skill_offset_sd: {value} is not a spread in logits (a number from 0 to {MAX_SKILL_OFFSET_SD})",
+                path.display()
+            ),
+        },
+    }
 }
+
+/// The largest per-skill spread a `metrics.json` may record, logits (an offset of 100 logits
+/// is certainty either way; training never records more than about 1.5 times its offset cap).
+pub const MAX_SKILL_OFFSET_SD: f64 = 100.0;
 
 /// Load a model directory for a domain with these feature names: the model's feature names and
 /// input width must match.

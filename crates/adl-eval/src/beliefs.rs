@@ -98,6 +98,17 @@ impl Beliefs {
         }
     }
 
+    /// The same outcomes with the estimates fitted anew (what a saved session's beliefs must
+    /// equal).
+    pub fn refit(&self) -> Beliefs {
+        let mut b = Beliefs::new(self.prior);
+        b.outcomes = self.outcomes.clone();
+        if !b.outcomes.is_empty() {
+            b.fit();
+        }
+        b
+    }
+
     /// Record an outcome and move the estimates.
     pub fn observe(&mut self, outcome: Outcome) {
         self.outcomes.push(outcome);

@@ -475,6 +475,151 @@ impl Session {
         self.steps.push(step.clone());
         Ok(step)
     }
+
+    /// Check a session read back (from a state file): everything [`Session::next`] and
+    /// [`Session::observe`] rely on, so that a file edited by hand or broken is refused with
+    /// an error naming the field instead of failing later. The tables are checked as
+    /// [`Session::new`] checks them; every decision must name a task of the tables by index and
+    /// id, with a skill the library had at the time; no task may be done twice or be both done
+    /// and pending; an open-loop plan must hold a decision for every task; the estimates must be
+    /// those its outcomes give.
+    pub fn check(&self) -> Result<()> {
+        self.tables.check().context("tables")?;
+        let n = self.tables.n();
+        let l = self.tables.library.len();
+        let decision = |d: &NextStep, at: &str| -> Result<()> {
+            ensure!(
+                d.index < n,
+                "{at}.index: {} is not a task ({n} tasks)",
+                d.index
+            );
+            ensure!(
+                d.task == self.tables.tasks[d.index].id,
+                "{at}.task: {:?} is not task {} ({:?})",
+                d.task,
+                d.index,
+                self.tables.tasks[d.index].id
+            );
+            if let Some(s) = d.skill_index {
+                ensure!(s < l + n, "{at}.skill_index: {s} is not a skill");
+            }
+            for (field, v) in [
+                ("expected_cost", d.expected_cost),
+                ("plan_cost", d.plan_cost),
+            ] {
+                ensure!(v.is_finite() && v >= 0.0, "{at}.{field}: {v} is not a cost");
+            }
+            if let Some(p) = d.success {
+                ensure!(
+                    (0.0..=1.0).contains(&p),
+                    "{at}.success: {p} is outside [0, 1]"
+                );
+            }
+            Ok(())
+        };
+        let mut done = vec![false; n];
+        let mut learned = vec![false; n];
+        for (k, step) in self.steps.iter().enumerate() {
+            let at = format!("steps[{k}]");
+            decision(&step.decision, &format!("{at}.decision"))?;
+            let i = step.decision.index;
+            ensure!(
+                !done[i],
+                "{at}: task {:?} is done twice",
+                step.decision.task
+            );
+            done[i] = true;
+            if let Some(s) = step.decision.skill_index {
+                ensure!(
+                    s < l || learned[s - l],
+                    "{at}.decision.skill_index: {s} names a skill not learned before it"
+                );
+            }
+            ensure!(
+                step.cost.is_finite() && step.cost >= 0.0,
+                "{at}.cost: {} is not a cost",
+                step.cost
+            );
+            ensure!(
+                step.success.is_some() == (step.decision.action == Action::Act),
+                "{at}.success: an act has an outcome, nothing else has"
+            );
+            if step.decision.action == Action::Learn {
+                learned[i] = true;
+            }
+        }
+        if let Some(p) = &self.pending {
+            decision(p, "pending")?;
+            ensure!(!done[p.index], "pending: task {:?} is already done", p.task);
+            if let Some(s) = p.skill_index {
+                ensure!(
+                    s < l || learned[s - l],
+                    "pending.skill_index: {s} names a skill not learned yet"
+                );
+            }
+        }
+        if let Some(plan) = &self.plan {
+            ensure!(
+                !self.config.replan,
+                "plan: a re-planning session keeps no plan"
+            );
+            ensure!(
+                plan.len() == n,
+                "plan: {} decisions for {n} tasks",
+                plan.len()
+            );
+            let mut planned = vec![false; n];
+            for (k, d) in plan.iter().enumerate() {
+                decision(d, &format!("plan[{k}]"))?;
+                ensure!(
+                    !planned[d.index],
+                    "plan[{k}]: task {:?} planned twice",
+                    d.task
+                );
+                planned[d.index] = true;
+            }
+            for (k, step) in self.steps.iter().enumerate() {
+                ensure!(
+                    step.decision.index == plan[k].index,
+                    "steps[{k}]: task {:?} is not the plan's {:?}",
+                    step.decision.task,
+                    plan[k].task
+                );
+            }
+        } else {
+            ensure!(
+                self.config.replan || (self.steps.is_empty() && self.pending.is_none()),
+                "plan: an open-loop session that has begun needs its plan"
+            );
+        }
+        if let Some(c) = self.initial_expected_cost {
+            ensure!(
+                c.is_finite() && c >= 0.0,
+                "initial_expected_cost: {c} is not a cost"
+            );
+        }
+        ensure!(
+            self.beliefs.prior == self.config.update,
+            "beliefs.prior: not the configuration's update"
+        );
+        for (k, o) in self.beliefs.outcomes.iter().enumerate() {
+            ensure!(
+                o.skill < l + n,
+                "beliefs.outcomes[{k}].skill: {} is not a skill",
+                o.skill
+            );
+            ensure!(
+                (0.0..=1.0).contains(&o.predicted),
+                "beliefs.outcomes[{k}].predicted: {} is outside [0, 1]",
+                o.predicted
+            );
+        }
+        ensure!(
+            self.beliefs.refit() == self.beliefs,
+            "beliefs: the estimates are not those its outcomes give"
+        );
+        Ok(())
+    }
 }
 
 #[cfg(test)]

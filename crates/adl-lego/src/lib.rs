@@ -22,5 +22,5 @@ pub mod skill;
 
 pub use domain::{Lego, LegoConfig, LegoError, Task};
 pub use image::{Pose, RenderConfig};
-pub use part::{Part, PartError, STUD_PITCH_M};
+pub use part::{MAX_PART_STUDS, Part, PartError, STUD_PITCH_M};
 pub use skill::{Skill, TapConfig};

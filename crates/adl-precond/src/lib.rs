@@ -27,7 +27,7 @@ mod training;
 
 pub use config::{InputLayout, PrecondConfig};
 pub use error::PrecondError;
-pub use model::{InputEncoder, PrecondMlp};
+pub use model::{InputEncoder, MAX_NORMALISED, PrecondMlp};
 pub use predictor::{MODEL_FORMAT_VERSION, ModelInfo, Predictor};
 pub use training::{
     CalibrationCurves, Comparison, EpochReport, Sample, Split, Trained, TrainingSet,

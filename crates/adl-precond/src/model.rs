@@ -93,10 +93,17 @@ impl PrecondMlp {
     }
 }
 
+/// The largest magnitude of a normalised feature (half a million ranges beyond the training
+/// data).
+/// A finite feature far out, such as `f64::MAX`, would otherwise normalise to an infinity (in
+/// `f64`, or in the `f32` the network computes in) and the network's sums of infinities of
+/// both signs to NaN; clamped, every finite input predicts a probability.
+pub const MAX_NORMALISED: f64 = 1e6;
+
 /// Builds the MLP input from two feature vectors: each feature x with documented range
 /// [lo, hi] is normalised to `2 (x - lo) / (hi - lo) - 1` (so the range maps to [-1, 1]; values
-/// outside are not clamped; a degenerate range gives `x - lo`), then the layout is applied:
-/// `[a, b]` or `[a, b, |a - b|]`.
+/// outside are not clamped, up to [`MAX_NORMALISED`] either way; a degenerate range gives
+/// `x - lo`), then the layout is applied: `[a, b]` or `[a, b, |a - b|]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InputEncoder {
     ranges: Vec<(f64, f64)>,
@@ -124,11 +131,15 @@ impl InputEncoder {
         x.iter()
             .zip(&self.ranges)
             .map(|(&v, &(lo, hi))| {
-                if hi > lo {
-                    2.0 * (v - lo) / (hi - lo) - 1.0
+                // In halves, which is exact and cannot overflow for finite values: the
+                // quotient is that of the whole differences, or an infinity (clamped below)
+                // instead of a NaN when both differences overflow.
+                let z = if hi > lo {
+                    2.0 * ((0.5 * v - 0.5 * lo) / (0.5 * hi - 0.5 * lo)) - 1.0
                 } else {
                     v - lo
-                }
+                };
+                z.clamp(-MAX_NORMALISED, MAX_NORMALISED)
             })
             .collect()
     }

@@ -143,7 +143,20 @@ impl Predictor {
 
     /// Predicted success probability of a skill learned on task `a` when run on task `b`, for
     /// many pairs `(features of a, features of b)` at once (batched forward passes).
+    /// A NaN or infinite feature is an error naming the pair, the feature and the task
+    /// ([`PrecondError::NotFinite`]).
     pub fn predict(&self, pairs: &[(&[f64], &[f64])]) -> Result<Vec<f64>, PrecondError> {
+        for (i, (a, b)) in pairs.iter().enumerate() {
+            for (task, values) in [("training", a), ("test", b)] {
+                if let Some(j) = values.iter().position(|v| !v.is_finite()) {
+                    let name = self.info.feature_names.get(j).map_or("?", String::as_str);
+                    return Err(PrecondError::NotFinite(format!(
+                        "pair {i}: feature {j} ({name}) of the {task} task is {}",
+                        values[j]
+                    )));
+                }
+            }
+        }
         let width = self.encoder.width();
         let mut out = Vec::with_capacity(pairs.len());
         for chunk in pairs.chunks(CHUNK_ROWS) {
@@ -202,9 +215,10 @@ impl Predictor {
         Ok((json, weights.to_vec()))
     }
 
-    /// Rebuild a predictor from [`to_bytes`](Self::to_bytes) output. A malformed config, weights
-    /// that cannot be decoded or whose shapes do not fit the config (e.g. another input width)
-    /// are errors.
+    /// Rebuild a predictor from [`to_bytes`](Self::to_bytes) output. A malformed config
+    /// ([`PrecondError::CorruptConfig`]), weights that cannot be decoded
+    /// ([`PrecondError::CorruptWeights`]) or whose shapes do not fit the config, e.g. another
+    /// input width ([`PrecondError::WeightsDoNotFit`]), are errors.
     pub fn from_bytes(config_json: &str, weights: &[u8]) -> Result<Self, PrecondError> {
         let info: ModelInfo = serde_json::from_str(config_json)
             .map_err(|e| PrecondError::CorruptConfig(e.to_string()))?;
@@ -214,7 +228,7 @@ impl Predictor {
         let device = cpu_device();
         let fresh = PrecondMlp::new(info.config.input_width(), info.config.hidden, 0, &device);
         let model = fresh.try_load_record(record).map_err(|e| {
-            PrecondError::CorruptWeights(format!(
+            PrecondError::WeightsDoNotFit(format!(
                 "weights do not fit input width {} and hidden width {}: {}",
                 info.config.input_width(),
                 info.config.hidden,
@@ -225,7 +239,7 @@ impl Predictor {
         if model.input_width() != info.config.input_width()
             || model.hidden_width() != info.config.hidden
         {
-            return Err(PrecondError::CorruptWeights(format!(
+            return Err(PrecondError::WeightsDoNotFit(format!(
                 "weights have input width {} and hidden width {}, config says {} and {}",
                 model.input_width(),
                 model.hidden_width(),

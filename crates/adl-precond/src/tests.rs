@@ -158,7 +158,7 @@ fn mismatched_input_width_features_or_corrupt_bytes_are_errors() {
     info.feature_ranges.pop();
     let narrow = serde_json::to_string(&info).unwrap();
     let err = Predictor::from_bytes(&narrow, &weights).unwrap_err();
-    assert!(matches!(err, PrecondError::CorruptWeights(_)), "{err}");
+    assert!(matches!(err, PrecondError::WeightsDoNotFit(_)), "{err}");
     assert!(!err.to_string().contains('\n'), "{err}");
 
     // Queries of the wrong width.

@@ -44,16 +44,36 @@ fn from_json<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bo
     py.import("json")?.call_method1("loads", (text,))
 }
 
-/// `obj` as a C-contiguous float64 numpy array (lists, int arrays, ... are converted).
-fn as_f64_array<'py>(py: Python<'py>, obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-    py.import("numpy")?
-        .call_method1("ascontiguousarray", (obj, "float64"))
+/// `obj` as a C-contiguous float64 numpy array: lists, and arrays of booleans, integers or
+/// floats in any layout, are converted; anything else (strings, objects, complex numbers) is an
+/// error naming `what`.
+fn as_f64_array<'py>(
+    py: Python<'py>,
+    obj: &Bound<'py, PyAny>,
+    what: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let not_numbers = |e: PyErr| {
+        let message = e.to_string().replace(['\n', '\r'], " ");
+        AdlError::new_err(format!("{what}: not an array of numbers ({message})"))
+    };
+    let numpy = py.import("numpy")?;
+    let arr = numpy.call_method1("asarray", (obj,)).map_err(not_numbers)?;
+    let dtype = arr.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
+        return Err(AdlError::new_err(format!(
+            "{what}: an array of {}, not of numbers",
+            dtype.str()?
+        )));
+    }
+    numpy
+        .call_method1("ascontiguousarray", (arr, "float64"))
+        .map_err(not_numbers)
 }
 
 /// A 2-D float array (a 1-D one is one row) as row vectors, naming `what` on error.
 fn rows(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vec<f64>>> {
-    let arr = as_f64_array(py, obj)
-        .map_err(|e| AdlError::new_err(format!("{what}: not an array of numbers ({e})")))?;
+    let arr = as_f64_array(py, obj, what)?;
     let ndim: usize = arr.getattr("ndim")?.extract()?;
     let arr = match ndim {
         1 => arr.call_method1("reshape", (1, -1))?,
@@ -117,7 +137,7 @@ impl PyProblem {
         };
         let rho: Vec<f64> = match rho_pre {
             Some(r) => {
-                let arr = as_f64_array(py, r)?;
+                let arr = as_f64_array(py, r, "rho_pre")?;
                 arr.call_method0("ravel")?.extract::<Vec<f64>>()?
             }
             None => vec![0.0; transfer.len()],
@@ -437,8 +457,8 @@ impl PyPredictor {
         test_features: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let k = self.predictor.features();
-        let a_arr = as_f64_array(py, train_features)?;
-        let b_arr = as_f64_array(py, test_features)?;
+        let a_arr = as_f64_array(py, train_features, "train_features")?;
+        let b_arr = as_f64_array(py, test_features, "test_features")?;
         let shape = |arr: &Bound<'py, PyAny>, what: &str| -> PyResult<(usize, Option<usize>)> {
             let s: Vec<usize> = arr.getattr("shape")?.extract()?;
             match s.as_slice() {
@@ -490,6 +510,10 @@ impl PyPredictor {
         let m = py
             .detach(|| predictor.transfer_matrix(&a, &b))
             .map_err(err)?;
+        if m.is_empty() {
+            // No training task: shape (0, n), which a list of no rows cannot tell.
+            return Ok(PyArray2::zeros(py, [0, b.len()], false));
+        }
         PyArray2::from_vec2(py, &m).map_err(|e| AdlError::new_err(e.to_string()))
     }
 

@@ -1,0 +1,48 @@
+//! The targets over their seeds, and over the input of every bug fuzzing found
+//! (`regressions/<target>/<bug>`, named after the bug; each also has a test of its own in the
+//! crate that had it).
+
+use super::*;
+
+#[test]
+fn every_target_keeps_its_property_on_its_seeds() {
+    for target in TARGETS {
+        let seeds = seeds(target.name);
+        assert!(!seeds.is_empty(), "{} has no seeds", target.name);
+        for (name, bytes) in seeds {
+            eprintln!("{} {name}", target.name);
+            (target.run)(&bytes);
+        }
+    }
+}
+
+#[test]
+fn the_inputs_of_the_bugs_fuzzing_found_keep_the_property() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("regressions");
+    let mut ran = 0;
+    for entry in std::fs::read_dir(&dir).expect("regressions/").flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !entry.path().is_dir() {
+            continue;
+        }
+        let target = target(&name).unwrap_or_else(|| panic!("regressions/{name}: no such target"));
+        for input in std::fs::read_dir(entry.path())
+            .expect("a directory")
+            .flatten()
+        {
+            eprintln!("{name} {}", input.file_name().to_string_lossy());
+            (target.run)(&std::fs::read(input.path()).expect("a regression input"));
+            ran += 1;
+        }
+    }
+    assert!(ran > 0, "no regression inputs in {}", dir.display());
+}
+
+#[test]
+fn an_own_data_input_splits_at_its_separator_line() {
+    assert_eq!(
+        split_own_data(b"a = 1\n%%\nx,y\n1,2\n"),
+        (&b"a = 1"[..], &b"x,y\n1,2\n"[..])
+    );
+    assert_eq!(split_own_data(b"a = 1"), (&b"a = 1"[..], &b""[..]));
+}

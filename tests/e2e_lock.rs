@@ -1,0 +1,153 @@
+//! One writer per directory: a second `gen-data`, `train` or `figure` pointed at a directory
+//! another process is writing is refused with a one-line error naming that process, and the
+//! lock a killed (SIGKILL) writer leaves behind does not block the next run.
+
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use adl_e2e::{adl_binary, workspace};
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+fn start(args: &[String]) -> Child {
+    Command::new(adl_binary())
+        .args(args)
+        .current_dir(workspace())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("cannot run adl")
+}
+
+fn run(args: &[String]) -> std::process::Output {
+    Command::new(adl_binary())
+        .args(args)
+        .current_dir(workspace())
+        .output()
+        .expect("cannot run adl")
+}
+
+/// Wait until the lock file `lock` names process `pid` (the writer has locked its directory).
+fn wait_for_lock(lock: &Path, pid: u32, child: &mut Child) {
+    let start = Instant::now();
+    let want = format!("process {pid} (");
+    while !std::fs::read_to_string(lock).is_ok_and(|t| t.starts_with(&want)) {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the first writer ended before it was seen holding {}",
+            lock.display()
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no lock appeared"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// While `first` writes `dir`, `second` is refused naming it; `first` killed with SIGKILL,
+/// `again` runs as if no lock were there.
+fn second_refused_then_stale_lock_ignored(
+    dir: &Path,
+    first: &[String],
+    second: &[String],
+    again: &[String],
+) {
+    let lock = dir.parent().unwrap().join(format!(
+        ".{}.lock",
+        dir.file_name().unwrap().to_string_lossy()
+    ));
+    let mut child = start(first);
+    let pid = child.id();
+    wait_for_lock(&lock, pid, &mut child);
+    let o = run(second);
+    assert!(!o.status.success(), "{second:?} ran beside {first:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "not one line: {err}");
+    assert!(
+        err.contains(&format!("is being written by process {pid} (")) && err.contains(&first[0]),
+        "{second:?}: {err}"
+    );
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the first writer ended before the second ran"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // The kill leaves the lock file with the dead writer's record; it does not block.
+    assert!(
+        std::fs::read_to_string(&lock)
+            .unwrap()
+            .starts_with(&format!("process {pid} ("))
+    );
+    let o = run(again);
+    assert!(
+        o.status.success(),
+        "{again:?} after the writer was killed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn args(a: &[&str]) -> Vec<String> {
+    a.iter().map(|s| s.to_string()).collect()
+}
+
+#[test]
+fn a_second_writer_is_refused_and_a_killed_writers_lock_does_not_block() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let data = t.join("data");
+    let data_s = s(&data);
+    // gen-data: a long run holds the directory; a short one into it is refused; after the
+    // kill the same run resumes.
+    let long = args(&[
+        "gen-data",
+        "--domain",
+        "lego",
+        "--m",
+        "40",
+        "--n",
+        "60",
+        "--trials",
+        "3",
+        "--threads",
+        "1",
+        "--out",
+        &data_s,
+    ]);
+    let short = args(&[
+        "gen-data", "--domain", "lego", "--m", "2", "--n", "2", "--out", &data_s,
+    ]);
+    second_refused_then_stale_lock_ignored(&data, &long, &short, &long);
+
+    // train: the same with the model directory.
+    let model = t.join("model");
+    let model_s = s(&model);
+    let train = |epochs: &str| {
+        args(&[
+            "train", "--domain", "lego", "--data", &data_s, "--epochs", epochs, "--out", &model_s,
+        ])
+    };
+    second_refused_then_stale_lock_ignored(&model, &train("100000"), &train("5"), &train("5"));
+
+    // figure: the same with its output directory.
+    let fig = t.join("figure");
+    let fig_s = s(&fig);
+    let figure = |sequences: &str| {
+        args(&[
+            "figure",
+            "--domain",
+            "lego",
+            "--model",
+            &model_s,
+            "--sequences",
+            sequences,
+            "--out",
+            &fig_s,
+        ])
+    };
+    second_refused_then_stale_lock_ignored(&fig, &figure("4000"), &figure("2"), &figure("2"));
+}
