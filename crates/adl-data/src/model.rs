@@ -880,18 +880,40 @@ mod tests {
         let err = format!("{:#}", load_model(&out, &names()[..3]).unwrap_err());
         assert!(err.contains("4 features"), "{err}");
 
+        // Each error names the file at fault (fuzzing found weights that did not fit the
+        // config refused without naming either: crates/adl-fuzz/regressions/model-config/).
+        let config = std::fs::read_to_string(out.join(CONFIG_FILE)).unwrap();
+        let mut wider: serde_json::Value = serde_json::from_str(&config).unwrap();
+        wider["config"]["hidden"] = serde_json::Value::from(3);
+        std::fs::write(out.join(CONFIG_FILE), wider.to_string()).unwrap();
+        let err = format!("{:#}", load_model_unchecked(&out).unwrap_err());
+        let both = format!(
+            "{} and {}",
+            out.join(WEIGHTS_FILE).display(),
+            out.join(CONFIG_FILE).display()
+        );
+        assert!(
+            err.contains("do not fit the config") && err.contains(&both) && !err.contains('\n'),
+            "{err}"
+        );
+        std::fs::write(out.join(CONFIG_FILE), &config).unwrap();
+
         let weights = std::fs::read(out.join(WEIGHTS_FILE)).unwrap();
         std::fs::write(out.join(WEIGHTS_FILE), &weights[..weights.len() / 3]).unwrap();
         let err = format!("{:#}", load_model(&out, &names()).unwrap_err());
         assert!(
-            err.contains("corrupt model weights") && !err.contains('\n'),
+            err.contains("corrupt model weights")
+                && err.contains(WEIGHTS_FILE)
+                && !err.contains('\n'),
             "{err}"
         );
 
         std::fs::write(out.join(CONFIG_FILE), "{ not json").unwrap();
         let err = format!("{:#}", load_model(&out, &names()).unwrap_err());
         assert!(
-            err.contains("corrupt model config") && !err.contains('\n'),
+            err.contains("corrupt model config")
+                && err.contains(CONFIG_FILE)
+                && !err.contains('\n'),
             "{err}"
         );
 

@@ -137,6 +137,10 @@ impl Schema {
 
     /// Parse a schema file: TOML when the name ends in `.toml`, JSON otherwise.
     pub fn load(path: &Path) -> Result<Schema> {
+        Self::load_inner(path).map_err(fsutil::one_line_error)
+    }
+
+    fn load_inner(path: &Path) -> Result<Schema> {
         let text = fsutil::read_to_string(path)?;
         let name = path.display();
         let schema: Schema = if path.extension().is_some_and(|e| e == "toml") {
@@ -220,7 +224,12 @@ fn number(cell: &str, at: impl Fn() -> String) -> Result<f64> {
 }
 
 /// Read `csv_bytes` (named `name` in errors) against `schema`.
+/// Every error is one line (a header or cell quoted with a newline in it is escaped).
 pub fn read_pairs(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<OwnData> {
+    read_pairs_inner(name, csv_bytes, schema).map_err(fsutil::one_line_error)
+}
+
+fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<OwnData> {
     schema.check().context("schema")?;
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
@@ -236,7 +245,7 @@ pub fn read_pairs(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<OwnDa
         headers.iter().position(|h| h == c).with_context(|| {
             format!(
                 "{name}: no column \"{c}\" ({why}); the header has {}",
-                headers.join(",")
+                header_list(&headers)
             )
         })
     };
@@ -261,7 +270,7 @@ pub fn read_pairs(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<OwnDa
         } else {
             bail!(
                 "{name}: no outcome columns (successes and trials, or success); the header has {}",
-                headers.join(",")
+                header_list(&headers)
             );
         }
     }
@@ -468,6 +477,15 @@ pub fn recorded_schema(model_dir: &Path) -> Result<Option<serde_json::Value>> {
     }
 }
 
+/// The header row as an error quotes it: comma-joined, cut after 200 characters.
+fn header_list(headers: &[String]) -> String {
+    let all = headers.join(",");
+    match all.char_indices().nth(200) {
+        Some((at, _)) => format!("{} ...", &all[..at]),
+        None => all,
+    }
+}
+
 fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
@@ -554,6 +572,14 @@ mod tests {
         assert!(err(one, &s).contains("at least 2"));
         let e = err("train_a,train_b,test_a,test_b\n0,0,0,0\n", &s);
         assert!(e.contains("no outcome columns"), "{e}");
+        // A quoted header with a newline in it, quoted back by the error, stays one line
+        // (fuzzing found it: crates/adl-fuzz/regressions/own-data/).
+        let e = err(&CSV.replace("test_b,", "\"test\nb\","), &s);
+        assert!(
+            e.contains("no column \"test_b\"") && e.contains("test\\nb"),
+            "{e}"
+        );
+        assert!(!e.contains('\n'), "{e}");
         let mut bad = s.clone();
         bad.outcome.success = Some("success".into());
         bad.outcome.trials = Some("trials".into());

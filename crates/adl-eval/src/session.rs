@@ -788,4 +788,58 @@ mod tests {
         assert_eq!(bad, "pre[0][0]: 1.5 is outside [0, 1]");
         assert!(Session::new(alike(), "cba:0.5", None, options()).is_err());
     }
+    #[test]
+    fn a_session_read_back_is_checked_and_a_broken_one_names_its_field() {
+        // Every state a session passes through, open loop and re-planning, passes the check.
+        for policy in ["adl", REPLAN] {
+            let mut s =
+                Session::new(alike(), policy, Some(UpdatePrior::DEFAULT), options()).unwrap();
+            s.check().unwrap();
+            while let Some(d) = s.next().unwrap() {
+                s.check().unwrap();
+                let ok = (d.action == Action::Act).then_some(d.index % 2 == 0);
+                s.observe(&d.task, ok).unwrap();
+                let back: Session =
+                    serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+                back.check().unwrap_or_else(|e| panic!("{policy}: {e:#}"));
+            }
+        }
+        // Broken copies of a session that has begun: each refused, naming the field.
+        let mut s = Session::new(alike(), REPLAN, Some(UpdatePrior::DEFAULT), options()).unwrap();
+        for _ in 0..2 {
+            let d = s.next().unwrap().unwrap();
+            s.observe(&d.task, (d.action == Action::Act).then_some(false))
+                .unwrap();
+        }
+        s.next().unwrap().unwrap();
+        let broken: [(&str, fn(&mut Session)); 6] = [
+            ("steps[1].decision.index", |s| {
+                s.steps[1].decision.index = 99
+            }),
+            ("steps[1]: task", |s| s.steps[1] = s.steps[0].clone()),
+            ("pending.task", |s| {
+                s.pending.as_mut().unwrap().task = "elsewhere".into()
+            }),
+            ("steps[0].cost", |s| s.steps[0].cost = f64::NAN),
+            ("plan: an open-loop session", |s| s.config.replan = false),
+            ("beliefs", |s| {
+                if let Some(o) = s.beliefs.outcomes.first_mut() {
+                    o.success = !o.success;
+                } else {
+                    s.beliefs.outcomes.push(crate::beliefs::Outcome {
+                        skill: 0,
+                        predicted: 0.5,
+                        success: true,
+                    });
+                }
+            }),
+        ];
+        for (field, breaks) in broken {
+            let mut b = s.clone();
+            breaks(&mut b);
+            let e = format!("{:#}", b.check().unwrap_err());
+            assert!(e.starts_with(field), "{field}: {e}");
+            assert!(!e.contains('\n'), "{e}");
+        }
+    }
 }

@@ -391,10 +391,15 @@ fn load_and_predict(dir: &Path, file: &str) {
             let k = model.features();
             let a: Vec<f64> = (0..k).map(|j| j as f64 * 0.01).collect();
             let b: Vec<f64> = (0..k).map(|j| 0.05 - j as f64 * 0.01).collect();
-            let p = model
-                .predict(&[(&a, &b), (&b, &a)])
-                .expect("inputs of the model's width");
-            assert!(p.iter().all(|p| (0.0..=1.0).contains(p)), "{p:?}");
+            match model.predict(&[(&a, &b), (&b, &a)]) {
+                Ok(p) => assert!(p.iter().all(|p| (0.0..=1.0).contains(p)), "{p:?}"),
+                // Weights that load and still predict NaN (huge ones overflowing f32).
+                Err(e @ adl_precond::PrecondError::CorruptWeights(_)) => {
+                    let message = e.to_string();
+                    assert!(!message.contains('\n'), "not one line: {message:?}");
+                }
+                Err(e) => panic!("inputs of the model's width refused: {e}"),
+            }
         }
         Err(e) => assert_one_line(&e, &dir.join(file)),
     }

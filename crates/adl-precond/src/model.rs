@@ -72,6 +72,19 @@ impl PrecondMlp {
         self
     }
 
+    /// Whether every weight and bias is a finite number.
+    pub fn all_finite(&self) -> bool {
+        let finite = |t: Tensor<2>| t.into_data().iter::<f32>().all(f32::is_finite);
+        let bias_finite = |b: &Option<burn::module::Param<Tensor<1>>>| {
+            b.as_ref()
+                .is_none_or(|b| b.val().into_data().iter::<f32>().all(f32::is_finite))
+        };
+        finite(self.hidden.weight.val())
+            && finite(self.output.weight.val())
+            && bias_finite(&self.hidden.bias)
+            && bias_finite(&self.output.bias)
+    }
+
     /// Input width the network expects.
     pub fn input_width(&self) -> usize {
         self.hidden.weight.val().dims()[0]

@@ -91,6 +91,11 @@ impl Predictor {
             .try_load_record(record)
             .map_err(|e| PrecondError::CorruptWeights(e.to_string()))?
             .with_fixed_ids();
+        if !model.all_finite() {
+            return Err(PrecondError::CorruptWeights(
+                "a weight is NaN or infinite".to_string(),
+            ));
+        }
         let encoder = InputEncoder::new(info.feature_ranges.clone(), info.config.input_layout);
         Ok(Self {
             info,
@@ -163,6 +168,13 @@ impl Predictor {
             let rows = self.encoder.encode_batch(chunk)?;
             out.extend(self.forward_rows(rows, chunk.len(), width));
         }
+        // Finite weights and inputs can still overflow f32 (weights of 1e38, say) and sum
+        // infinities of both signs to NaN: such weights are corrupt, never a probability.
+        if let Some(i) = out.iter().position(|p| p.is_nan()) {
+            return Err(PrecondError::CorruptWeights(format!(
+                "the weights predict NaN for pair {i}"
+            )));
+        }
         Ok(out)
     }
 
@@ -218,11 +230,18 @@ impl Predictor {
     /// Rebuild a predictor from [`to_bytes`](Self::to_bytes) output. A malformed config
     /// ([`PrecondError::CorruptConfig`]), weights that cannot be decoded
     /// ([`PrecondError::CorruptWeights`]) or whose shapes do not fit the config, e.g. another
-    /// input width ([`PrecondError::WeightsDoNotFit`]), are errors.
+    /// input width ([`PrecondError::WeightsDoNotFit`]), are errors, as are weights that are NaN
+    /// or infinite ([`PrecondError::CorruptWeights`]). Every message is one line (a control
+    /// character quoted from the config, in a field name say, is escaped).
     pub fn from_bytes(config_json: &str, weights: &[u8]) -> Result<Self, PrecondError> {
         let info: ModelInfo = serde_json::from_str(config_json)
-            .map_err(|e| PrecondError::CorruptConfig(e.to_string()))?;
-        info.validate()?;
+            .map_err(|e| PrecondError::CorruptConfig(escaped(&e.to_string())))?;
+        info.validate().map_err(|e| match e {
+            PrecondError::InvalidConfig(m) => PrecondError::InvalidConfig(escaped(&m)),
+            PrecondError::CorruptConfig(m) => PrecondError::CorruptConfig(escaped(&m)),
+            PrecondError::FeatureMismatch(m) => PrecondError::FeatureMismatch(escaped(&m)),
+            other => other,
+        })?;
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(weights.to_vec()))
             .map_err(|e| PrecondError::CorruptWeights(one_line(&e.to_string())))?;
         let device = cpu_device();
@@ -247,6 +266,11 @@ impl Predictor {
                 info.config.hidden
             )));
         }
+        if !model.all_finite() {
+            return Err(PrecondError::CorruptWeights(
+                "a weight is NaN or infinite".to_string(),
+            ));
+        }
         let encoder = InputEncoder::new(info.feature_ranges.clone(), info.config.input_layout);
         Ok(Self {
             info,
@@ -255,6 +279,19 @@ impl Predictor {
             device,
         })
     }
+}
+
+/// `s` with its control characters (newlines among them) escaped as in a Rust string.
+fn escaped(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 fn one_line(s: &str) -> String {

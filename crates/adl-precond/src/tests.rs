@@ -196,6 +196,16 @@ fn mismatched_input_width_features_or_corrupt_bytes_are_errors() {
     let err = Predictor::from_bytes(&json, &weights[..weights.len() / 2]).unwrap_err();
     assert!(matches!(err, PrecondError::CorruptWeights(_)), "{err}");
     assert!(Predictor::from_bytes(&json, b"garbage").is_err());
+    // A field name with a newline, quoted back by serde, stays one line (fuzzing found it:
+    // crates/adl-fuzz/regressions/model-config/).
+    let odd = json.replacen("\"config\"", "\"con\\nfig\"", 1);
+    let err = Predictor::from_bytes(&odd, &weights).unwrap_err();
+    assert!(matches!(err, PrecondError::CorruptConfig(_)), "{err}");
+    let message = err.to_string();
+    assert!(
+        message.contains("con\\nfig") && !message.contains('\n'),
+        "{message}"
+    );
 
     // Training set inconsistent with the config.
     assert!(train(&PrecondConfig::new(3), &set, &mut |_| {}).is_err());
@@ -205,4 +215,22 @@ fn mismatched_input_width_features_or_corrupt_bytes_are_errors() {
 fn predictor_can_be_shared_between_threads() {
     fn assert_send_sync<T: Send + Sync>() {}
     assert_send_sync::<Predictor>();
+}
+
+#[test]
+fn weights_that_are_not_finite_numbers_are_refused() {
+    // What fuzzing found (crates/adl-fuzz/regressions/model-weights/): weights that decode, fit
+    // the committed model's config and hold NaN, which predicted NaN.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let config = std::fs::read_to_string(root.join("models/precond/config.json")).unwrap();
+    let weights = std::fs::read(
+        root.join("crates/adl-fuzz/regressions/model-weights/nan-weights-predicted-nan.bpk"),
+    )
+    .unwrap();
+    let err = Predictor::from_bytes(&config, &weights).unwrap_err();
+    assert!(matches!(err, PrecondError::CorruptWeights(_)), "{err}");
+    assert_eq!(
+        err.to_string(),
+        "corrupt model weights: a weight is NaN or infinite"
+    );
 }
