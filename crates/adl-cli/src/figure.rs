@@ -201,7 +201,7 @@ fn print_replan(report: &EvaluationReport) {
             interval(g.minus_adl),
             g.oracle_minus_adl.map_or("-".to_string(), interval),
             g.closed
-                .map_or("-".to_string(), |c| format!("{:.0} %", 100.0 * c))
+                .map_or("-".to_string(), |c| format!("{:.0} %", 100.0 * c + 0.0))
         );
     }
 }

@@ -171,8 +171,8 @@ pub fn slurm(command: SlurmCommand) -> Result<()> {
     println!(
         "wrote {} ({}, {}, {}): {} shards into {}, merged into {}",
         job.script_dir.display(),
-        slurm::ARRAY_SCRIPT,
-        slurm::MERGE_SCRIPT,
+        job.job.array_script(),
+        job.job.merge_script(),
         slurm::SUBMIT_SCRIPT,
         job.shards,
         job.script_dir.join("shards").display(),

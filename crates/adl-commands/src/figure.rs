@@ -122,6 +122,7 @@ pub fn figure(request: &FigureRequest, on_progress: &Progress) -> Result<FigureR
         seed: request.seed,
         update,
         shift: request.shift.clone(),
+        shard: None,
     };
     if let Some(shift) = &request.shift {
         domains::parse_shift(shift)?;

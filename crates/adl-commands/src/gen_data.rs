@@ -125,6 +125,7 @@ pub fn slurm_gen_data(request: &SlurmRequest) -> Result<SlurmReport> {
         std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
     };
     let job = slurm::SlurmGenData {
+        job: slurm::Job::GenData,
         shards: request.shards,
         cpus: request.cpus,
         time: request.time.clone(),
@@ -148,20 +149,21 @@ pub fn slurm_gen_data(request: &SlurmRequest) -> Result<SlurmReport> {
     let scripts = slurm::scripts(&job)?;
     std::fs::create_dir_all(job.script_dir.join("logs"))
         .with_context(|| format!("cannot create {}", job.script_dir.display()))?;
+    let (array_script, merge_script) = (job.job.array_script(), job.job.merge_script());
     for (name, text) in [
-        (slurm::ARRAY_SCRIPT, &scripts.array),
-        (slurm::MERGE_SCRIPT, &scripts.merge),
+        (array_script.as_str(), &scripts.array),
+        (merge_script.as_str(), &scripts.merge),
         (slurm::SUBMIT_SCRIPT, &scripts.submit),
     ] {
         fsutil::write_atomic(&job.script_dir.join(name), text.as_bytes())?;
     }
     let submitted = if request.submit {
-        let array = sbatch(&job.script_dir, &[slurm::ARRAY_SCRIPT])?;
+        let array = sbatch(&job.script_dir, &[&array_script])?;
         let merge = sbatch(
             &job.script_dir,
             &[
                 &format!("--dependency=afterok:{array}"),
-                slurm::MERGE_SCRIPT,
+                &merge_script,
             ],
         )?;
         Some((array, merge))

@@ -1,6 +1,6 @@
-//! Running `gen-data` on a Slurm cluster: the shard of a job-array task, read from the array's
-//! environment, and the `sbatch` scripts of a sharded run (an array of shard jobs and a merge job
-//! that waits for all of them).
+//! Running `gen-data` or `figure` on a Slurm cluster: the shard of a job-array task, read from
+//! the array's environment, and the `sbatch` scripts of a sharded run (an array of shard jobs and
+//! a merge job that waits for all of them).
 //!
 //! The scripts follow the usual Slurm habits: one array job (`#SBATCH --array=0-(K-1)`) whose
 //! tasks read `SLURM_ARRAY_TASK_ID` through `gen-data --shard auto`, each writing its own shard
@@ -53,10 +53,49 @@ pub fn shard_from_env(var: impl Fn(&str) -> Option<String>) -> Result<Shard> {
     Shard::parse(&format!("{}/{count}", id - min))
 }
 
-/// A sharded `gen-data` run to submit to Slurm. Paths should be absolute: the jobs run on other
-/// machines that share the file system.
+/// Which command a Slurm run shards.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Job {
+    /// `gen-data --shard auto`, joined by `merge`.
+    GenData,
+    /// `figure --shard auto`, joined by `merge-figure`.
+    Figure,
+}
+
+impl Job {
+    /// The command each array task runs.
+    pub fn command(self) -> &'static str {
+        match self {
+            Job::GenData => "gen-data",
+            Job::Figure => "figure",
+        }
+    }
+
+    /// The command the merge job runs.
+    pub fn merge_command(self) -> &'static str {
+        match self {
+            Job::GenData => "merge",
+            Job::Figure => "merge-figure",
+        }
+    }
+
+    /// The array's script, in the script directory.
+    pub fn array_script(self) -> String {
+        format!("{}-array.sbatch", self.command())
+    }
+
+    /// The merge job's script, in the script directory.
+    pub fn merge_script(self) -> String {
+        format!("{}-merge.sbatch", self.command())
+    }
+}
+
+/// A sharded run to submit to Slurm. Paths should be absolute: the jobs run on other machines
+/// that share the file system.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SlurmGenData {
+    /// What it runs.
+    pub job: Job,
     /// Number of shards K (array tasks).
     pub shards: usize,
     /// CPUs per shard job (`--cpus-per-task`; each shard runs that many threads).
@@ -71,29 +110,25 @@ pub struct SlurmGenData {
     pub workdir: PathBuf,
     /// Where the scripts, `logs/` and `shards/` go.
     pub script_dir: PathBuf,
-    /// The merged data set directory (`gen-data --out`).
+    /// The merged output directory (the data set of gen-data, the figure's files).
     pub out: PathBuf,
-    /// The `gen-data` flags every shard gets (parameters, seed, scenes), without `--out`,
-    /// `--shard` and `--threads`.
+    /// The flags every shard gets (parameters, seed, scenes), without `--out`, `--shard` and
+    /// `--threads`.
     pub gen_data_flags: Vec<String>,
 }
 
 /// The scripts of a [`SlurmGenData`] run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SlurmScripts {
-    /// `gen-data-array.sbatch`: the array of shard jobs.
+    /// `<command>-array.sbatch`: the array of shard jobs.
     pub array: String,
-    /// `gen-data-merge.sbatch`: the merge job.
+    /// `<command>-merge.sbatch`: the merge job.
     pub merge: String,
     /// `submit.sh`: submits both, the merge after the whole array succeeded, and prints the ids.
     pub submit: String,
 }
 
-/// File names of the scripts in the script directory.
-pub const ARRAY_SCRIPT: &str = "gen-data-array.sbatch";
-/// See [`ARRAY_SCRIPT`].
-pub const MERGE_SCRIPT: &str = "gen-data-merge.sbatch";
-/// See [`ARRAY_SCRIPT`].
+/// The submit script in the script directory.
 pub const SUBMIT_SCRIPT: &str = "submit.sh";
 
 /// Quote a word for a POSIX shell.
@@ -145,13 +180,14 @@ pub fn scripts(job: &SlurmGenData) -> Result<SlurmScripts> {
         h
     };
     let flags: Vec<String> = job.gen_data_flags.iter().map(|f| shell_quote(f)).collect();
-    let mut array = header("adl-gen-data", "%x-%A_%a.out", job.cpus);
+    let (command, merge_command) = (job.job.command(), job.job.merge_command());
+    let mut array = header(&format!("adl-{command}"), "%x-%A_%a.out", job.cpus);
     array.push_str(&format!(
         "#SBATCH --array=0-{last}\n\
-         # Shard I of {k} of Algorithm 1: `--shard auto` reads SLURM_ARRAY_TASK_ID.\n\
+         # Shard I of {k} of `{command}`: `--shard auto` reads SLURM_ARRAY_TASK_ID.\n\
          set -euo pipefail\n\
          cd {workdir}\n\
-         exec {adl} gen-data {flags} --shard auto --threads \"${{SLURM_CPUS_PER_TASK:-{cpus}}}\" \\\n    --out {shards}/shard-\"$SLURM_ARRAY_TASK_ID\"\n",
+         exec {adl} {command} {flags} --shard auto --threads \"${{SLURM_CPUS_PER_TASK:-{cpus}}}\" \\\n    --out {shards}/shard-\"$SLURM_ARRAY_TASK_ID\"\n",
         last = job.shards - 1,
         k = job.shards,
         workdir = path_word(&job.workdir),
@@ -163,12 +199,12 @@ pub fn scripts(job: &SlurmGenData) -> Result<SlurmScripts> {
     let shard_dirs: Vec<String> = (0..job.shards)
         .map(|i| path_word(&shard_dir(&job.script_dir, i)))
         .collect();
-    let mut merge = header("adl-gen-data-merge", "%x-%j.out", 1);
+    let mut merge = header(&format!("adl-{command}-merge"), "%x-%j.out", 1);
     merge.push_str(&format!(
         "# Joins the {k} shards once the whole array has succeeded (submit.sh: afterok).\n\
          set -euo pipefail\n\
          cd {workdir}\n\
-         exec {adl} merge --out {out} \\\n    {dirs}\n",
+         exec {adl} {merge_command} --out {out} \\\n    {dirs}\n",
         k = job.shards,
         workdir = path_word(&job.workdir),
         adl = path_word(&job.adl),
@@ -180,13 +216,15 @@ pub fn scripts(job: &SlurmGenData) -> Result<SlurmScripts> {
          # Submit the shard array, then the merge job that runs only if every shard succeeded.\n\
          set -euo pipefail\n\
          cd {dir}\n\
-         array=$(sbatch --parsable {ARRAY_SCRIPT})\n\
+         array=$(sbatch --parsable {array_script})\n\
          array=${{array%%;*}}\n\
-         merge=$(sbatch --parsable --dependency=afterok:\"$array\" {MERGE_SCRIPT})\n\
+         merge=$(sbatch --parsable --dependency=afterok:\"$array\" {merge_script})\n\
          merge=${{merge%%;*}}\n\
          echo \"array job $array ({k} shards), merge job $merge\"\n",
         dir = path_word(&job.script_dir),
         k = job.shards,
+        array_script = job.job.array_script(),
+        merge_script = job.job.merge_script(),
     );
     Ok(SlurmScripts {
         array,
@@ -253,6 +291,7 @@ mod tests {
     #[test]
     fn scripts_name_every_shard_and_chain_the_merge() {
         let job = SlurmGenData {
+            job: Job::GenData,
             shards: 3,
             cpus: 2,
             time: Some("01:00:00".into()),
@@ -297,6 +336,14 @@ mod tests {
         bad.time = None;
         bad.shards = 0;
         assert!(scripts(&bad).is_err());
+        let figure = scripts(&SlurmGenData {
+            job: Job::Figure,
+            ..job
+        })
+        .unwrap();
+        assert!(figure.array.contains("exec '/opt/adl bin/adl' figure --m 4"));
+        assert!(figure.merge.contains("merge-figure --out /work/out/gen-data"));
+        assert!(figure.submit.contains("afterok:\"$array\" figure-merge.sbatch"));
     }
 
     #[test]

@@ -25,7 +25,8 @@ use std::sync::OnceLock;
 use adl_domain::{Domain, derive_seed};
 use adl_planner::{Action, Costs, PRETRAINED, Plan, Policy, Problem, SolverOptions, plan};
 use adl_precond::Predictor;
-use anyhow::{Context, Result, ensure};
+use adl_data::gen_data::Shard;
+use anyhow::{Context, Result, bail, ensure};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -96,6 +97,10 @@ pub struct EvaluationConfig {
     /// user named it: `noise=0.0045`), if it does.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shift: Option<String>,
+    /// Evaluate only the sequences of this shard (sequence s when `s % count == index`); the
+    /// shards' reports are joined by [`merge_shards`] into the whole run's, byte for byte.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
 }
 
 fn default_update() -> UpdatePrior {
@@ -122,6 +127,7 @@ impl Default for EvaluationConfig {
             seed: 1,
             update: UpdatePrior::DEFAULT,
             shift: None,
+            shard: None,
         }
     }
 }
@@ -396,6 +402,10 @@ pub fn evaluate_costs<D: Domain>(
         .collect::<Result<_>>()?;
     let max_k = *config.pretrained_levels.iter().max().unwrap_or(&0);
     let seed = config.seed;
+    // The sequences this run evaluates (all, or a shard's): each depends on its index alone.
+    let active: Vec<bool> = (0..config.sequences)
+        .map(|s| config.shard.is_none_or(|shard| shard.contains(s)))
+        .collect();
 
     // Sample the sequences and pretraining pools; learn the pool skills (in parallel).
     let mut sequences: Vec<Sequence<D>> = (0..config.sequences)
@@ -415,6 +425,7 @@ pub fn evaluate_costs<D: Domain>(
         })
         .collect();
     let pool_jobs: Vec<(usize, usize)> = (0..config.sequences)
+        .filter(|&s| active[s])
         .flat_map(|s| (0..max_k).map(move |p| (s, p)))
         .collect();
     let total = pool_jobs.len() as u64;
@@ -483,12 +494,14 @@ pub fn evaluate_costs<D: Domain>(
     let mut measured: Vec<Measured> = Vec::new();
     if with_oracle {
         let jobs: Vec<(usize, usize)> = (0..config.sequences)
+            .filter(|&s| active[s])
             .flat_map(|s| (0..config.n_tasks).map(move |i| (s, i)))
             .collect();
         learn_into_cache(jobs, "learn every task's skill (oracle)");
         measured = measure(
             domain,
             &sequences,
+            &active,
             &|s, i| learned_skill(s, i),
             config,
             on_progress,
@@ -499,7 +512,7 @@ pub fn evaluate_costs<D: Domain>(
         // Plan every (sequence, level, policy), in the order of `config.policies`; a
         // re-planning policy gets its tables and plans as it goes.
         let mut jobs: Vec<(usize, usize, Job)> = Vec::new();
-        for (s, seq) in sequences.iter().enumerate() {
+        for (s, seq) in sequences.iter().enumerate().filter(|(s, _)| active[*s]) {
             for &k in &config.pretrained_levels {
                 let (problem, best_pre) = problem_for(seq, k, model, costs)?;
                 let mut planned = policies.iter();
@@ -695,6 +708,63 @@ fn run_session<'a, D: Domain>(
     Ok(e)
 }
 
+/// Join the reports of the shards of one evaluation (each a list with one report per cost
+/// setting, from [`evaluate_costs`] with [`EvaluationConfig::shard`] set) into the reports of the
+/// whole run: the executions of every sequence, in sequence order, summarised again. The result
+/// is the one-machine run's, equal in every field. Shards of different runs, a sequence missing
+/// or evaluated twice, are errors.
+pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationReport>> {
+    ensure!(!shards.is_empty(), "no shards to merge");
+    let whole = |r: &EvaluationReport| EvaluationConfig {
+        shard: None,
+        ..r.config.clone()
+    };
+    let first = &shards[0];
+    let mut merged = Vec::with_capacity(first.len());
+    for (c, head) in first.iter().enumerate() {
+        let config = whole(head);
+        let mut executions: Vec<Execution> = Vec::new();
+        let mut seen: BTreeSet<usize> = BTreeSet::new();
+        for (k, shard) in shards.iter().enumerate() {
+            ensure!(
+                shard.len() == first.len(),
+                "shard {k} holds {} cost settings, shard 0 {}",
+                shard.len(),
+                first.len()
+            );
+            let r = &shard[c];
+            ensure!(
+                whole(r) == config,
+                "shard {k} is of another evaluation (its settings differ from shard 0's)"
+            );
+            let mine: BTreeSet<usize> = r.executions.iter().map(|e| e.sequence).collect();
+            if let Some(s) = mine.intersection(&seen).next() {
+                bail!("sequence {s} is in two shards");
+            }
+            seen.extend(mine);
+            executions.extend(r.executions.iter().cloned());
+        }
+        let missing: Vec<usize> = (0..config.sequences).filter(|s| !seen.contains(s)).collect();
+        ensure!(
+            missing.is_empty(),
+            "sequences {missing:?} of {} are in no shard; run the missing shards first",
+            config.sequences
+        );
+        // One machine lists the executions by sequence, then level and policy: a stable sort by
+        // sequence restores that order.
+        executions.sort_by_key(|e| e.sequence);
+        let points = summarize(&executions);
+        merged.push(EvaluationReport {
+            cba_grid: cba_grid(&config, &points),
+            replan: replan_gains(&points),
+            config,
+            points,
+            executions,
+        });
+    }
+    Ok(merged)
+}
+
 /// Success rates of one sequence measured in the simulator for the oracle:
 /// `pool[p][i]` of pool skill p on task i, `seq[j][i]` of the skill learned on task j on task i
 /// (j < i; 0 otherwise).
@@ -724,6 +794,7 @@ impl Measured {
 fn measure<'a, D: Domain>(
     domain: &D,
     sequences: &'a [Sequence<D>],
+    active: &[bool],
     learned: &(dyn Fn(usize, usize) -> &'a D::Skill + Sync),
     config: &EvaluationConfig,
     on_progress: &(dyn Fn(&str, u64, u64) + Sync),
@@ -733,6 +804,7 @@ fn measure<'a, D: Domain>(
     let jobs: Vec<(usize, usize, usize)> = sequences
         .iter()
         .enumerate()
+        .filter(|(s, _)| active[*s])
         .flat_map(|(s, seq)| {
             let pool = seq.pool_skills.len();
             (0..pool + n).flat_map(move |src| {
@@ -1307,6 +1379,39 @@ mod tests {
             };
             assert_eq!(run(REPLAN_FIXED), run("adl"), "{world:?}");
         }
+    }
+
+    #[test]
+    fn shards_of_an_evaluation_merge_into_the_whole_run() {
+        let model = toy_model();
+        let config = EvaluationConfig {
+            pretrained_levels: vec![0, 2],
+            sequences: 5,
+            n_tasks: 5,
+            policies: ["adl", "ad", REPLAN, ORACLE].map(String::from).to_vec(),
+            oracle_rollouts: 3,
+            ..EvaluationConfig::default()
+        };
+        let costs = cost_sweep();
+        let whole = evaluate_costs(&Toy::default(), &model, &config, &costs[..2], &|_, _, _| {})
+            .unwrap();
+        let shard = |index: usize| {
+            let c = EvaluationConfig {
+                shard: Some(Shard { index, count: 2 }),
+                ..config.clone()
+            };
+            evaluate_costs(&Toy::default(), &model, &c, &costs[..2], &|_, _, _| {}).unwrap()
+        };
+        let (a, b) = (shard(0), shard(1));
+        assert!(a[0].executions.iter().all(|e| e.sequence % 2 == 0));
+        assert_eq!(merge_shards(&[b.clone(), a.clone()]).unwrap(), whole);
+        let e = merge_shards(&[a.clone()]).unwrap_err().to_string();
+        assert!(e.contains("sequences [1, 3] of 5 are in no shard"), "{e}");
+        let e = merge_shards(&[a.clone(), a.clone()]).unwrap_err().to_string();
+        assert!(e.contains("sequence 0 is in two shards"), "{e}");
+        let mut other = b.clone();
+        other[0].config.seed = 9;
+        assert!(merge_shards(&[a, other]).unwrap_err().to_string().contains("another evaluation"));
     }
 
     #[test]
