@@ -151,6 +151,19 @@ pub fn pixel_to_grasp(config: &RenderConfig, pose: &Pose, col: f64, row: f64) ->
     [c * dx + s * dy, -s * dx + c * dy]
 }
 
+/// The image position `(col, row)` (pixels) of the grasp-frame point `p` (metres) for `pose`:
+/// the inverse of [`pixel_to_grasp`].
+pub fn grasp_to_pixel(config: &RenderConfig, pose: &Pose, p: [f64; 2]) -> [f64; 2] {
+    let centre = config.canvas_px as f64 / 2.0;
+    let per_m = config.px_per_m * pose.scale;
+    let (s, c) = pose.rotation_rad.sin_cos();
+    let (dx, dy) = (c * p[0] - s * p[1], s * p[0] + c * p[1]);
+    [
+        centre + pose.offset_px[0] + dx * per_m,
+        centre + pose.offset_px[1] + dy * per_m,
+    ]
+}
+
 fn largest_component(binary: &[bool], side: usize) -> (Vec<bool>, [usize; 4]) {
     let mut label = vec![usize::MAX; binary.len()];
     let mut best: (usize, usize) = (0, usize::MAX); // (size, label)
@@ -316,6 +329,16 @@ mod tests {
         // The crop is the plate's rotated box, not the noise speckled over the whole image.
         assert!(f[64] < 0.09 && f[65] < 0.07, "{f:?}");
         assert!(f.iter().all(|v| v.is_finite() && *v >= 0.0));
+    }
+
+    #[test]
+    fn grasp_to_pixel_inverts_pixel_to_grasp() {
+        let config = RenderConfig::default();
+        let pose = Pose::sample(&config, 3);
+        for (col, row) in [(10.5, 20.5), (80.0, 80.0), (151.5, 3.5)] {
+            let [c, r] = grasp_to_pixel(&config, &pose, pixel_to_grasp(&config, &pose, col, row));
+            assert!((c - col).abs() < 1e-9 && (r - row).abs() < 1e-9, "{c} {r}");
+        }
     }
 
     #[test]

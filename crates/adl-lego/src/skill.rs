@@ -185,25 +185,63 @@ pub fn learn(
 /// Execute `skill` once on `part` with tap noise drawn from `seed`; `true` when every stud is
 /// pressed home (see the module docs).
 pub fn execute(skill: &Skill, part: &Part, config: &TapConfig, seed: u64) -> bool {
+    execute_detailed(skill, part, config, seed).success
+}
+
+/// One execution of a skill on a part, in full ([`execute_detailed`]); grasp frame of the
+/// target part, metres.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Execution {
+    /// Where each tap landed: the normalised tap scaled to the part's size plus the noise.
+    pub taps_m: Vec<[f64; 2]>,
+    /// Whether each tap's pad touched the part (only those press studs).
+    pub acting: Vec<bool>,
+    /// The part's stud centres.
+    pub studs_m: Vec<[f64; 2]>,
+    /// Whether each stud lies within `effect_radius_m` of an acting tap (pressed home).
+    pub pressed: Vec<bool>,
+    /// Every stud pressed: the stack holds.
+    pub success: bool,
+}
+
+/// [`execute`] with everything it computed: the same noise, the same outcome.
+pub fn execute_detailed(skill: &Skill, part: &Part, config: &TapConfig, seed: u64) -> Execution {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let noise = Normal::new(0.0, config.tap_noise_m.max(0.0)).ok();
     let [w, h] = part.size_m();
-    let acting: Vec<[f64; 2]> = skill
+    let taps_m: Vec<[f64; 2]> = skill
         .taps
         .iter()
         .map(|t| {
             let mut n = || noise.map_or(0.0, |d| d.sample(&mut rng));
             [t[0] * w + n(), t[1] * h + n()]
         })
-        .filter(|p| {
+        .collect();
+    let acting: Vec<bool> = taps_m
+        .iter()
+        .map(|p| {
             part.distance_within_pitch_m(*p)
                 .is_some_and(|d| d <= config.pad_radius_m)
         })
         .collect();
     let r2 = config.effect_radius_m * config.effect_radius_m;
-    part.stud_centres_m()
+    let studs_m = part.stud_centres_m();
+    let pressed: Vec<bool> = studs_m
         .iter()
-        .all(|s| acting.iter().any(|t| covers(*t, *s, r2)))
+        .map(|s| {
+            taps_m
+                .iter()
+                .zip(&acting)
+                .any(|(t, a)| *a && covers(*t, *s, r2))
+        })
+        .collect();
+    Execution {
+        success: pressed.iter().all(|p| *p),
+        taps_m,
+        acting,
+        studs_m,
+        pressed,
+    }
 }
 
 #[cfg(test)]
@@ -269,6 +307,28 @@ mod tests {
         ));
         let s = learned(&ring, 3);
         assert!(rate(&s, &ring) > 0.8);
+    }
+
+    #[test]
+    fn a_detailed_execution_has_the_outcome_and_noise_of_a_plain_one() {
+        // A small plate's one tap presses it home, never the large plate.
+        let p = part("[[bricks]]\nx = 0\ny = 0\nw = 16\nh = 16\n");
+        let small = part("[[bricks]]\nx = 0\ny = 0\nw = 4\nh = 4\n");
+        let s = learned(&small, 1);
+        let config = TapConfig::default();
+        let mut outcomes = [0, 0];
+        for seed in 0..100 {
+            for target in [&p, &small] {
+                let e = execute_detailed(&s, target, &config, seed);
+                assert_eq!(e.success, execute(&s, target, &config, seed));
+                assert_eq!(e.taps_m.len(), s.taps.len());
+                assert_eq!(e.acting.len(), s.taps.len());
+                assert_eq!(e.studs_m, target.stud_centres_m());
+                assert_eq!(e.success, e.pressed.iter().all(|p| *p));
+                outcomes[usize::from(e.success)] += 1;
+            }
+        }
+        assert!(outcomes[0] > 0 && outcomes[1] > 0, "{outcomes:?}");
     }
 
     #[test]

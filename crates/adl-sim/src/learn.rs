@@ -267,6 +267,79 @@ pub fn learn(
     sim: &SimConfig,
     cfg: &LearnConfig,
 ) -> Skill {
+    learn_inner(scene, slot, id, seed, sigma, sim, cfg, None)
+}
+
+/// One CEM iteration as [`learn_traced`] saw it.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct CemIteration {
+    /// The distribution's mean the candidates were sampled around (candidate 0), as a skill.
+    pub mean: Skill,
+    /// The mean score of every candidate on the iteration's noise draws, by candidate index
+    /// ([`score`]: 1 = success; failures in `[-0.1, 0.3]`).
+    pub scores: Vec<f64>,
+    /// The elites' scores, best first.
+    pub elite_scores: Vec<f64>,
+}
+
+/// What [`learn`] did: the demonstration, each CEM iteration, the final comparison.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct LearnTrace {
+    /// The scripted demonstration CEM starts from.
+    pub demonstration: Skill,
+    /// The iterations, in order.
+    pub iterations: Vec<CemIteration>,
+    /// The best candidate found, refined (equal to the demonstration without iterations).
+    pub refined: Skill,
+    /// Mean score and success rate of the demonstration and of the refined skill on the final
+    /// comparison's fresh noise draws (`None` without iterations).
+    pub final_comparison: Option<[(f64, f64); 2]>,
+    /// The skill `learn` returns: the refined one if it scored higher, else the demonstration.
+    pub skill: Skill,
+}
+
+/// [`learn`], and what it did on the way; the skill is the one `learn` returns for the same
+/// arguments.
+pub fn learn_traced(
+    scene: &Scene,
+    slot: [f64; 2],
+    id: &str,
+    seed: u64,
+    sigma: f64,
+    sim: &SimConfig,
+    cfg: &LearnConfig,
+) -> LearnTrace {
+    let mut trace = LearnTrace {
+        demonstration: demonstration(scene, slot, cfg, id),
+        iterations: Vec::new(),
+        refined: Skill {
+            id: id.to_string(),
+            waypoints: Vec::new(),
+        },
+        final_comparison: None,
+        skill: Skill {
+            id: id.to_string(),
+            waypoints: Vec::new(),
+        },
+    };
+    trace.skill = learn_inner(scene, slot, id, seed, sigma, sim, cfg, Some(&mut trace));
+    if trace.iterations.is_empty() {
+        trace.refined = trace.demonstration.clone();
+    }
+    trace
+}
+
+#[allow(clippy::too_many_arguments)]
+fn learn_inner(
+    scene: &Scene,
+    slot: [f64; 2],
+    id: &str,
+    seed: u64,
+    sigma: f64,
+    sim: &SimConfig,
+    cfg: &LearnConfig,
+    mut trace: Option<&mut LearnTrace>,
+) -> Skill {
     let demo = demonstration(scene, slot, cfg, id);
     if cfg.iterations == 0 {
         return demo;
@@ -308,6 +381,13 @@ pub fn learn(
         if best.as_ref().is_none_or(|(s, _)| scores[order[0]] > *s) {
             best = Some((scores[order[0]], cands[order[0]].clone()));
         }
+        if let Some(t) = trace.as_deref_mut() {
+            t.iterations.push(CemIteration {
+                mean: from_params(&demo, &mean),
+                scores: scores.clone(),
+                elite_scores: order[..elites].iter().map(|&i| scores[i]).collect(),
+            });
+        }
         let el: Vec<&Vec<f64>> = order[..elites].iter().map(|&i| &cands[i]).collect();
         for d in 0..mean.len() {
             let m = el.iter().map(|p| p[d]).sum::<f64>() / elites as f64;
@@ -330,5 +410,9 @@ pub fn learn(
         .par_iter()
         .map(|s| mean_score(scene, slot, s, &seeds, sigma, sim))
         .collect();
+    if let Some(t) = trace {
+        t.refined = refined.clone();
+        t.final_comparison = Some([res[0], res[1]]);
+    }
     if res[1].0 > res[0].0 { refined } else { demo }
 }

@@ -43,12 +43,16 @@ pub mod rollout;
 pub mod scene;
 pub mod skill;
 
-pub use rollout::{Outcome, Rollout, SimConfig, rollout};
+pub use rollout::{
+    Contact, Frame, Outcome, Recorder, Rollout, SimConfig, rollout, rollout_recorded,
+};
 pub use scene::{Scene, SceneError, SceneFile, WallSpec};
-pub use skill::{Skill, Waypoint, naive_skill};
+pub use skill::{Skill, Waypoint, naive_skill, nominal_poses};
 pub mod domain;
 pub mod learn;
 pub mod report;
 
 pub use domain::{BlockInsertion, DomainError, Task, TaskConfig};
-pub use learn::{LearnConfig, demonstration, execution_noise, learn};
+pub use learn::{
+    CemIteration, LearnConfig, LearnTrace, demonstration, execution_noise, learn, learn_traced,
+};

@@ -179,6 +179,117 @@ pub fn rollout(
     cfg: &SimConfig,
     record: bool,
 ) -> Rollout {
+    rollout_recorded(scene, slot, skill, estimate_error, cfg, record, &mut ())
+}
+
+/// The state after one physics step of a rollout, as a [`Recorder`] sees it (SI units, world
+/// frame: `y` up, board top at `y = 0`).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Frame {
+    /// Physics steps run so far (1 for the state after the first step).
+    pub step: u32,
+    /// Simulated time, `step * dt`, seconds.
+    pub time: f64,
+    /// Waypoint being tracked, `0..n`; `n` (the number of waypoints) during the settle phase.
+    pub waypoint: usize,
+    /// Centre of the block (the body's centre of mass), metres.
+    pub centre: [f64; 3],
+    /// Orientation of the block, unit quaternion `[x, y, z, w]`.
+    pub rotation: [f64; 4],
+    /// End-effector position (top of the block), metres.
+    pub ee: [f64; 3],
+    /// Impedance target position the controller pulled towards in this step, metres.
+    pub target: [f64; 3],
+    /// Impedance target orientation, unit quaternion `[x, y, z, w]`.
+    pub target_rotation: [f64; 4],
+    /// Translational stiffness in use, N/m per end-effector axis (after clamping).
+    pub stiffness: [f64; 3],
+    /// Rotational stiffness in use, N m/rad.
+    pub rot_stiffness: f64,
+    /// Commanded force at the end-effector, N (after the force limit).
+    pub force: [f64; 3],
+    /// Commanded torque, N m (after the torque limit).
+    pub torque: [f64; 3],
+    /// The block's contact points with the board, the floor and the walls in this step.
+    pub contacts: Vec<Contact>,
+}
+
+/// One contact point of the block, from rapier's solver contacts.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Contact {
+    /// Contact point on the block's surface, metres, world frame.
+    pub point: [f64; 3],
+    /// Contact force on the block, N, world frame: the normal impulse of the step divided by
+    /// `dt` along the contact normal (friction is not included; zero for a speculative contact
+    /// that exerted nothing).
+    pub force: [f64; 3],
+    /// Signed distance between the surfaces, metres (negative: penetrating).
+    pub distance: f64,
+}
+
+/// Sees every physics step of a rollout ([`rollout_recorded`]); it only reads, so a recorded
+/// rollout is bit-identical to an unrecorded one.
+pub trait Recorder {
+    /// Whether the rollout builds [`Frame`]s for this recorder at all; `false` compiles the
+    /// recording away (the unit recorder `()`).
+    const ENABLED: bool = true;
+    /// The state after one step.
+    fn step(&mut self, frame: Frame);
+}
+
+/// No recording: [`rollout`] runs with it and builds no frames.
+impl Recorder for () {
+    const ENABLED: bool = false;
+    fn step(&mut self, _frame: Frame) {}
+}
+
+/// Every frame, in order.
+impl Recorder for Vec<Frame> {
+    fn step(&mut self, frame: Frame) {
+        self.push(frame);
+    }
+}
+
+/// The block's contact points of the last step (see [`Contact`]).
+fn block_contacts(world: &PhysicsWorld, block: ColliderHandle, dt: f64) -> Vec<Contact> {
+    let mut out = Vec::new();
+    for pair in world.contact_pairs_with(block) {
+        // The normal points from collider 1 to collider 2: it pushes collider 2 away.
+        let (sign, own_first) = if pair.collider1 == block {
+            (-1.0, true)
+        } else {
+            (1.0, false)
+        };
+        let Some(own) = world.colliders.get(block) else {
+            continue;
+        };
+        for m in pair.solver_manifolds() {
+            let n = v3(m.data.normal);
+            for p in &m.points {
+                let local = if own_first { p.local_p1 } else { p.local_p2 };
+                let f = f64::from(p.data.impulse) / dt * sign;
+                out.push(Contact {
+                    point: v3(own.position().transform_point(local)),
+                    force: n.map(|c| c * f),
+                    distance: f64::from(p.dist),
+                });
+            }
+        }
+    }
+    out
+}
+
+/// [`rollout`] with a [`Recorder`] that sees the state after every physics step (every 2 ms
+/// at the default `dt`); `&mut ()` records nothing and costs nothing.
+pub fn rollout_recorded<R: Recorder>(
+    scene: &Scene,
+    slot: [f64; 2],
+    skill: &Skill,
+    estimate_error: [f64; 2],
+    cfg: &SimConfig,
+    record: bool,
+    recorder: &mut R,
+) -> Rollout {
     let [sx, sz] = slot;
     let est = [sx + estimate_error[0], sz + estimate_error[1]];
     let mut world = PhysicsWorld::new();
@@ -211,7 +322,7 @@ pub fn rollout(
             vr(inertia),
         ))
         .friction(cfg.friction as f32);
-    let (body, _) = world.insert(rb, block);
+    let (body, block_collider) = world.insert(rb, block);
 
     // End-effector offset from the body centre, body frame: the top of the block.
     let ee_local = [0.0, half_len, 0.0];
@@ -330,6 +441,25 @@ pub fn rollout(
             }
             world.step();
             steps += 1;
+            if R::ENABLED {
+                let b = &world.bodies[body];
+                let (ee, rotation, ..) = ee_state(&world);
+                recorder.step(Frame {
+                    step: steps,
+                    time: f64::from(steps) * cfg.dt,
+                    waypoint: k,
+                    centre: v3(b.translation()),
+                    rotation,
+                    ee,
+                    target: xt,
+                    target_rotation: target_q,
+                    stiffness: gains.k,
+                    rot_stiffness: gains.k_rot[0],
+                    force: f,
+                    torque: tau,
+                    contacts: block_contacts(&world, block_collider, cfg.dt),
+                });
+            }
             let c = v3(world.bodies[body].translation());
             if let Some(t) = traj.as_mut()
                 && steps.is_multiple_of(cfg.record_every.max(1))

@@ -89,3 +89,40 @@ pub fn naive_skill() -> Skill {
         ],
     }
 }
+
+/// The end-effector poses a skill aims at when every waypoint is reached exactly: `start` (an
+/// end-effector position, metres, upright block), then each waypoint's target composed onto
+/// the previous one (translation in the previous end-effector frame, rotation vector composed
+/// on the right), as the controller composes them onto the poses actually reached. Positions
+/// in metres, orientations as unit quaternions `[x, y, z, w]`; `skill.waypoints.len() + 1`
+/// poses, the start first.
+pub fn nominal_poses(skill: &Skill, start: [f64; 3]) -> Vec<([f64; 3], [f64; 4])> {
+    use crate::control::{from_rotvec, qmul, rotate};
+    let mut pose = (start, [0.0, 0.0, 0.0, 1.0]);
+    let mut out = vec![pose];
+    for wp in &skill.waypoints {
+        let d = rotate(pose.1, wp.translation);
+        pose = (
+            [pose.0[0] + d[0], pose.0[1] + d[1], pose.0[2] + d[2]],
+            qmul(pose.1, from_rotvec(wp.rotation)),
+        );
+        out.push(pose);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nominal_poses_add_up_the_naive_skills_descent() {
+        let poses = nominal_poses(&naive_skill(), [0.01, 0.065, -0.02]);
+        assert_eq!(poses.len(), 5);
+        let end = poses[4].0;
+        // 2 + 1.5 + 1 + 1 cm straight down, no rotation.
+        assert!((end[1] - (0.065 - 0.055)).abs() < 1e-12, "{end:?}");
+        assert_eq!([end[0], end[2]], [0.01, -0.02]);
+        assert_eq!(poses[4].1, [0.0, 0.0, 0.0, 1.0]);
+    }
+}

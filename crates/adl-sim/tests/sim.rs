@@ -214,3 +214,100 @@ fn committed_scenes_parse() {
     }
     assert_eq!(n, 4);
 }
+
+#[test]
+fn a_recorder_sees_every_step_and_changes_nothing() {
+    let d = domain();
+    let s = &d.scenes()[0];
+    let task = at(&d, CORNER);
+    let skill = demonstration(s, CORNER, &d.learn, "demo");
+    let noise = d.noise(42);
+    for record in [false, true] {
+        let plain = rollout(s, task.slot, &skill, noise, &d.sim, record);
+        let mut frames: Vec<Frame> = Vec::new();
+        let recorded = rollout_recorded(s, task.slot, &skill, noise, &d.sim, record, &mut frames);
+        assert_eq!(
+            serde_json::to_string(&plain).unwrap(),
+            serde_json::to_string(&recorded).unwrap(),
+            "recording changed the rollout"
+        );
+        assert_eq!(plain.depth.to_bits(), recorded.depth.to_bits());
+        assert_eq!(
+            frames.len() as u32,
+            plain.steps,
+            "one frame per physics step"
+        );
+        assert!(
+            frames
+                .iter()
+                .enumerate()
+                .all(|(k, f)| f.step == k as u32 + 1)
+        );
+        let last = frames.last().unwrap();
+        // The final frame is the final state: its block bottom gives the rollout's depth.
+        let bottom = last.centre[1] - adl_sim::scene::BLOCK_LENGTH / 2.0;
+        assert_eq!((-bottom).to_bits(), plain.depth.to_bits());
+        if let Some(t) = &plain.trajectory {
+            assert_eq!(*t.last().unwrap(), last.ee);
+        }
+        // Waypoints run in order, each with its own stiffness; the block touches the board.
+        assert!(frames.windows(2).all(|w| w[0].waypoint <= w[1].waypoint));
+        assert_eq!(frames[0].stiffness, skill.waypoints[0].stiffness);
+        let pushing: Vec<&Contact> = frames
+            .iter()
+            .flat_map(|f| &f.contacts)
+            .filter(|c| c.force.iter().any(|v| *v != 0.0))
+            .collect();
+        assert!(!pushing.is_empty(), "no contact force in the whole rollout");
+        // Board, floor and walls push the block up or sideways, never down into the board.
+        assert!(
+            pushing.iter().all(|c| c.force[1] >= -1e-6),
+            "{:?}",
+            pushing[0]
+        );
+        assert!(pushing.iter().any(|c| c.force[1] > 0.0));
+    }
+}
+
+#[test]
+fn the_learner_trace_is_what_learn_did() {
+    let d = domain();
+    let s = &d.scenes()[0];
+    let task = at(&d, WALL);
+    let trace = learn_traced(s, task.slot, "x", 5, d.task.noise_sigma, &d.sim, &d.learn);
+    let skill = learn(s, task.slot, "x", 5, d.task.noise_sigma, &d.sim, &d.learn);
+    assert_eq!(trace.skill, skill);
+    assert_eq!(trace.iterations.len(), d.learn.iterations);
+    // The first mean is the demonstration (its stiffness through exp(ln k), so to rounding).
+    let first = &trace.iterations[0].mean;
+    assert_eq!(first.waypoints.len(), trace.demonstration.waypoints.len());
+    for (a, b) in first.waypoints.iter().zip(&trace.demonstration.waypoints) {
+        assert_eq!((a.translation, a.rotation), (b.translation, b.rotation));
+        for (ka, kb) in a.stiffness.iter().zip(&b.stiffness) {
+            assert!((ka - kb).abs() <= 1e-9 * kb, "{ka} vs {kb}");
+        }
+    }
+    for it in &trace.iterations {
+        assert_eq!(it.scores.len(), d.learn.population);
+        assert_eq!(it.elite_scores.len(), d.learn.elites);
+        assert!(it.elite_scores.windows(2).all(|w| w[0] >= w[1]));
+        let best = it.scores.iter().copied().fold(f64::MIN, f64::max);
+        assert_eq!(it.elite_scores[0], best);
+    }
+    let [(demo, _), (refined, _)] = trace.final_comparison.unwrap();
+    assert_eq!(
+        trace.skill,
+        if refined > demo {
+            trace.refined.clone()
+        } else {
+            trace.demonstration.clone()
+        }
+    );
+    let none = LearnConfig {
+        iterations: 0,
+        ..d.learn.clone()
+    };
+    let plain = learn_traced(s, task.slot, "x", 5, d.task.noise_sigma, &d.sim, &none);
+    assert!(plain.iterations.is_empty() && plain.final_comparison.is_none());
+    assert_eq!(plain.skill, plain.demonstration);
+}
