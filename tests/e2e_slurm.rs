@@ -1,8 +1,9 @@
-//! End-to-end test of `adl slurm gen-data` against a real single-node Slurm: the test writes a
+//! End-to-end test of `adl slurm gen-data` and `adl slurm figure` against a real single-node Slurm: the test writes a
 //! `slurm.conf` for this machine into a temporary directory, starts its own `munged`,
 //! `slurmctld` and `slurmd` (foreground children, stopped by pid when the test ends, also on
 //! failure), submits a small sharded run through the generated scripts, waits for the merge job
-//! and checks the merged data set against a one-machine run, byte for byte.
+//! and checks the merged data set (and the merged figure) against a one-machine run, byte for
+//! byte.
 //!
 //! Needs Debian's `slurm-wlm` and `munge` (`cargo xtask test` installs them as root) and root
 //! (the node daemon runs the jobs as the submitting user, here root, as on a single-user node).
@@ -70,7 +71,7 @@ fn wait_for(what: &str, limit: Duration, mut done: impl FnMut() -> bool) {
 }
 
 #[test]
-fn sharded_gen_data_runs_as_a_slurm_array_and_merges_to_the_one_machine_data_set() {
+fn sharded_gen_data_and_figure_run_as_slurm_arrays_and_merge_to_the_one_machine_outputs() {
     let started = Instant::now();
     let uid = output(Command::new("id").arg("-u"));
     assert_eq!(
@@ -205,55 +206,13 @@ fn sharded_gen_data_runs_as_a_slurm_array_and_merges_to_the_one_machine_data_set
         merged_s.as_str(),
         "--submit",
     ]);
-    let o = adl_command(&args)
-        .env("SLURM_CONF", &conf_path)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(stdout.contains("submitted: array job "), "{stdout}");
-    let logs = || {
-        std::fs::read_dir(job_dir.join("logs"))
-            .map(|d| {
-                d.flatten()
-                    .map(|e| {
-                        let text = std::fs::read_to_string(e.path()).unwrap_or_default();
-                        format!("--- {}\n{text}", e.file_name().to_string_lossy())
-                    })
-                    .collect::<Vec<_>>()
-                    .join("\n")
-            })
-            .unwrap_or_default()
-    };
-    let queue_empty = || {
-        output(
-            Command::new(program("squeue"))
-                .arg("-h")
-                .env("SLURM_CONF", &conf_path),
-        )
-        .trim()
-        .is_empty()
-    };
-    let start = Instant::now();
-    while !queue_empty() {
-        assert!(
-            start.elapsed() < Duration::from_secs(300),
-            "jobs still queued after 300 s\n{}",
-            logs()
-        );
-        std::thread::sleep(Duration::from_millis(500));
-    }
-    let jobs = start.elapsed();
+    let jobs = submit_and_wait(&args, &conf_path, &job_dir);
     assert!(
         merged.join("manifest.json").is_file(),
         "the merge job wrote no data set\n{}",
-        logs()
+        logs(&job_dir)
     );
-    let all_logs = logs();
+    let all_logs = logs(&job_dir);
     for i in 0..3 {
         assert!(
             all_logs.contains(&format!("shard {i}/3 finished")),
@@ -276,10 +235,108 @@ fn sharded_gen_data_runs_as_a_slurm_array_and_merges_to_the_one_machine_data_set
         "the Slurm run's data set differs from the one-machine run's"
     );
     assert!(workspace().join("scenes").is_dir());
+
+    // The figure as an array of 2 shards (one sequence each) and a merge job, against the same
+    // figure on one machine: every file byte for byte.
+    let (fig_dir, fig_merged, fig_one) = (t.join("fig-job"), t.join("fig"), t.join("fig-one"));
+    let (fig_dir_s, fig_merged_s, fig_one_s) = (
+        fig_dir.display().to_string(),
+        fig_merged.display().to_string(),
+        fig_one.display().to_string(),
+    );
+    let args = [
+        "slurm",
+        "figure",
+        "--quick",
+        "--shards",
+        "2",
+        "--cpus",
+        "1",
+        "--script-dir",
+        fig_dir_s.as_str(),
+        "--out",
+        fig_merged_s.as_str(),
+        "--submit",
+    ];
+    let figure_jobs = submit_and_wait(&args, &conf_path, &fig_dir);
+    let fig_logs = logs(&fig_dir);
+    for i in 0..2 {
+        assert!(
+            fig_logs.contains(&format!("shard {i}/2 finished: 1 of 2 sequences")),
+            "{fig_logs}"
+        );
+    }
+    assert!(fig_logs.contains("--- adl-figure-merge-"), "{fig_logs}");
+    let o = adl_command(&["figure", "--quick", "--out", fig_one_s.as_str()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for file in ["figure.csv", "report.json", "figure.svg", "figure.png"] {
+        let merged = std::fs::read(fig_merged.join(file))
+            .unwrap_or_else(|e| panic!("the merge job wrote no {file}: {e}\n{fig_logs}"));
+        assert!(
+            merged == std::fs::read(fig_one.join(file)).unwrap(),
+            "{file} of the Slurm figure differs from the one-machine figure's"
+        );
+    }
     eprintln!(
-        "slurm: daemons ready in {:.1} s, array + merge ran in {:.1} s, test {:.1} s in all",
+        "slurm: daemons ready in {:.1} s, gen-data array + merge ran in {:.1} s, figure array + merge in {:.1} s, test {:.1} s in all",
         ready.as_secs_f64(),
         jobs.as_secs_f64(),
+        figure_jobs.as_secs_f64(),
         started.elapsed().as_secs_f64()
     );
+}
+
+/// Every job log of a script directory, each under its file name.
+fn logs(job_dir: &Path) -> String {
+    std::fs::read_dir(job_dir.join("logs"))
+        .map(|d| {
+            let mut entries: Vec<_> = d.flatten().collect();
+            entries.sort_by_key(|e| e.file_name());
+            entries
+                .iter()
+                .map(|e| {
+                    let text = std::fs::read_to_string(e.path()).unwrap_or_default();
+                    format!("--- {}\n{text}", e.file_name().to_string_lossy())
+                })
+                .collect::<Vec<_>>()
+                .join("\n")
+        })
+        .unwrap_or_default()
+}
+
+/// Run `adl ARGS` (an `adl slurm ... --submit`), then wait until the queue is empty; how long
+/// the jobs took.
+fn submit_and_wait(args: &[&str], conf_path: &Path, job_dir: &Path) -> Duration {
+    let o = adl_command(args)
+        .env("SLURM_CONF", conf_path)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(stdout.contains("submitted: array job "), "{stdout}");
+    let queue_empty = || {
+        output(
+            Command::new(program("squeue"))
+                .arg("-h")
+                .env("SLURM_CONF", conf_path),
+        )
+        .trim()
+        .is_empty()
+    };
+    let start = Instant::now();
+    while !queue_empty() {
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "jobs still queued after 300 s\n{}",
+            logs(job_dir)
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    start.elapsed()
 }

@@ -32,8 +32,12 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   gen-data      Algorithm 1: labelled (train task, test task) pairs from the simulator
                 (--domain lego: from the Lego coverage simulation)
   merge         join the shards of a sharded gen-data run
+  merge-figure  join the shards of a sharded figure run (figure --shard I/K) and draw it
   slurm gen-data --shards K [gen-data flags] [--cpus C --time T --partition P] [--submit]
                 sbatch scripts for gen-data as a Slurm job array plus a merge job
+  slurm figure --shards K [figure flags] [--cpus C --time T --partition P] [--submit]
+                the same for figure: each array task evaluates every K-th sequence, the
+                merge job draws the figure (the same bytes as one machine's run)
   train         train the precondition model (writes models/precond/ by default;
                 --domain lego: models/precond-lego/; --pairs FILE.csv: on your own data,
                 see scenes/own-data/)

@@ -3,17 +3,19 @@
 
 use std::path::PathBuf;
 
-use adl_commands::figure::FigureRequest;
+use adl_commands::figure::{FigureReport, FigureRequest, SlurmFigureRequest};
+use adl_commands::gen_data::ShardSpec;
 use adl_eval::evaluation::{EvaluationConfig, EvaluationReport, costs_title, display_name};
 use adl_planner::Costs;
-use anyhow::Result;
+use anyhow::{Context, Result};
 
+use crate::gen_data::{SlurmFlags, parse_shard, print_slurm};
 use crate::progress::Phases;
 use crate::{DomainArg, per_domain};
 
-/// Flags of `adl figure`.
+/// The flags that define a figure run (shared by `figure` and `slurm figure`).
 #[derive(clap::Args)]
-pub struct Args {
+pub struct FigureFlags {
     /// Task domain (block-insertion: the line plot against pre-trained skills; lego: the
     /// paper's bar plot of 10 sets of 10 tasks from the ground set with an empty library)
     #[command(flatten)]
@@ -74,38 +76,131 @@ pub struct Args {
     /// tap noise per axis, m; trained at 0.002)
     #[arg(long)]
     shift: Option<String>,
+}
+
+impl FigureFlags {
+    fn request(self, threads: Option<usize>, shard: ShardSpec) -> FigureRequest {
+        FigureRequest {
+            domain: self.domain.name,
+            pretrained: self.pretrained,
+            sequences: self.sequences,
+            tasks: self.tasks,
+            costs: self.costs,
+            policies: self.policies,
+            oracle_rollouts: self.oracle_rollouts,
+            quick: self.quick,
+            cost_sweep: self.cost_sweep,
+            cba_grid: self.cba_grid,
+            seed: self.seed,
+            model: self.model,
+            scenes: self.scenes,
+            out: self.out,
+            shift: self.shift,
+            threads,
+            shard,
+        }
+    }
+}
+
+/// Flags of `adl figure`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    figure: FigureFlags,
+    /// Worker threads (default: one per core); results do not depend on it
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Evaluate only part I/K of the sequences (those s with s % K = I) and write
+    /// figure-shard.json into --out; join the parts with `merge-figure`. `auto`: I and K from
+    /// the Slurm job array (`SLURM_ARRAY_TASK_ID`, `SLURM_ARRAY_TASK_COUNT`)
+    #[arg(long, value_parser = parse_shard)]
+    shard: Option<ShardSpec>,
     /// Print the figure's data as JSON instead of a table
     #[arg(long)]
     json: bool,
 }
 
+/// Flags of `adl merge-figure`.
+#[derive(clap::Args)]
+pub struct MergeArgs {
+    /// Output directory of the merged figure (figure.svg, figure.png, figure.csv, report.json)
+    #[arg(long)]
+    out: PathBuf,
+    /// The shard directories written by `figure --shard I/K`
+    #[arg(required = true)]
+    shards: Vec<PathBuf>,
+    /// Print the figure's data as JSON instead of a table
+    #[arg(long)]
+    json: bool,
+}
+
+/// Flags of `adl slurm figure`.
+#[derive(clap::Args)]
+pub struct SlurmFigureArgs {
+    #[command(flatten)]
+    slurm: SlurmFlags,
+    #[command(flatten)]
+    figure: FigureFlags,
+}
+
 /// Run `adl figure`.
 pub fn run(args: Args) -> Result<()> {
-    let request = FigureRequest {
-        domain: args.domain.name,
-        pretrained: args.pretrained,
-        sequences: args.sequences,
-        tasks: args.tasks,
-        costs: args.costs,
-        policies: args.policies,
-        oracle_rollouts: args.oracle_rollouts,
-        quick: args.quick,
-        cost_sweep: args.cost_sweep,
-        cba_grid: args.cba_grid,
-        seed: args.seed,
-        model: args.model,
-        scenes: args.scenes,
-        out: args.out,
-        shift: args.shift,
-    };
+    let request = args
+        .figure
+        .request(args.threads, args.shard.unwrap_or(ShardSpec::Whole));
     let bars = Phases::new("figure: ");
     let report = adl_commands::figure::figure(&request, &|phase, done, total| {
         bars.report(phase, done, total)
     });
     bars.finish();
     let report = report?;
+    if let Some(shard) = report.shard {
+        println!(
+            "shard {}/{} finished: {} of {} sequences evaluated, wrote {}/{}; join all shards with `cargo xtask merge-figure --out DIR SHARD_DIRS...`",
+            shard.index,
+            shard.count,
+            report.reports[0]
+                .executions
+                .iter()
+                .map(|e| e.sequence)
+                .collect::<std::collections::BTreeSet<_>>()
+                .len(),
+            report.reports[0].config.sequences,
+            report.out.display(),
+            report.files.join(", ")
+        );
+        return Ok(());
+    }
+    print_report(&report, args.json)
+}
+
+/// Run `adl merge-figure`.
+pub fn merge(args: MergeArgs) -> Result<()> {
+    let report = adl_commands::figure::merge_figure(&args.out, &args.shards)?;
+    print_report(&report, args.json)
+}
+
+/// Run `adl slurm figure`.
+pub fn slurm(args: SlurmFigureArgs) -> Result<()> {
+    let s = args.slurm;
+    let request = SlurmFigureRequest {
+        figure: args.figure.request(None, ShardSpec::Whole),
+        shards: s.shards,
+        cpus: s.cpus,
+        time: s.time,
+        partition: s.partition,
+        script_dir: s.script_dir,
+        adl: std::env::current_exe().context("cannot locate the adl executable")?,
+        submit: s.submit,
+    };
+    print_slurm(&adl_commands::figure::slurm_figure(&request)?);
+    Ok(())
+}
+
+/// The figure's (or the cost study's) tables, or its data as JSON.
+fn print_report(report: &FigureReport, json: bool) -> Result<()> {
     if report.cost_sweep {
-        if args.json {
+        if json {
             println!("{}", serde_json::to_string(&report.reports)?);
             return Ok(());
         }
@@ -116,7 +211,7 @@ pub fn run(args: Args) -> Result<()> {
         }
     } else {
         let r = &report.reports[0];
-        if args.json {
+        if json {
             println!("{}", serde_json::to_string(&r.points)?);
             return Ok(());
         }

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use adl_commands::domains::RunSpec;
-use adl_commands::gen_data::{GenDataRequest, ShardSpec, SlurmRequest};
+use adl_commands::gen_data::{GenDataRequest, ShardSpec, SlurmReport, SlurmRequest};
 use adl_data::gen_data::Shard;
 use adl_data::slurm;
 use anyhow::{Context, Result};
@@ -56,7 +56,7 @@ impl DataArgs {
 }
 
 /// `--shard`: a fixed part `I/K`, or `auto` (from the Slurm job array's environment).
-fn parse_shard(text: &str) -> Result<ShardSpec> {
+pub(crate) fn parse_shard(text: &str) -> Result<ShardSpec> {
     if text.trim() == "auto" {
         Ok(ShardSpec::FromSlurm)
     } else {
@@ -126,47 +126,67 @@ pub enum SlurmCommand {
     /// Write (and with --submit, submit) the sbatch scripts of a sharded gen-data run: an array
     /// of K shard jobs and a merge job that runs once all of them succeeded
     GenData(SlurmArgs),
+    /// Write (and with --submit, submit) the sbatch scripts of a sharded figure run: an array
+    /// of K jobs, each evaluating every K-th sequence, and a merge job that draws the figure
+    /// (the same files, byte for byte, as one machine's `figure`)
+    Figure(crate::figure::SlurmFigureArgs),
 }
 
 /// Flags of `adl slurm gen-data`.
 #[derive(clap::Args)]
 pub struct SlurmArgs {
-    /// Number of shards K (array tasks)
-    #[arg(long)]
-    shards: usize,
+    #[command(flatten)]
+    slurm: SlurmFlags,
     #[command(flatten)]
     data: DataArgs,
+}
+
+/// The flags every `adl slurm <job>` takes.
+#[derive(clap::Args)]
+pub struct SlurmFlags {
+    /// Number of shards K (array tasks)
+    #[arg(long)]
+    pub shards: usize,
     /// CPUs per shard job (`#SBATCH --cpus-per-task`; each shard runs that many threads)
     #[arg(long, default_value_t = 1)]
-    cpus: usize,
+    pub cpus: usize,
     /// Wall-time limit of each job, in Slurm's format (e.g. 02:00:00) [default: the partition's]
     #[arg(long)]
-    time: Option<String>,
+    pub time: Option<String>,
     /// Partition to run in [default: the cluster's default partition]
     #[arg(long)]
-    partition: Option<String>,
+    pub partition: Option<String>,
     /// Directory for the scripts, the job logs (`logs/`) and the shards (`shards/`)
     #[arg(long, default_value = "out/slurm")]
-    script_dir: PathBuf,
+    pub script_dir: PathBuf,
     /// Submit the scripts with `sbatch` and print the job ids
     #[arg(long)]
-    submit: bool,
+    pub submit: bool,
 }
 
 /// Run `adl slurm ...`.
 pub fn slurm(command: SlurmCommand) -> Result<()> {
-    let SlurmCommand::GenData(args) = command;
+    let args = match command {
+        SlurmCommand::GenData(args) => args,
+        SlurmCommand::Figure(args) => return crate::figure::slurm(args),
+    };
+    let s = args.slurm;
     let request = SlurmRequest {
         data: args.data.request(None, ShardSpec::Whole),
-        shards: args.shards,
-        cpus: args.cpus,
-        time: args.time,
-        partition: args.partition,
-        script_dir: args.script_dir,
+        shards: s.shards,
+        cpus: s.cpus,
+        time: s.time,
+        partition: s.partition,
+        script_dir: s.script_dir,
         adl: std::env::current_exe().context("cannot locate the adl executable")?,
-        submit: args.submit,
+        submit: s.submit,
     };
-    let report = adl_commands::gen_data::slurm_gen_data(&request)?;
+    print_slurm(&adl_commands::gen_data::slurm_gen_data(&request)?);
+    Ok(())
+}
+
+/// What `adl slurm <job>` wrote and submitted.
+pub(crate) fn print_slurm(report: &SlurmReport) {
     let job = &report.job;
     println!(
         "wrote {} ({}, {}, {}): {} shards into {}, merged into {}",
@@ -181,7 +201,6 @@ pub fn slurm(command: SlurmCommand) -> Result<()> {
     if let Some((array, merge)) = &report.submitted {
         println!("submitted: array job {array}, merge job {merge}");
     }
-    Ok(())
 }
 
 /// Run `adl merge`.

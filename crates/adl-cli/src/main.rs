@@ -70,7 +70,10 @@ enum Command {
     GenData(gen_data::Args),
     /// Join the shards of a sharded `gen-data` run into one data set.
     Merge(gen_data::MergeArgs),
-    /// Scripts for a Slurm cluster (`slurm gen-data`: gen-data as a job array plus a merge job).
+    /// Join the shards of a sharded `figure` run and draw the figure.
+    MergeFigure(figure::MergeArgs),
+    /// Scripts for a Slurm cluster (`slurm gen-data`, `slurm figure`: the command as a job array
+    /// plus a merge job).
     #[command(subcommand)]
     Slurm(gen_data::SlurmCommand),
     /// Train the precondition model on a gen-data output directory.
@@ -109,6 +112,7 @@ fn main() -> ExitCode {
         Command::BenchSim(args) => sim_report::bench(args),
         Command::GenData(args) => gen_data::run(args),
         Command::Merge(args) => gen_data::merge(args),
+        Command::MergeFigure(args) => figure::merge(args),
         Command::Slurm(command) => gen_data::slurm(command),
         Command::Train(args) => train::run(args),
         Command::BenchTrain(args) => train::bench(args),

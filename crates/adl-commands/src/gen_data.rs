@@ -146,6 +146,16 @@ pub fn slurm_gen_data(request: &SlurmRequest) -> Result<SlurmReport> {
         .flat_map(|(k, v)| [k.to_string(), v])
         .collect(),
     };
+    let submitted = sbatch_scripts(&job, request.submit)?;
+    Ok(SlurmReport { job, submitted })
+}
+
+/// Write the scripts of a sharded Slurm run into its script directory and, with `submit`,
+/// submit the array and then the merge job that waits for it; their ids.
+pub(crate) fn sbatch_scripts(
+    job: &slurm::SlurmGenData,
+    submit: bool,
+) -> Result<Option<(String, String)>> {
     let scripts = slurm::scripts(&job)?;
     std::fs::create_dir_all(job.script_dir.join("logs"))
         .with_context(|| format!("cannot create {}", job.script_dir.display()))?;
@@ -157,20 +167,16 @@ pub fn slurm_gen_data(request: &SlurmRequest) -> Result<SlurmReport> {
     ] {
         fsutil::write_atomic(&job.script_dir.join(name), text.as_bytes())?;
     }
-    let submitted = if request.submit {
+    Ok(if submit {
         let array = sbatch(&job.script_dir, &[&array_script])?;
         let merge = sbatch(
             &job.script_dir,
-            &[
-                &format!("--dependency=afterok:{array}"),
-                &merge_script,
-            ],
+            &[&format!("--dependency=afterok:{array}"), &merge_script],
         )?;
         Some((array, merge))
     } else {
         None
-    };
-    Ok(SlurmReport { job, submitted })
+    })
 }
 
 /// `sbatch --parsable ARGS` in `dir`; the job id it prints.

@@ -341,9 +341,21 @@ mod tests {
             ..job
         })
         .unwrap();
-        assert!(figure.array.contains("exec '/opt/adl bin/adl' figure --m 4"));
-        assert!(figure.merge.contains("merge-figure --out /work/out/gen-data"));
-        assert!(figure.submit.contains("afterok:\"$array\" figure-merge.sbatch"));
+        assert!(
+            figure
+                .array
+                .contains("exec '/opt/adl bin/adl' figure --m 4")
+        );
+        assert!(
+            figure
+                .merge
+                .contains("merge-figure --out /work/out/gen-data")
+        );
+        assert!(
+            figure
+                .submit
+                .contains("afterok:\"$array\" figure-merge.sbatch")
+        );
     }
 
     #[test]

@@ -22,10 +22,10 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::sync::OnceLock;
 
+use adl_data::gen_data::Shard;
 use adl_domain::{Domain, derive_seed};
 use adl_planner::{Action, Costs, PRETRAINED, Plan, Policy, Problem, SolverOptions, plan};
 use adl_precond::Predictor;
-use adl_data::gen_data::Shard;
 use anyhow::{Context, Result, bail, ensure};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -744,7 +744,9 @@ pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationRe
             seen.extend(mine);
             executions.extend(r.executions.iter().cloned());
         }
-        let missing: Vec<usize> = (0..config.sequences).filter(|s| !seen.contains(s)).collect();
+        let missing: Vec<usize> = (0..config.sequences)
+            .filter(|s| !seen.contains(s))
+            .collect();
         ensure!(
             missing.is_empty(),
             "sequences {missing:?} of {} are in no shard; run the missing shards first",
@@ -1393,8 +1395,8 @@ mod tests {
             ..EvaluationConfig::default()
         };
         let costs = cost_sweep();
-        let whole = evaluate_costs(&Toy::default(), &model, &config, &costs[..2], &|_, _, _| {})
-            .unwrap();
+        let whole =
+            evaluate_costs(&Toy::default(), &model, &config, &costs[..2], &|_, _, _| {}).unwrap();
         let shard = |index: usize| {
             let c = EvaluationConfig {
                 shard: Some(Shard { index, count: 2 }),
@@ -1407,11 +1409,18 @@ mod tests {
         assert_eq!(merge_shards(&[b.clone(), a.clone()]).unwrap(), whole);
         let e = merge_shards(&[a.clone()]).unwrap_err().to_string();
         assert!(e.contains("sequences [1, 3] of 5 are in no shard"), "{e}");
-        let e = merge_shards(&[a.clone(), a.clone()]).unwrap_err().to_string();
+        let e = merge_shards(&[a.clone(), a.clone()])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("sequence 0 is in two shards"), "{e}");
         let mut other = b.clone();
         other[0].config.seed = 9;
-        assert!(merge_shards(&[a, other]).unwrap_err().to_string().contains("another evaluation"));
+        assert!(
+            merge_shards(&[a, other])
+                .unwrap_err()
+                .to_string()
+                .contains("another evaluation")
+        );
     }
 
     #[test]
