@@ -120,6 +120,9 @@ pub struct FigureReport {
 /// directory; `on_progress` hears of every learned skill, measured pair and executed plan.
 pub fn figure(request: &FigureRequest, on_progress: &Progress) -> Result<FigureReport> {
     let resolved = resolve(request)?;
+    // One writer per output directory (a second figure into it is refused, naming the first),
+    // held until the files are written.
+    let _lock = adl_data::lock::DirLock::acquire(&resolved.out)?;
     let entry = domains::get(&request.domain)?;
     let shard = match request.shard {
         ShardSpec::Whole => None,
@@ -228,8 +231,6 @@ fn resolve(request: &FigureRequest) -> Result<Resolved> {
     }
     let scenes = or_default(&request.scenes, d.scenes);
     let out = or_default(&request.out, d.figure_out);
-    // One writer per output directory (a second figure into it is refused, naming the first).
-    let _lock = adl_data::lock::DirLock::acquire(&out)?;
     let settings = if request.cost_sweep {
         cost_sweep()
     } else {
@@ -268,12 +269,14 @@ fn write_outputs(
 }
 
 /// Run `merge-figure`: join the shard directories of a sharded figure run (each holding
-/// [`SHARD_FILE`]) and write the figure's files into `out`, the same bytes as one machine's run.
+/// [`SHARD_FILE`]) and write the figure's files into `out`, the same bytes as one machine's run
+/// (`out` locked while it writes, as `figure` locks it).
 pub fn merge_figure(out: &Path, shard_dirs: &[PathBuf]) -> Result<FigureReport> {
     ensure!(
         !shard_dirs.is_empty(),
         "merge-figure needs at least one shard directory"
     );
+    let _lock = adl_data::lock::DirLock::acquire(out)?;
     let parts: Vec<FigureShard> = shard_dirs
         .iter()
         .map(|dir| {
