@@ -56,10 +56,11 @@ fn s(p: &Path) -> String {
     p.display().to_string()
 }
 
-/// Run `adl args` to completion; returns how long it took.
+/// Run `adl args` to completion; returns how long it took (the binary built beforehand).
 fn run(args: &[String]) -> Duration {
+    let binary = adl_binary();
     let start = Instant::now();
-    let out = Command::new(adl_binary())
+    let out = Command::new(binary)
         .args(args)
         .current_dir(workspace())
         .output()
@@ -459,7 +460,8 @@ fn killed_gen_data_merge_train_and_figure_leave_whole_files_and_resume_to_the_sa
 /// whether it reached the end.
 fn drive(state: &Path, kill_at: Option<Duration>) -> bool {
     let problem = workspace().join("scenes/example-problem.json");
-    let mut child = Command::new(adl_binary())
+    let binary = adl_binary();
+    let mut child = Command::new(binary)
         .args(["session", "--problem", &s(&problem), "--state", &s(state)])
         .current_dir(workspace())
         .stdin(Stdio::piped())
@@ -470,13 +472,17 @@ fn drive(state: &Path, kill_at: Option<Duration>) -> bool {
     let mut stdin = child.stdin.take().unwrap();
     let mut stdout = BufReader::new(child.stdout.take().unwrap());
     let pid = child.id();
+    // The killer waits for the moment, or for the controller to say that it is through (then
+    // it does not kill; the process is reaped below).
+    let (through, wait) = std::sync::mpsc::channel::<()>();
     let killer = kill_at.map(|at| {
         std::thread::spawn(move || {
-            std::thread::sleep(at);
-            // SIGKILL by pid; the process may have ended (then kill fails, harmlessly).
-            let _ = Command::new("kill")
-                .args(["-KILL", &pid.to_string()])
-                .status();
+            if wait.recv_timeout(at).is_err() {
+                // SIGKILL by pid; the process is not reaped before this thread is joined.
+                let _ = Command::new("kill")
+                    .args(["-KILL", &pid.to_string()])
+                    .status();
+            }
         })
     });
     let mut ask = |line: String| -> Option<Value> {
@@ -513,10 +519,14 @@ fn drive(state: &Path, kill_at: Option<Duration>) -> bool {
         }
     }
     drop(stdin);
+    let _ = through.send(());
     if let Some(k) = killer {
         k.join().unwrap();
     }
-    let _ = child.kill();
+    if !done {
+        // Killed, or (should an answer have been lost) ended here.
+        let _ = child.kill();
+    }
     let _ = child.wait();
     done
 }
@@ -527,6 +537,7 @@ fn a_killed_session_leaves_a_state_it_passed_through_and_resumes_to_the_same_byt
     // The uninterrupted run, and every state it passes through (the state file's bytes after
     // each line that changed it are those of the run's states in order).
     let reference = tmp.path().join("reference.json");
+    adl_binary();
     let start = Instant::now();
     assert!(drive(&reference, None));
     let length = start.elapsed();
