@@ -71,11 +71,14 @@ fn as_f64_array<'py>(
         .map_err(not_numbers)
 }
 
-/// A 2-D float array (a 1-D one is one row) as row vectors, naming `what` on error.
+/// A 2-D float array (a 1-D one is one row, an empty one, such as `[]`, no rows) as row
+/// vectors, naming `what` on error.
 fn rows(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vec<f64>>> {
     let arr = as_f64_array(py, obj, what)?;
     let ndim: usize = arr.getattr("ndim")?.extract()?;
+    let size: usize = arr.getattr("size")?.extract()?;
     let arr = match ndim {
+        1 if size == 0 => arr.call_method1("reshape", (0, 0))?,
         1 => arr.call_method1("reshape", (1, -1))?,
         2 => arr,
         d => {

@@ -91,7 +91,7 @@ def test_arrays_of_non_numbers_are_a_one_line_error(bad):
 
 
 @given(
-    st.sampled_from([(K + 1,), (2, K - 1), (2, K + 3), (1, 2, K), (0,), ()]),
+    st.sampled_from([(K + 1,), (2, K - 1), (2, K + 3), (1, 2, K), ()]),
 )
 def test_arrays_of_the_wrong_shape_are_a_one_line_error(shape):
     bad = np.zeros(shape)
@@ -109,12 +109,18 @@ def test_empty_arrays_give_empty_results_of_the_right_shape():
     assert PREDICTOR.transfer_matrix(none, three).shape == (0, 3)
     assert PREDICTOR.transfer_matrix(three, none).shape == (3, 0)
     assert PREDICTOR.transfer_matrix(none, none).shape == (0, 0)
+    # An empty 1-D array or list is no tasks, as an empty 2-D one.
+    assert PREDICTOR.transfer_matrix(three, np.zeros(0)).shape == (3, 0)
+    assert PREDICTOR.transfer_matrix([], three).shape == (0, 3)
+    assert adl.Problem(rho_pre=[], transfer=[]).n == 0
     empty = adl.Problem(rho_pre=np.zeros(0), transfer=np.zeros((0, 0)))
     assert empty.n == 0 and adl.plan(empty).expected_cost == 0.0
 
 
-@given(rows.map(lambda n: n + 1).flatmap(lambda n: st.tuples(features(2 * n), features(2 * n))))
+@given(rows.map(lambda n: n + 2).flatmap(lambda n: st.tuples(features(2 * n), features(2 * n))))
 def test_non_contiguous_arrays_predict_what_their_copies_predict(pair):
+    # At least 4 rows: every other row of them is at least 2 rows, which numpy never calls
+    # contiguous (a single row it does).
     a, b = pair
     strided_a, strided_b = a[::2], b[1::2]
     assert not strided_a.flags["C_CONTIGUOUS"]
@@ -143,6 +149,8 @@ probability = st.one_of(st.just(0.0), st.just(1.0), st.floats(0.0, 1.0))
     )
 )
 def test_problems_from_arrays_plan_like_problems_from_lists(tables):
+    # The empty problem among them: hypothesis found `transfer=[]` (the list of a 0 x 0 table)
+    # read as one empty row, refused against 0 values of rho_pre; an empty list is no rows.
     rho, transfer = tables
     from_arrays = adl.Problem(rho_pre=rho, transfer=transfer.T.copy().T)
     from_lists = adl.Problem(rho_pre=rho.tolist(), transfer=transfer.tolist())

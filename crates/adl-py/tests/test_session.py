@@ -2,6 +2,7 @@
 the state file of one resumed by the other."""
 
 import json
+import os
 import subprocess
 
 import pytest
@@ -26,7 +27,8 @@ def drive_python(session: adl.Session) -> list:
 
 def drive_cli(args: list, state=None) -> list:
     """Run `adl session ARGS`, answering each decision with `outcome`, line by line."""
-    cmd = [str(ROOT / "target" / "debug" / "adl"), "session", *args]
+    binary = os.environ.get("ADL_BIN", str(ROOT / "target" / "debug" / "adl"))
+    cmd = [binary, "session", *args]
     if state:
         cmd += ["--state", str(state)]
     p = subprocess.Popen(cmd, cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
