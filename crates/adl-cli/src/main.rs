@@ -17,6 +17,7 @@ mod progress;
 mod session;
 mod sim_report;
 mod train;
+mod view;
 
 /// `--domain`: one of the registry's domains (`adl_commands::domains`), the default first.
 #[derive(clap::Args, Clone, Debug)]
@@ -86,6 +87,9 @@ enum Command {
     /// A planning session a robot drives over JSON lines (stdin, stdout): the next decision,
     /// its outcome, re-planned after every outcome.
     Session(session::Args),
+    /// Recordings for the rerun viewer, as JSON (`cargo xtask view` writes the `.rrd`).
+    #[command(subcommand)]
+    View(view::ViewCommand),
 }
 
 fn main() -> ExitCode {
@@ -118,6 +122,7 @@ fn main() -> ExitCode {
         Command::BenchTrain(args) => train::bench(args),
         Command::Figure(args) => figure::run(args),
         Command::Session(args) => session::run(args),
+        Command::View(command) => view::run(command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

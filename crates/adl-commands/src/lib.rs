@@ -10,7 +10,8 @@
 //! - [`figure`]: `figure` (the paper's figures and the cost study);
 //! - [`plan`]: `plan` (a problem file, a domain's tasks, or feature vectors) and `bench-plan`;
 //! - [`session`]: `session` (a robot drives a planning session over JSON lines);
-//! - [`sim_report`]: `sim-report` and `bench-sim`.
+//! - [`sim_report`]: `sim-report` and `bench-sim`;
+//! - [`view`]: `view rollout` and `view learn` (recordings for the rerun viewer).
 //!
 //! Long work reports progress through callbacks; nothing here prints.
 
@@ -22,6 +23,7 @@ mod scenes;
 pub mod session;
 pub mod sim_report;
 pub mod train;
+pub mod view;
 
 /// The directory `path` or, when none is given, the default `default`.
 pub(crate) fn or_default(path: &Option<std::path::PathBuf>, default: &str) -> std::path::PathBuf {

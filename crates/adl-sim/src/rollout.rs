@@ -138,33 +138,56 @@ fn vr(a: [f64; 3]) -> Vector {
     Vector::new(a[0] as f32, a[1] as f32, a[2] as f32)
 }
 
-/// Build the static world for a slot centred at `(sx, sz)` of `scene` (board, floor, walls).
-fn build_static(world: &mut PhysicsWorld, scene: &Scene, sx: f64, sz: f64, friction: f32) {
+/// One static cuboid of a rollout's world: what it is (`board`, `floor` or `wall`), its centre
+/// and its half extents, metres (world frame, `y` up).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct StaticBox {
+    /// `board` (the four pieces around the hole), `floor` (at the slot bottom) or `wall`.
+    pub kind: &'static str,
+    /// Centre, metres.
+    pub centre: [f64; 3],
+    /// Half extents along `x, y, z`, metres.
+    pub half: [f64; 3],
+}
+
+/// The static cuboids of the world for a slot centred at `(sx, sz)` of `scene`: four board
+/// pieces around the hole, the floor at the slot bottom, then the walls (the colliders every
+/// rollout builds, in that order; empty pieces are left out).
+pub fn static_boxes(scene: &Scene, slot: [f64; 2]) -> Vec<StaticBox> {
+    let [sx, sz] = slot;
     let h = scene.spec.board_size / 2.0;
     let s = SLOT_HALF;
     let d = SLOT_DEPTH;
-    let mut add = |x0: f64, x1: f64, y0: f64, y1: f64, z0: f64, z1: f64| {
+    let mut out = Vec::new();
+    let mut add = |kind: &'static str, x0: f64, x1: f64, y0: f64, y1: f64, z0: f64, z1: f64| {
         if x1 - x0 > 1e-6 && z1 - z0 > 1e-6 {
-            let c = ColliderBuilder::cuboid(
-                ((x1 - x0) / 2.0) as f32,
-                ((y1 - y0) / 2.0) as f32,
-                ((z1 - z0) / 2.0) as f32,
-            )
-            .translation(vr([(x0 + x1) / 2.0, (y0 + y1) / 2.0, (z0 + z1) / 2.0]))
-            .friction(friction);
-            world.colliders.insert(c);
+            out.push(StaticBox {
+                kind,
+                centre: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, (z0 + z1) / 2.0],
+                half: [(x1 - x0) / 2.0, (y1 - y0) / 2.0, (z1 - z0) / 2.0],
+            });
         }
     };
-    // Four board pieces around the hole, then the floor at the slot bottom.
-    add(-h, sx - s, -d, 0.0, -h, h);
-    add(sx + s, h, -d, 0.0, -h, h);
-    add(sx - s, sx + s, -d, 0.0, -h, sz - s);
-    add(sx - s, sx + s, -d, 0.0, sz + s, h);
-    add(-h, h, -d - 0.01, -d, -h, h);
+    add("board", -h, sx - s, -d, 0.0, -h, h);
+    add("board", sx + s, h, -d, 0.0, -h, h);
+    add("board", sx - s, sx + s, -d, 0.0, -h, sz - s);
+    add("board", sx - s, sx + s, -d, 0.0, sz + s, h);
+    add("floor", -h, h, -d - 0.01, -d, -h, h);
     for w in &scene.spec.walls {
         let (cx, cz) = (w.center[0], w.center[1]);
         let (hx, hz) = (w.size[0] / 2.0, w.size[1] / 2.0);
-        add(cx - hx, cx + hx, 0.0, w.height, cz - hz, cz + hz);
+        add("wall", cx - hx, cx + hx, 0.0, w.height, cz - hz, cz + hz);
+    }
+    out
+}
+
+/// Build the static world for a slot centred at `(sx, sz)` of `scene` (board, floor, walls).
+fn build_static(world: &mut PhysicsWorld, scene: &Scene, sx: f64, sz: f64, friction: f32) {
+    for b in static_boxes(scene, [sx, sz]) {
+        let c = ColliderBuilder::cuboid(b.half[0] as f32, b.half[1] as f32, b.half[2] as f32)
+            .translation(vr(b.centre))
+            .friction(friction);
+        world.colliders.insert(c);
     }
 }
 

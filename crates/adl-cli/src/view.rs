@@ -1,0 +1,114 @@
+//! `adl view rollout` and `adl view learn`: flags in, `adl_commands::view` called (it writes the
+//! JSON recording), a one-line summary per trial or iteration printed. `cargo xtask view` runs
+//! these, then turns the JSON into a rerun `.rrd` file.
+
+use std::path::PathBuf;
+
+use adl_commands::view::{SkillSource, ViewLearnRequest, ViewRolloutRequest};
+use anyhow::Result;
+
+/// `adl view <what>`.
+#[derive(clap::Subcommand)]
+pub enum ViewCommand {
+    /// Record rollouts of a skill on a block-insertion task (every physics step) as JSON.
+    Rollout(RolloutArgs),
+    /// Record a skill's learning (demonstration, each CEM iteration's mean, scores) as JSON.
+    Learn(LearnArgs),
+}
+
+/// Arguments of `adl view rollout`.
+#[derive(clap::Args)]
+pub struct RolloutArgs {
+    /// Task id, `<scene>@<x>,<z>` (metres), e.g. env2@0.0734,-0.0412.
+    #[arg(long)]
+    task: String,
+    /// The skill: `learn` (learned on the task), `pretrained:<task id>` (learned on another
+    /// task), or a JSON file of one skill (or a library file of one skill).
+    #[arg(long, default_value = "learn")]
+    skill: String,
+    /// Seed of learning and of the trials' slot-estimate noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Trials (noise draws), each a rollout of its own.
+    #[arg(long, default_value_t = 1)]
+    trials: usize,
+    /// Directory of the scene files (*.toml).
+    #[arg(long, default_value = "scenes")]
+    scenes: PathBuf,
+    /// The JSON recording to write.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Arguments of `adl view learn`.
+#[derive(clap::Args)]
+pub struct LearnArgs {
+    /// Task id, `<scene>@<x>,<z>` (metres).
+    #[arg(long)]
+    task: String,
+    /// Learning seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Directory of the scene files (*.toml).
+    #[arg(long, default_value = "scenes")]
+    scenes: PathBuf,
+    /// The JSON recording to write.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Run `adl view <what>`.
+pub fn run(command: ViewCommand) -> Result<()> {
+    match command {
+        ViewCommand::Rollout(a) => {
+            let r = adl_commands::view::view_rollout(&ViewRolloutRequest {
+                scenes: Some(a.scenes),
+                task: a.task,
+                skill: SkillSource::parse(&a.skill),
+                seed: a.seed,
+                trials: a.trials,
+                out: a.out.clone(),
+            })?;
+            println!(
+                "{} ({}), skill {} ({}): {} trial(s) in {}",
+                r.world.task,
+                r.world.family,
+                r.skill.id,
+                r.skill_source,
+                r.trials.len(),
+                a.out.display()
+            );
+            for t in &r.trials {
+                println!(
+                    "  trial {}: {:?}, depth {:.1} mm, offset {:.1} mm, {} steps",
+                    t.index,
+                    t.outcome,
+                    t.depth * 1e3,
+                    t.final_offset * 1e3,
+                    t.steps
+                );
+            }
+        }
+        ViewCommand::Learn(a) => {
+            let r = adl_commands::view::view_learn(&ViewLearnRequest {
+                scenes: Some(a.scenes),
+                task: a.task,
+                seed: a.seed,
+                out: a.out.clone(),
+            })?;
+            println!(
+                "{} ({}): {} CEM iteration(s), kept the {} skill, in {}",
+                r.world.task,
+                r.world.family,
+                r.iterations.len(),
+                r.kept,
+                a.out.display()
+            );
+            for (k, it) in r.iterations.iter().enumerate() {
+                let best = it.elite_scores.first().copied().unwrap_or(f64::NAN);
+                println!("  iteration {k}: best score {best:.3}");
+            }
+        }
+    }
+    Ok(())
+}
