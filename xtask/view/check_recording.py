@@ -1,0 +1,158 @@
+"""Read a `.rrd` written by `log_rerun.py` back with rerun's own tools and check it against the
+JSON recording the simulator wrote.
+
+    python check_recording.py RECORDING.json OUT.rrd
+
+Checks: `rerun rrd verify` accepts the file; the entity paths the JSON implies are all there;
+per trial, the block's Transform3D has one row per physics step (steps 1..n, n = the rollout's
+step count) and every row, the final pose included, equals the simulator's block pose (as the
+32-bit floats rerun stores); the contact points add up to the JSON's; the depth plot ends at
+the JSON's final depth; the outcome text names the outcome. For learn recordings: one CEM mean
+path and one elite score per iteration, equal to the JSON's. Prints one line per check, exits
+non-zero on the first failure.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pyarrow as pa
+from rerun.chunk import RrdReader
+
+
+def fail(message: str) -> None:
+    print(f"check_recording: FAIL: {message}", file=sys.stderr)
+    sys.exit(1)
+
+
+def ok(message: str) -> None:
+    print(f"check_recording: ok: {message}")
+
+
+def column(chunks, entity: str, component: str, index: str):
+    """The (index, values) rows of `component` of `entity` on timeline `index`, sorted."""
+    rows = []
+    for c in chunks:
+        if c.entity_path != "/" + entity or c.is_static:
+            continue
+        rb = c.to_record_batch()
+        if component not in rb.schema.names or index not in rb.schema.names:
+            continue
+        idx = rb.column(index).to_pylist()
+        values = rb.column(component).to_pylist()
+        rows.extend(zip(idx, values))
+    rows.sort(key=lambda r: r[0])
+    return rows
+
+
+def static_value(chunks, entity: str, component: str):
+    for c in chunks:
+        if c.entity_path == "/" + entity and c.is_static:
+            rb = c.to_record_batch()
+            if component in rb.schema.names:
+                return rb.column(component).to_pylist()[-1]
+    return None
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) != 3:
+        print("usage: check_recording.py RECORDING.json OUT.rrd", file=sys.stderr)
+        return 2
+    with open(argv[1], encoding="utf-8") as f:
+        data = json.load(f)
+    rrd = argv[2]
+    rerun_cli = os.path.join(os.path.dirname(sys.executable), "rerun")
+    verify = subprocess.run([rerun_cli, "rrd", "verify", rrd], capture_output=True, text=True)
+    if verify.returncode != 0:
+        fail(f"rerun rrd verify {rrd}: {verify.stderr.strip()}")
+    ok(f"rerun rrd verify {rrd}")
+
+    reader = RrdReader(rrd)
+    stores = reader.recordings()
+    if len(stores) != 1:
+        fail(f"{rrd} holds {len(stores)} recordings, expected 1")
+    chunks = list(reader.stream())
+    entities = {c.entity_path.lstrip("/") for c in chunks}
+    world = data["world"]
+    expected = {"world", "world/board", "world/floor", "world/slot"}
+    if any(b["kind"] == "wall" for b in world["boxes"]):
+        expected.add("world/walls")
+    boxes = static_value(chunks, "world/board", "Boxes3D:half_sizes")
+    board = [b for b in world["boxes"] if b["kind"] == "board"]
+    if boxes is None or len(boxes) != len(board):
+        fail(f"world/board has {0 if boxes is None else len(boxes)} boxes, the JSON {len(board)}")
+
+    if data["kind"] == "rollout":
+        for t in data["trials"]:
+            base = f"trial/{t['index']}"
+            expected |= {f"{base}/{e}" for e in (
+                "block", "estimate", "nominal", "nominal/poses", "targets", "path", "target",
+                "force", "contacts", "contacts/forces", "outcome")}
+            expected |= {f"plots/{base}/{e}" for e in (
+                "stiffness/x", "stiffness/y", "stiffness/z", "stiffness/rot", "depth_mm",
+                "waypoint", "force_N")}
+        missing = sorted(expected - entities)
+        if missing:
+            fail(f"entity paths missing: {missing}")
+        ok(f"{len(expected)} entity paths present")
+        for t in data["trials"]:
+            base = f"trial/{t['index']}"
+            frames = t["frames"]
+            tr = column(chunks, f"{base}/block", "Transform3D:translation", "step")
+            rot = column(chunks, f"{base}/block", "Transform3D:quaternion", "step")
+            steps = [s for s, _ in tr]
+            if len(frames) != t["steps"] or steps != list(range(1, t["steps"] + 1)):
+                fail(f"{base}/block: {len(steps)} steps logged, the rollout ran {t['steps']}")
+            want_tr = np.array([f["centre"] for f in frames], dtype=np.float32)
+            want_rot = np.array([f["rotation"] for f in frames], dtype=np.float32)
+            got_tr = np.array([v[0] for _, v in tr], dtype=np.float32)
+            got_rot = np.array([v[0] for _, v in rot], dtype=np.float32)
+            if not (np.array_equal(got_tr, want_tr) and np.array_equal(got_rot, want_rot)):
+                fail(f"{base}/block: poses differ from the simulator's")
+            ok(f"{base}/block: {len(steps)} frames, final centre {got_tr[-1].tolist()} "
+               f"quaternion {got_rot[-1].tolist()} = the simulator's")
+            contacts = column(chunks, f"{base}/contacts", "Points3D:positions", "step")
+            n_logged = sum(len(v or []) for _, v in contacts)
+            n_json = sum(len(f["contacts"]) for f in frames)
+            if len(contacts) != len(frames) or n_logged != n_json:
+                fail(f"{base}/contacts: {n_logged} points in {len(contacts)} rows, JSON {n_json}")
+            ok(f"{base}/contacts: {n_logged} contact points over {len(contacts)} steps")
+            depth = column(chunks, f"plots/{base}/depth_mm", "Scalars:scalars", "step")
+            want_depth = -(frames[-1]["centre"][1] - world["block_half"][1]) * 1e3
+            if len(depth) != len(frames) or abs(depth[-1][1][0] - want_depth) > 1e-9 \
+                    or abs(want_depth - t["depth"] * 1e3) > 1e-6:
+                fail(f"plots/{base}/depth_mm ends at {depth[-1][1]}, the rollout's depth is "
+                     f"{t['depth'] * 1e3} mm")
+            ok(f"plots/{base}/depth_mm ends at {depth[-1][1][0]:.3f} mm = the rollout's depth")
+            text = column(chunks, f"{base}/outcome", "TextLog:text", "step")
+            if len(text) != 1 or text[0][0] != t["steps"] or t["outcome"] not in text[0][1][0]:
+                fail(f"{base}/outcome: {text}")
+            ok(f"{base}/outcome at step {text[0][0]}: {text[0][1][0]}")
+    else:
+        expected |= {"learn/demonstration", "learn/mean", "learn/refined", "plots/learn/elite_best"}
+        missing = sorted(expected - entities)
+        if missing:
+            fail(f"entity paths missing: {missing}")
+        ok(f"{len(expected)} entity paths present")
+        means = column(chunks, "learn/mean", "LineStrips3D:strips", "iteration")
+        best = column(chunks, "plots/learn/elite_best", "Scalars:scalars", "iteration")
+        its = data["iterations"]
+        if [i for i, _ in means] != list(range(len(its))) or len(best) != len(its):
+            fail(f"learn/mean: {len(means)} iterations logged, the JSON has {len(its)}")
+        for (i, strip), it in zip(means, its):
+            want = np.array([p["position"] for p in it["mean"]["nominal"]], dtype=np.float32)
+            if not np.array_equal(np.array(strip[0], dtype=np.float32), want):
+                fail(f"learn/mean at iteration {i} differs from the JSON's mean skill")
+        if [b[1][0] for b in best] != [it["elite_scores"][0] for it in its]:
+            fail("plots/learn/elite_best differs from the JSON's elite scores")
+        ok(f"learn: {len(its)} CEM iterations, mean paths and best elite scores "
+           f"{[b[1][0] for b in best]} = the JSON's")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

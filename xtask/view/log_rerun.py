@@ -1,0 +1,277 @@
+"""Turn a JSON recording of `adl view rollout` / `adl view learn` into a rerun `.rrd` file.
+
+    python log_rerun.py RECORDING.json OUT.rrd
+
+Run by `cargo xtask view ...` in a venv with the pinned `requirements.txt` (rerun-sdk, numpy).
+Everything shown comes from the JSON the simulator wrote; this script only converts it.
+
+Rollout recordings (world frame: metres, `y` up, board top at `y = 0`):
+
+- `world/board`, `world/floor`, `world/walls`: the static boxes of the task's world;
+  `world/slot`: the true slot (a wireframe box, the hole the board pieces leave).
+- `trial/<k>/...` for each trial `k` (all trials share the world and the timelines):
+  `block` (the block as a box moved by a Transform3D at *every* physics step: centre and
+  orientation), `estimate` (the estimated slot, wireframe), `nominal` (the skill's waypoint poses
+  from the start above the estimate, as a line strip and labelled points), `targets` (the final
+  target of each executed waypoint), `path` (the end-effector's path), `target` (the impedance
+  target of the step), `force` (the commanded force at the end-effector, 1 cm per N),
+  `contacts` (contact points of the step) and `contacts/forces` (their normal forces, 1 cm per N),
+  `outcome` (a text log at the last step: outcome, depth, offset).
+- `plots/trial/<k>/...`: scalars per step: `stiffness/x|y|z` (N/m), `stiffness/rot` (N m/rad),
+  `depth_mm` (block bottom below the board top), `waypoint` (index), `force_N` (norm).
+
+Timelines: `step` (physics step, a sequence) and `time` (simulated seconds, a duration).
+
+Learn recordings: `world/...` as above; `learn/demonstration` and `learn/refined` (waypoint
+paths, static); `learn/mean` (the CEM mean's path at iteration `i` of the `iteration`
+timeline); `plots/learn/elite_best`, `plots/learn/elite_mean`, `plots/learn/candidate_mean`.
+
+The file is written to a temporary name and renamed, so `OUT.rrd` is never half written.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+
+import numpy as np
+import rerun as rr
+
+BOX_COLOURS = {"board": (150, 120, 90), "floor": (90, 70, 50), "wall": (120, 120, 140)}
+FORCE_SCALE = 0.01  # metres of arrow per newton
+
+
+def quaternions(values):
+    return [rr.Quaternion(xyzw=q) for q in values]
+
+
+def log_world(rec: rr.RecordingStream, world: dict) -> None:
+    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Y_UP, static=True)
+    for kind, entity in (("board", "world/board"), ("floor", "world/floor"), ("wall", "world/walls")):
+        boxes = [b for b in world["boxes"] if b["kind"] == kind]
+        if not boxes:
+            continue
+        rec.log(
+            entity,
+            rr.Boxes3D(
+                centers=[b["centre"] for b in boxes],
+                half_sizes=[b["half"] for b in boxes],
+                colors=[BOX_COLOURS[kind]] * len(boxes),
+                fill_mode="solid",
+            ),
+            static=True,
+        )
+    sx, sz = world["slot"]
+    hx, depth, hz = world["slot_half"]
+    rec.log(
+        "world/slot",
+        rr.Boxes3D(
+            centers=[[sx, -depth / 2, sz]],
+            half_sizes=[[hx, depth / 2, hz]],
+            colors=[(0, 200, 0)],
+            labels=[f"slot {world['task']}"],
+            fill_mode="MajorWireframe",
+        ),
+        static=True,
+    )
+
+
+def log_rollout(rec: rr.RecordingStream, data: dict) -> None:
+    world = data["world"]
+    log_world(rec, world)
+    hx, depth, hz = world["slot_half"]
+    block_half = world["block_half"]
+    for trial in data["trials"]:
+        k = trial["index"]
+        base = f"trial/{k}"
+        frames = trial["frames"]
+        steps = np.array([f["step"] for f in frames], dtype=np.int64)
+        times = np.array([f["time"] for f in frames], dtype=np.float64)
+        indexes = [rr.TimeColumn("step", sequence=steps), rr.TimeColumn("time", duration=times)]
+        centre = np.array([f["centre"] for f in frames])
+        rotation = np.array([f["rotation"] for f in frames])
+        ee = np.array([f["ee"] for f in frames])
+        target = np.array([f["target"] for f in frames])
+        force = np.array([f["force"] for f in frames])
+        stiffness = np.array([f["stiffness"] for f in frames])
+        colour = (40, 110, 230) if trial["success"] else (230, 60, 40)
+
+        rec.log(
+            f"{base}/block",
+            rr.Boxes3D(half_sizes=[block_half], colors=[colour], fill_mode="solid"),
+            static=True,
+        )
+        rec.send_columns(
+            f"{base}/block",
+            indexes=indexes,
+            columns=rr.Transform3D.columns(translation=centre, quaternion=rotation),
+        )
+        ex, ez = trial["estimate"]
+        rec.log(
+            f"{base}/estimate",
+            rr.Boxes3D(
+                centers=[[ex, -depth / 2, ez]],
+                half_sizes=[[hx, depth / 2, hz]],
+                colors=[(240, 180, 0)],
+                labels=[f"estimate {k}"],
+                fill_mode="MajorWireframe",
+            ),
+            static=True,
+        )
+        nominal = [p["position"] for p in trial["nominal"]]
+        rec.log(f"{base}/nominal", rr.LineStrips3D([nominal], colors=[(200, 200, 0)]), static=True)
+        rec.log(
+            f"{base}/nominal/poses",
+            rr.Points3D(nominal, labels=[f"wp{i}" for i in range(len(nominal))], radii=0.0008),
+            static=True,
+        )
+        rec.log(
+            f"{base}/targets",
+            rr.Points3D(
+                trial["targets"],
+                labels=[f"target {i}" for i in range(len(trial["targets"]))],
+                colors=[(255, 0, 255)],
+                radii=0.0008,
+            ),
+            static=True,
+        )
+        rec.log(f"{base}/path", rr.LineStrips3D([ee], colors=[colour]), static=True)
+        rec.send_columns(
+            f"{base}/target",
+            indexes=indexes,
+            columns=rr.Points3D.columns(positions=target, radii=np.full(len(frames), 0.0006)),
+        )
+        rec.send_columns(
+            f"{base}/force",
+            indexes=indexes,
+            columns=rr.Arrows3D.columns(origins=ee, vectors=force * FORCE_SCALE),
+        )
+        lengths = np.array([len(f["contacts"]) for f in frames], dtype=np.int64)
+        points = np.array(
+            [c["point"] for f in frames for c in f["contacts"]], dtype=np.float64
+        ).reshape(-1, 3)
+        forces = np.array(
+            [c["force"] for f in frames for c in f["contacts"]], dtype=np.float64
+        ).reshape(-1, 3)
+        rec.send_columns(
+            f"{base}/contacts",
+            indexes=indexes,
+            columns=rr.Points3D.columns(positions=points).partition(lengths),
+        )
+        rec.send_columns(
+            f"{base}/contacts/forces",
+            indexes=indexes,
+            columns=rr.Arrows3D.columns(origins=points, vectors=forces * FORCE_SCALE).partition(
+                lengths
+            ),
+        )
+        plots = f"plots/trial/{k}"
+        for axis, name in enumerate("xyz"):
+            rec.send_columns(
+                f"{plots}/stiffness/{name}",
+                indexes=indexes,
+                columns=rr.Scalars.columns(scalars=stiffness[:, axis]),
+            )
+        rec.send_columns(
+            f"{plots}/stiffness/rot",
+            indexes=indexes,
+            columns=rr.Scalars.columns(scalars=np.array([f["rot_stiffness"] for f in frames])),
+        )
+        bottom_depth = -(centre[:, 1] - block_half[1])
+        rec.send_columns(
+            f"{plots}/depth_mm", indexes=indexes, columns=rr.Scalars.columns(scalars=bottom_depth * 1e3)
+        )
+        rec.send_columns(
+            f"{plots}/waypoint",
+            indexes=indexes,
+            columns=rr.Scalars.columns(scalars=np.array([f["waypoint"] for f in frames], dtype=np.float64)),
+        )
+        rec.send_columns(
+            f"{plots}/force_N",
+            indexes=indexes,
+            columns=rr.Scalars.columns(scalars=np.linalg.norm(force, axis=1)),
+        )
+        last = frames[-1]
+        rec.set_time("step", sequence=last["step"])
+        rec.set_time("time", duration=last["time"])
+        rec.log(
+            f"{base}/outcome",
+            rr.TextLog(
+                f"trial {k}: {trial['outcome']}, depth {trial['depth'] * 1e3:.1f} mm, "
+                f"offset {trial['final_offset'] * 1e3:.1f} mm, {trial['steps']} steps, "
+                f"skill {data['skill']['id']} ({data['skill_source']})",
+                level="INFO" if trial["success"] else "WARN",
+            ),
+        )
+        rec.reset_time()
+
+
+def log_learn(rec: rr.RecordingStream, data: dict) -> None:
+    log_world(rec, data["world"])
+
+    def path(entity: str, skill_path: dict, colour) -> None:
+        nominal = [p["position"] for p in skill_path["nominal"]]
+        rec.log(entity, rr.LineStrips3D([nominal], colors=[colour], labels=[skill_path["skill"]["id"]]))
+        rec.log(
+            f"{entity}/poses",
+            rr.Points3D(nominal, labels=[f"wp{i}" for i in range(len(nominal))], radii=0.0008),
+        )
+
+    rec.reset_time()
+    path("learn/demonstration", data["demonstration"], (200, 200, 0))
+    for i, it in enumerate(data["iterations"]):
+        rec.set_time("iteration", sequence=i)
+        path("learn/mean", it["mean"], (0, 160, 255))
+        rec.log("plots/learn/elite_best", rr.Scalars(it["elite_scores"][0]))
+        rec.log("plots/learn/elite_mean", rr.Scalars(float(np.mean(it["elite_scores"]))))
+        rec.log("plots/learn/candidate_mean", rr.Scalars(float(np.mean(it["scores"]))))
+    rec.set_time("iteration", sequence=len(data["iterations"]))
+    path("learn/refined", data["refined"], (0, 200, 0))
+    rec.log("learn/kept", rr.TextLog(f"learn keeps the {data['kept']} skill; final comparison "
+                                    f"(score, success) demonstration vs refined: {data['final_comparison']}"))
+
+
+def main(argv: list[str]) -> int:
+    if len(argv) != 3:
+        print("usage: log_rerun.py RECORDING.json OUT.rrd", file=sys.stderr)
+        return 2
+    source, out = argv[1], argv[2]
+    try:
+        with open(source, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"error: cannot read {source}: {e}", file=sys.stderr)
+        return 1
+    kind = data.get("kind")
+    if kind not in ("rollout", "learn"):
+        print(f"error: {source} is not an adl view recording", file=sys.stderr)
+        return 1
+    recording_id = f"adl-{kind}-{data['world']['task']}-seed{data['seed']}"
+    rr.set_strict_mode(True)
+    rec = rr.RecordingStream(f"adl_{kind}", recording_id=recording_id)
+    rec.set_log_time_enabled(False)
+    directory = os.path.dirname(os.path.abspath(out))
+    os.makedirs(directory, exist_ok=True)
+    tmp = os.path.join(directory, f".{os.path.basename(out)}.{os.getpid()}.tmp")
+    rec.save(tmp)
+    rec.send_recording_name(f"{kind} {data['world']['task']} seed {data['seed']}")
+    if kind == "rollout":
+        log_rollout(rec, data)
+    else:
+        log_learn(rec, data)
+    rec.flush()
+    rec.disconnect()
+    os.chmod(tmp, 0o666 & ~current_umask())
+    os.replace(tmp, out)
+    return 0
+
+
+def current_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
