@@ -7,8 +7,11 @@
 //! `apt-get` when it can do so non-interactively (as root), and otherwise prints the exact
 //! command and exits non-zero.
 //!
-//! Every command other than `test`, `test-python` and `bench python` is forwarded to the `adl`
-//! binary (`crates/adl-cli`), built in the workspace's single, optimised profile.
+//! `view` and `test-view` make and check recordings for the rerun viewer (the `view` module).
+//!
+//! Every command other than `test`, `test-python`, `test-view`, `view` and `bench python` is
+//! forwarded to the `adl` binary (`crates/adl-cli`), built in the workspace's single, optimised
+//! profile.
 //!
 //! `test-python` (also the last step of `test`) builds the Python package `adl`
 //! (`crates/adl-py`) into a virtual environment under the target directory (`py-venv`, with the
@@ -44,14 +47,22 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   session       a planning session a robot drives over JSON lines on stdin/stdout (next,
                 observe, status), re-planned after every outcome; --state FILE resumes
   sim-report    learn skills on sampled tasks, cross-evaluate them, print a JSON summary
+  view rollout --task ID [--skill learn|FILE|pretrained:ID] [--seed S] [--trials K] --out F.rrd
+                a recording for the rerun viewer (pip install rerun-sdk; rerun F.rrd): the
+                world, the block at every physics step, targets, forces, contacts, stiffness,
+                depth and outcome of each trial (F.json beside it: the simulator's own data)
+  view learn --task ID [--seed S] --out F.rrd
+                a skill's learning: the demonstration, each CEM iteration's mean, the scores
   bench <what>  benchmarks printing medians: plan | sim | train | python (the Python
                 package against the CLI: planning n = 100, inference on 10,000 pairs)
 
 Commands for developers:
   test          check prerequisites (HiGHS's, and Slurm for its end-to-end test), then run the
-                whole test suite (cargo test --workspace, then test-python)
+                whole test suite (cargo test --workspace, then test-python, then test-view)
   test-python   build the Python package into target/py-venv (pinned maturin, numpy, pytest)
                 and run its pytest suite (crates/adl-py/tests)
+  test-view     record a wall and an open-board task for rerun into target/view-test and read
+                each .rrd back with rerun's own tools (venv target/view-venv, pinned rerun-sdk)
   prereqs       only check (and if possible install) the native prerequisites
 ";
 
@@ -111,7 +122,10 @@ fn main() -> ExitCode {
         "test" => ensure_prerequisites()
             .and_then(|()| ensure(&TEST))
             .and_then(|()| cargo(&["test", "--workspace", "--exclude", "adl-py"], &args[1..]))
-            .and_then(|()| python::test(&[])),
+            .and_then(|()| python::test(&[]))
+            .and_then(|()| view::test()),
+        "test-view" => ensure_prerequisites().and_then(|()| view::test()),
+        "view" => ensure_prerequisites().and_then(|()| view::view(&args[1..])),
         "test-python" => ensure_prerequisites().and_then(|()| python::test(&args[1..])),
         "bench" if args.get(1).is_some_and(|a| a == "python") => {
             ensure_prerequisites().and_then(|()| python::bench(&args[2..]))
@@ -150,6 +164,7 @@ fn adl(command: &str, rest: &[String]) -> Result<(), String> {
 }
 
 mod python;
+mod view;
 
 fn cargo(args: &[&str], extra: &[String]) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());

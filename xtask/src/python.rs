@@ -17,7 +17,7 @@ use crate::{cargo, workspace_root};
 const REQUIREMENTS: &str = "crates/adl-py/requirements-test.txt";
 
 /// The target directory cargo uses (`CARGO_TARGET_DIR`, else `<root>/target`).
-fn target_dir() -> PathBuf {
+pub(crate) fn target_dir() -> PathBuf {
     match std::env::var_os("CARGO_TARGET_DIR") {
         Some(dir) => {
             let dir = PathBuf::from(dir);
@@ -31,7 +31,7 @@ fn target_dir() -> PathBuf {
     }
 }
 
-fn run(what: &str, command: &mut Command) -> Result<(), String> {
+pub(crate) fn run(what: &str, command: &mut Command) -> Result<(), String> {
     let start = Instant::now();
     let status = command
         .current_dir(workspace_root())
