@@ -78,7 +78,7 @@ def main(argv: list[str]) -> int:
     chunks = list(reader.stream())
     entities = {c.entity_path.lstrip("/") for c in chunks}
     world = data["world"]
-    expected = {"world", "world/board", "world/floor", "world/slot"}
+    expected = {"world/board", "world/floor", "world/slot"}
     if any(b["kind"] == "wall" for b in world["boxes"]):
         expected.add("world/walls")
     boxes = static_value(chunks, "world/board", "Boxes3D:half_sizes")

@@ -37,6 +37,7 @@ import sys
 
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 
 BOX_COLOURS = {"board": (150, 120, 90), "floor": (90, 70, 50), "wall": (120, 120, 140)}
 FORCE_SCALE = 0.01  # metres of arrow per newton
@@ -47,7 +48,7 @@ def quaternions(values):
 
 
 def log_world(rec: rr.RecordingStream, world: dict) -> None:
-    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Y_UP, static=True)
+    rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Y_UP, static=True)
     for kind, entity in (("board", "world/board"), ("floor", "world/floor"), ("wall", "world/walls")):
         boxes = [b for b in world["boxes"] if b["kind"] == kind]
         if not boxes:
@@ -70,7 +71,7 @@ def log_world(rec: rr.RecordingStream, world: dict) -> None:
             centers=[[sx, -depth / 2, sz]],
             half_sizes=[[hx, depth / 2, hz]],
             colors=[(0, 200, 0)],
-            labels=[f"slot {world['task']}"],
+            labels=["slot"],
             fill_mode="MajorWireframe",
         ),
         static=True,
@@ -115,6 +116,7 @@ def log_rollout(rec: rr.RecordingStream, data: dict) -> None:
                 half_sizes=[[hx, depth / 2, hz]],
                 colors=[(240, 180, 0)],
                 labels=[f"estimate {k}"],
+                show_labels=False,
                 fill_mode="MajorWireframe",
             ),
             static=True,
@@ -123,7 +125,9 @@ def log_rollout(rec: rr.RecordingStream, data: dict) -> None:
         rec.log(f"{base}/nominal", rr.LineStrips3D([nominal], colors=[(200, 200, 0)]), static=True)
         rec.log(
             f"{base}/nominal/poses",
-            rr.Points3D(nominal, labels=[f"wp{i}" for i in range(len(nominal))], radii=0.0008),
+            rr.Points3D(
+                nominal, labels=[f"wp{i}" for i in range(len(nominal))], radii=0.0008, show_labels=False
+            ),
             static=True,
         )
         rec.log(
@@ -133,6 +137,7 @@ def log_rollout(rec: rr.RecordingStream, data: dict) -> None:
                 labels=[f"target {i}" for i in range(len(trial["targets"]))],
                 colors=[(255, 0, 255)],
                 radii=0.0008,
+                show_labels=False,
             ),
             static=True,
         )
@@ -212,10 +217,17 @@ def log_learn(rec: rr.RecordingStream, data: dict) -> None:
 
     def path(entity: str, skill_path: dict, colour) -> None:
         nominal = [p["position"] for p in skill_path["nominal"]]
-        rec.log(entity, rr.LineStrips3D([nominal], colors=[colour], labels=[skill_path["skill"]["id"]]))
+        rec.log(
+            entity,
+            rr.LineStrips3D(
+                [nominal], colors=[colour], labels=[skill_path["skill"]["id"]], show_labels=False
+            ),
+        )
         rec.log(
             f"{entity}/poses",
-            rr.Points3D(nominal, labels=[f"wp{i}" for i in range(len(nominal))], radii=0.0008),
+            rr.Points3D(
+                nominal, labels=[f"wp{i}" for i in range(len(nominal))], radii=0.0008, show_labels=False
+            ),
         )
 
     rec.reset_time()
@@ -230,6 +242,59 @@ def log_learn(rec: rr.RecordingStream, data: dict) -> None:
     path("learn/refined", data["refined"], (0, 200, 0))
     rec.log("learn/kept", rr.TextLog(f"learn keeps the {data['kept']} skill; final comparison "
                                     f"(score, success) demonstration vs refined: {data['final_comparison']}"))
+
+
+def eye(world: dict) -> rrb.EyeControls3D:
+    """A camera above the slot and off to the diagonal side with the most room (the one whose
+    nearest wall is farthest), so that no wall hides the slot, looking at it."""
+    sx, sz = world["slot"]
+    walls = [b["centre"] for b in world["boxes"] if b["kind"] == "wall"]
+
+    def room(dx: float, dz: float) -> float:
+        ahead = [np.hypot(w[0] - sx, w[2] - sz) for w in walls
+                 if dx * (w[0] - sx) + dz * (w[2] - sz) > 0]
+        return min(ahead, default=np.inf)
+
+    dx, dz = max([(1, 1), (1, -1), (-1, 1), (-1, -1)], key=lambda d: room(*d))
+    return rrb.EyeControls3D(
+        position=[sx + 0.08 * dx, 0.14, sz + 0.08 * dz], look_target=[sx, 0.0, sz], eye_up=[0.0, 1.0, 0.0]
+    )
+
+
+def blueprint(data: dict) -> rrb.Blueprint:
+    """The default layout: the 3-D world large on the left, the plots and the outcome on the right."""
+    world = data["world"]
+    if data["kind"] == "rollout":
+        trials = [t["index"] for t in data["trials"]]
+        plots = [
+            rrb.TimeSeriesView(
+                name="block depth below the board top (mm)",
+                contents=[f"+ /plots/trial/{k}/depth_mm" for k in trials],
+            ),
+            rrb.TimeSeriesView(
+                name="stiffness (N/m)",
+                contents=[f"+ /plots/trial/{k}/stiffness/{a}" for k in trials for a in "xyz"],
+            ),
+            rrb.TimeSeriesView(
+                name="commanded force (N)", contents=[f"+ /plots/trial/{k}/force_N" for k in trials]
+            ),
+            rrb.TextLogView(name="outcome", contents=[f"+ /trial/{k}/outcome" for k in trials]),
+        ]
+        contents = ["+ /world/**", "+ /trial/**"]
+    else:
+        plots = [
+            rrb.TimeSeriesView(name="CEM scores", contents=["+ /plots/learn/**"]),
+            rrb.TextLogView(name="kept", contents=["+ /learn/kept"]),
+        ]
+        contents = ["+ /world/**", "+ /learn/**"]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(name="world", origin="/", contents=contents, eye_controls=eye(world)),
+            rrb.Vertical(*plots),
+            column_shares=[3, 2],
+        ),
+        rrb.SelectionPanel(state="collapsed"),
+    )
 
 
 def main(argv: list[str]) -> int:
@@ -254,7 +319,7 @@ def main(argv: list[str]) -> int:
     directory = os.path.dirname(os.path.abspath(out))
     os.makedirs(directory, exist_ok=True)
     tmp = os.path.join(directory, f".{os.path.basename(out)}.{os.getpid()}.tmp")
-    rec.save(tmp)
+    rec.save(tmp, default_blueprint=blueprint(data))
     rec.send_recording_name(f"{kind} {data['world']['task']} seed {data['seed']}")
     if kind == "rollout":
         log_rollout(rec, data)
