@@ -179,3 +179,61 @@ fn bad_input_is_a_one_line_error() {
     );
     assert!(!std::path::Path::new(out).exists());
 }
+
+#[test]
+fn lego_recordings_show_taps_studs_and_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["lego", "--task", "l-6x6#3", "--trials", "2", "--seed", "5"];
+    let (a, rec) = record(&args, &dir.path().join("a.json"));
+    let (b, _) = record(&args, &dir.path().join("b.json"));
+    assert!(a == b, "the same request wrote different bytes");
+    assert_eq!(rec["kind"], "lego");
+    let side = rec["side"].as_u64().unwrap() as usize;
+    assert_eq!(rec["image"].as_array().unwrap().len(), side * side);
+    let studs = |t: &Value| t["studs_m"].as_array().unwrap().len();
+    for t in rec["trials"].as_array().unwrap() {
+        let taps = rec["skill"]["taps"].as_array().unwrap().len();
+        assert_eq!(t["taps_px"].as_array().unwrap().len(), taps);
+        assert_eq!(t["acting"].as_array().unwrap().len(), taps);
+        assert_eq!(t["studs_px"].as_array().unwrap().len(), studs(t));
+        let all = t["pressed"].as_array().unwrap().iter().all(|p| p == true);
+        assert_eq!(t["success"], all);
+    }
+    // The skill written to a file replays the same executions.
+    let skill = dir.path().join("skill.json");
+    std::fs::write(&skill, serde_json::to_vec(&rec["skill"]).unwrap()).unwrap();
+    let (_, replay) = record(
+        &[
+            "lego",
+            "--task",
+            "l-6x6#3",
+            "--skill",
+            skill.to_str().unwrap(),
+            "--trials",
+            "2",
+            "--seed",
+            "5",
+        ],
+        &dir.path().join("c.json"),
+    );
+    assert_eq!(replay["trials"], rec["trials"]);
+    let out = dir.path().join("x.json");
+    let out = out.to_str().unwrap();
+    assert_one_line_error(
+        &["view", "lego", "--task", "l-6x6#99", "--out", out],
+        "is not a lego task",
+    );
+    assert_one_line_error(
+        &[
+            "view",
+            "lego",
+            "--task",
+            "l-6x6#3",
+            "--skill",
+            "pretrained:nope#1",
+            "--out",
+            out,
+        ],
+        "is not a lego task",
+    );
+}

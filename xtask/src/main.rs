@@ -53,6 +53,8 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
                 depth and outcome of each trial (F.json beside it: the simulator's own data)
   view learn --task ID [--seed S] --out F.rrd
                 a skill's learning: the demonstration, each CEM iteration's mean, the scores
+  view lego --task PART#IMG [--skill learn|FILE|pretrained:ID] [--trials K] --out F.rrd
+                a Lego tapping skill on a task's image: taps, the 3 cm discs, pressed studs
   bench <what>  benchmarks printing medians: plan | sim | train | python (the Python
                 package against the CLI: planning n = 100, inference on 10,000 pairs)
 

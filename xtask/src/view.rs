@@ -1,4 +1,4 @@
-//! `cargo xtask view rollout|learn ... --out FILE.rrd` and `cargo xtask test-view`: recordings
+//! `cargo xtask view rollout|learn|lego ... --out FILE.rrd` and `cargo xtask test-view`: recordings
 //! for the rerun viewer.
 //!
 //! `view` runs `adl view <what> ... --out FILE.json` (the simulator's recording, written beside
@@ -7,7 +7,8 @@
 //! numpy, pyarrow; created on first use, reinstalled when the file changes).
 //!
 //! `test-view` (also the last step of `test`) records a wall task (two trials) and an open-board
-//! task (a skill transferred from another task), and a learning run, writes each `.rrd`, and
+//! task (a skill transferred from another task), a learning run and a Lego skill on its own
+//! part and on another, writes each `.rrd`, and
 //! reads each back with rerun's own tools (`xtask/view/check_recording.py`: `rerun rrd verify`,
 //! the SDK's `RrdReader`) against the JSON; then records the wall task again and checks that
 //! the JSON is byte-identical and `rerun rrd compare` finds the two `.rrd` files equal.
@@ -104,12 +105,12 @@ fn absolute(path: &Path) -> PathBuf {
     workspace_root().join(path)
 }
 
-/// `cargo xtask view rollout|learn [adl view flags] --out FILE.rrd`.
+/// `cargo xtask view rollout|learn|lego [adl view flags] --out FILE.rrd`.
 pub fn view(args: &[String]) -> Result<(), String> {
     let what = args.first().map(String::as_str);
-    if !matches!(what, Some("rollout" | "learn")) {
+    if !matches!(what, Some("rollout" | "learn" | "lego")) {
         return Err(
-            "usage: cargo xtask view (rollout | learn) --task ID [...] --out FILE.rrd \
+            "usage: cargo xtask view (rollout | learn | lego) --task ID [...] --out FILE.rrd \
              (cargo xtask view rollout --help for the flags)"
                 .into(),
         );
@@ -189,6 +190,23 @@ pub fn test() -> Result<(), String> {
         ],
     )?;
     record("learn", &["learn", "--task", wall, "--seed", "3"])?;
+    // A Lego skill on its own part's image, and a 4 x 4 plate's skill on the L.
+    record(
+        "lego",
+        &["lego", "--task", "l-6x6#3", "--trials", "2", "--seed", "3"],
+    )?;
+    record(
+        "lego-transfer",
+        &[
+            "lego",
+            "--task",
+            "l-6x6#3",
+            "--skill",
+            "pretrained:plate-4x4#1",
+            "--seed",
+            "3",
+        ],
+    )?;
     let (again_json, again_rrd) = record(
         "wall-again",
         &["rollout", "--task", wall, "--trials", "2", "--seed", "3"],

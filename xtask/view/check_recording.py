@@ -58,6 +58,37 @@ def static_value(chunks, entity: str, component: str):
     return None
 
 
+def check_lego(data: dict, chunks, entities) -> int:
+    expected = {"lego/image"}
+    for t in data["trials"]:
+        expected |= {f"trial/{t['index']}/{e}" for e in ("studs", "taps", "discs", "outcome")}
+    missing = sorted(expected - entities)
+    if missing:
+        fail(f"entity paths missing: {missing}")
+    ok(f"{len(expected)} entity paths present")
+    buffer = (static_value(chunks, "lego/image", "Image:buffer") or [None])[0]
+    if buffer is None or len(buffer) != data["side"] ** 2:
+        fail("lego/image is not the side x side image")
+    fg = np.array(buffer, dtype=np.uint8) > 0
+    if not np.array_equal(fg, np.array(data["image"], dtype=np.uint8) == 1):
+        fail("lego/image differs from the JSON's binarised image")
+    ok(f"lego/image: {data['side']} x {data['side']} pixels, {int(fg.sum())} foreground = the JSON's")
+    for t in data["trials"]:
+        base = f"trial/{t['index']}"
+        taps = static_value(chunks, f"{base}/taps", "Points2D:positions")
+        studs = static_value(chunks, f"{base}/studs", "Points2D:positions")
+        discs = static_value(chunks, f"{base}/discs", "LineStrips2D:strips")
+        if not np.array_equal(np.array(taps, dtype=np.float32), np.array(t["taps_px"], dtype=np.float32)):
+            fail(f"{base}/taps differ from the JSON's")
+        if not np.array_equal(np.array(studs, dtype=np.float32), np.array(t["studs_px"], dtype=np.float32)):
+            fail(f"{base}/studs differ from the JSON's")
+        if len(discs or []) != sum(t["acting"]):
+            fail(f"{base}/discs: {len(discs or [])} discs, {sum(t['acting'])} acting taps")
+        ok(f"{base}: {len(taps)} taps ({sum(t['acting'])} acting, one disc each), {len(studs)} studs "
+           f"({sum(t['pressed'])} pressed) = the JSON's")
+    return 0
+
+
 def main(argv: list[str]) -> int:
     if len(argv) != 3:
         print("usage: check_recording.py RECORDING.json OUT.rrd", file=sys.stderr)
@@ -77,6 +108,8 @@ def main(argv: list[str]) -> int:
         fail(f"{rrd} holds {len(stores)} recordings, expected 1")
     chunks = list(reader.stream())
     entities = {c.entity_path.lstrip("/") for c in chunks}
+    if data["kind"] == "lego":
+        return check_lego(data, chunks, entities)
     world = data["world"]
     expected = {"world/board", "world/floor", "world/slot"}
     if any(b["kind"] == "wall" for b in world["boxes"]):

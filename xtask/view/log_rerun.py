@@ -26,6 +26,11 @@ Learn recordings: `world/...` as above; `learn/demonstration` and `learn/refined
 paths, static); `learn/mean` (the CEM mean's path at iteration `i` of the `iteration`
 timeline); `plots/learn/elite_best`, `plots/learn/elite_mean`, `plots/learn/candidate_mean`.
 
+Lego recordings (image pixels, `(column, row)`): `lego/image` (the task's binarised camera
+image), `trial/<k>/studs` (green: pressed home, red: not), `trial/<k>/taps` (blue: the pad
+touched the part and acts, grey: missed), `trial/<k>/discs` (the effect radius around each
+acting tap), `trial/<k>/outcome` (on the `trial` timeline).
+
 The file is written to a temporary name and renamed, so `OUT.rrd` is never half written.
 """
 
@@ -244,6 +249,57 @@ def log_learn(rec: rr.RecordingStream, data: dict) -> None:
                                     f"(score, success) demonstration vs refined: {data['final_comparison']}"))
 
 
+def log_lego(rec: rr.RecordingStream, data: dict) -> None:
+    side = data["side"]
+    image = np.array(data["image"], dtype=np.uint8).reshape(side, side)
+    component = np.array(data["component"], dtype=np.uint8).reshape(side, side)
+    # Background black, the part's component white, other foreground (noise) grey.
+    pixels = np.where(component == 1, 255, np.where(image == 1, 110, 0)).astype(np.uint8)
+    rec.log("lego/image", rr.Image(pixels, color_model="L"), static=True)
+    radius = data["effect_radius_m"] * data["px_per_m"]
+    angles = np.linspace(0.0, 2.0 * np.pi, 49)
+    for t in data["trials"]:
+        base = f"trial/{t['index']}"
+        rec.log(
+            f"{base}/studs",
+            rr.Points2D(
+                t["studs_px"],
+                colors=[(0, 200, 0) if p else (230, 40, 40) for p in t["pressed"]],
+                radii=1.5,
+            ),
+            static=True,
+        )
+        rec.log(
+            f"{base}/taps",
+            rr.Points2D(
+                t["taps_px"],
+                colors=[(40, 110, 230) if a else (150, 150, 150) for a in t["acting"]],
+                radii=2.5,
+                labels=[f"tap {i}" for i in range(len(t["taps_px"]))],
+                show_labels=False,
+            ),
+            static=True,
+        )
+        circles = [
+            np.stack([c[0] + radius * np.cos(angles), c[1] + radius * np.sin(angles)], axis=1)
+            for c, a in zip(t["taps_px"], t["acting"])
+            if a
+        ]
+        rec.log(f"{base}/discs", rr.LineStrips2D(circles, colors=[(40, 110, 230)]), static=True)
+        pressed = sum(t["pressed"])
+        rec.set_time("trial", sequence=t["index"])
+        rec.log(
+            f"{base}/outcome",
+            rr.TextLog(
+                f"trial {t['index']}: {'success' if t['success'] else 'failure'}, {pressed} of "
+                f"{len(t['pressed'])} studs pressed, {sum(t['acting'])} of {len(t['acting'])} taps "
+                f"acting; skill {data['skill_source']} on {data['task']}",
+                level="INFO" if t["success"] else "WARN",
+            ),
+        )
+    rec.reset_time()
+
+
 def eye(world: dict) -> rrb.EyeControls3D:
     """A camera above the slot and off to the diagonal side with the most room (the one whose
     nearest wall is farthest), so that no wall hides the slot, looking at it."""
@@ -263,6 +319,23 @@ def eye(world: dict) -> rrb.EyeControls3D:
 
 def blueprint(data: dict) -> rrb.Blueprint:
     """The default layout: the 3-D world large on the left, the plots and the outcome on the right."""
+    if data["kind"] == "lego":
+        views = [
+            rrb.Spatial2DView(
+                name=f"trial {t['index']}",
+                origin="/",
+                contents=["+ /lego/**", f"+ /trial/{t['index']}/**"],
+            )
+            for t in data["trials"]
+        ]
+        return rrb.Blueprint(
+            rrb.Vertical(
+                rrb.Grid(*views),
+                rrb.TextLogView(name="outcome", contents=["+ /trial/**"]),
+                row_shares=[4, 1],
+            ),
+            rrb.SelectionPanel(state="collapsed"),
+        )
     world = data["world"]
     if data["kind"] == "rollout":
         trials = [t["index"] for t in data["trials"]]
@@ -309,10 +382,11 @@ def main(argv: list[str]) -> int:
         print(f"error: cannot read {source}: {e}", file=sys.stderr)
         return 1
     kind = data.get("kind")
-    if kind not in ("rollout", "learn"):
+    if kind not in ("rollout", "learn", "lego"):
         print(f"error: {source} is not an adl view recording", file=sys.stderr)
         return 1
-    recording_id = f"adl-{kind}-{data['world']['task']}-seed{data['seed']}"
+    task = data["task"] if kind == "lego" else data["world"]["task"]
+    recording_id = f"adl-{kind}-{task}-seed{data['seed']}"
     rr.set_strict_mode(True)
     rec = rr.RecordingStream(f"adl_{kind}", recording_id=recording_id)
     rec.set_log_time_enabled(False)
@@ -320,9 +394,11 @@ def main(argv: list[str]) -> int:
     os.makedirs(directory, exist_ok=True)
     tmp = os.path.join(directory, f".{os.path.basename(out)}.{os.getpid()}.tmp")
     rec.save(tmp, default_blueprint=blueprint(data))
-    rec.send_recording_name(f"{kind} {data['world']['task']} seed {data['seed']}")
+    rec.send_recording_name(f"{kind} {task} seed {data['seed']}")
     if kind == "rollout":
         log_rollout(rec, data)
+    elif kind == "lego":
+        log_lego(rec, data)
     else:
         log_learn(rec, data)
     rec.flush()

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use adl_commands::view::{SkillSource, ViewLearnRequest, ViewRolloutRequest};
+use adl_commands::view::{SkillSource, ViewLearnRequest, ViewLegoRequest, ViewRolloutRequest};
 use anyhow::Result;
 
 /// `adl view <what>`.
@@ -14,6 +14,32 @@ pub enum ViewCommand {
     Rollout(RolloutArgs),
     /// Record a skill's learning (demonstration, each CEM iteration's mean, scores) as JSON.
     Learn(LearnArgs),
+    /// Record a Lego tapping skill on a task's image (taps, the discs they press, studs) as JSON.
+    Lego(LegoArgs),
+}
+
+/// Arguments of `adl view lego`.
+#[derive(clap::Args)]
+pub struct LegoArgs {
+    /// Task id, `<part>#<image>`, e.g. l-6x6#3.
+    #[arg(long)]
+    task: String,
+    /// The skill: `learn` (learned on the task), `pretrained:<task id>` (learned on another
+    /// task), or a JSON file of one Lego skill.
+    #[arg(long, default_value = "learn")]
+    skill: String,
+    /// Seed of learning and of the trials' tap noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Trials (tap-noise draws).
+    #[arg(long, default_value_t = 1)]
+    trials: usize,
+    /// Directory of the part files (*.toml).
+    #[arg(long, default_value = "scenes/lego")]
+    parts: PathBuf,
+    /// The JSON recording to write.
+    #[arg(long)]
+    out: PathBuf,
 }
 
 /// Arguments of `adl view rollout`.
@@ -107,6 +133,35 @@ pub fn run(command: ViewCommand) -> Result<()> {
             for (k, it) in r.iterations.iter().enumerate() {
                 let best = it.elite_scores.first().copied().unwrap_or(f64::NAN);
                 println!("  iteration {k}: best score {best:.3}");
+            }
+        }
+        ViewCommand::Lego(a) => {
+            let r = adl_commands::view::view_lego(&ViewLegoRequest {
+                parts: Some(a.parts),
+                task: a.task,
+                skill: SkillSource::parse(&a.skill),
+                seed: a.seed,
+                trials: a.trials,
+                out: a.out.clone(),
+            })?;
+            println!(
+                "{} ({} taps, {}): {} trial(s) in {}",
+                r.task,
+                r.skill.taps.len(),
+                r.skill_source,
+                r.trials.len(),
+                a.out.display()
+            );
+            for t in &r.trials {
+                let pressed = t.pressed.iter().filter(|&&p| p).count();
+                let acting = t.acting.iter().filter(|&&p| p).count();
+                println!(
+                    "  trial {}: {}, {pressed} of {} studs pressed, {acting} of {} taps acting",
+                    t.index,
+                    if t.success { "success" } else { "failure" },
+                    t.pressed.len(),
+                    t.acting.len()
+                );
             }
         }
     }

@@ -8,6 +8,8 @@
 //! pose, impedance target, stiffness, commanded wrench, contacts); then success, outcome and the
 //! final insertion depth. A learn recording holds the demonstration, each CEM iteration's mean
 //! skill with its candidates' and elites' scores, the refined skill and which one `learn` keeps.
+//! A Lego recording holds a task's camera image and, per trial, where a tapping skill's taps
+//! landed, which touched the part, the discs they press and which studs they pressed home.
 //! Same request, same JSON bytes.
 
 use std::path::PathBuf;
@@ -21,7 +23,7 @@ use adl_sim::{
 use anyhow::{Context, Result, bail, ensure};
 use serde::Serialize;
 
-use crate::domains::{BlockInsertionEntry, Registered};
+use crate::domains::{BlockInsertionEntry, LegoEntry, Registered};
 use crate::or_default;
 
 /// Where the skill of a rollout recording comes from.
@@ -391,4 +393,154 @@ mod tests {
             SkillSource::File("skill.json".into())
         );
     }
+}
+
+/// `view lego`'s arguments.
+#[derive(Clone, Debug)]
+pub struct ViewLegoRequest {
+    /// The part directory (default: Lego's).
+    pub parts: Option<PathBuf>,
+    /// The task id, `<part>#<image>`.
+    pub task: String,
+    /// The skill: learned on the task, on another task, or a skill file.
+    pub skill: SkillSource,
+    /// Seed of learning and of the trials' tap noise.
+    pub seed: u64,
+    /// Trials (tap-noise draws).
+    pub trials: usize,
+    /// The JSON recording to write.
+    pub out: PathBuf,
+}
+
+/// One trial of a Lego recording: grasp-frame metres and the same points in image pixels
+/// (`(column, row)`, the image's pose applied).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct LegoTrial {
+    /// Trial index.
+    pub index: usize,
+    /// The execution seed (its tap noise).
+    pub execution_seed: u64,
+    /// Where each tap landed, metres.
+    pub taps_m: Vec<[f64; 2]>,
+    /// The same, pixels.
+    pub taps_px: Vec<[f64; 2]>,
+    /// Whether each tap's pad touched the part.
+    pub acting: Vec<bool>,
+    /// The part's stud centres, metres.
+    pub studs_m: Vec<[f64; 2]>,
+    /// The same, pixels.
+    pub studs_px: Vec<[f64; 2]>,
+    /// Whether each stud was pressed home.
+    pub pressed: Vec<bool>,
+    /// Every stud pressed.
+    pub success: bool,
+}
+
+/// A Lego recording (`view lego`).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct LegoRecording {
+    /// `"lego"`.
+    pub kind: &'static str,
+    /// The task id.
+    pub task: String,
+    /// Its part.
+    pub part: String,
+    /// The image's pose.
+    pub pose: adl_lego::Pose,
+    /// Side of the square image, pixels.
+    pub side: usize,
+    /// The binarised image, row-major, 0 or 1.
+    pub image: Vec<u8>,
+    /// The part's component, row-major, 0 or 1.
+    pub component: Vec<u8>,
+    /// Pixels per metre in this image (the nominal resolution times the pose's scale).
+    pub px_per_m: f64,
+    /// The radius within which a tap presses studs, metres.
+    pub effect_radius_m: f64,
+    /// Where the skill came from.
+    pub skill_source: String,
+    /// The skill.
+    pub skill: adl_lego::Skill,
+    /// The request's seed.
+    pub seed: u64,
+    /// The trials.
+    pub trials: Vec<LegoTrial>,
+}
+
+/// Execute a tapping skill `request.trials` times on a Lego task (trial `k` with the tap noise
+/// of execution seed `derive_seed(seed, [7, k])`) and write the JSON recording.
+pub fn view_lego(request: &ViewLegoRequest) -> Result<LegoRecording> {
+    ensure!(request.trials >= 1, "--trials must be at least 1");
+    let entry = LegoEntry;
+    let dir = or_default(&request.parts, entry.defaults().scenes);
+    let domain = entry.load(&dir)?.0;
+    let task_of = |id: &str| {
+        domain.task_from_id(id.trim()).with_context(|| {
+            format!(
+                "{id:?} is not a lego task: expected {}",
+                entry.id_form(&domain)
+            )
+        })
+    };
+    let task = task_of(&request.task)?;
+    let (skill, source) = match &request.skill {
+        SkillSource::Learn => (domain.learn_skill(&task, request.seed), "learn".to_string()),
+        SkillSource::Pretrained(id) => {
+            let train = task_of(id)?;
+            (
+                domain.learn_skill(&train, request.seed),
+                format!("pretrained:{}", domain.task_id(&train)),
+            )
+        }
+        SkillSource::File(path) => {
+            let skill: adl_lego::Skill = serde_json::from_str(&read_to_string(path)?)
+                .with_context(|| format!("{} is not a Lego skill", path.display()))?;
+            (skill, path.display().to_string())
+        }
+    };
+    let (part, pose, image) = domain
+        .image(&task)
+        .with_context(|| format!("no image for {}", request.task))?;
+    let render = &domain.config.render;
+    let px = |points: &[[f64; 2]]| -> Vec<[f64; 2]> {
+        points
+            .iter()
+            .map(|p| adl_lego::image::grasp_to_pixel(render, &pose, *p))
+            .collect()
+    };
+    let trials = (0..request.trials)
+        .map(|k| {
+            let execution_seed = derive_seed(request.seed, &[7, k as u64]);
+            let e =
+                adl_lego::skill::execute_detailed(&skill, part, &domain.config.tap, execution_seed);
+            LegoTrial {
+                index: k,
+                execution_seed,
+                taps_px: px(&e.taps_m),
+                taps_m: e.taps_m,
+                acting: e.acting,
+                studs_px: px(&e.studs_m),
+                studs_m: e.studs_m,
+                pressed: e.pressed,
+                success: e.success,
+            }
+        })
+        .collect();
+    let recording = LegoRecording {
+        kind: "lego",
+        task: domain.task_id(&task),
+        part: part.name.clone(),
+        pose,
+        side: image.side,
+        image: image.binary.iter().map(|&b| u8::from(b)).collect(),
+        component: image.part.iter().map(|&b| u8::from(b)).collect(),
+        px_per_m: render.px_per_m * pose.scale,
+        effect_radius_m: domain.config.tap.effect_radius_m,
+        skill_source: source,
+        skill,
+        seed: request.seed,
+        trials,
+    };
+    write_json(&request.out, &recording)?;
+    Ok(recording)
 }
