@@ -352,7 +352,7 @@ fn a_free_order_for_a_rule_or_an_unknown_order_is_a_one_line_error() {
             "--order",
             "free",
         ],
-        "order: policy alm follows the given order; a free order applies to adl, greedy and exact",
+        "order: policy alm follows the given order; a free order applies to adl, greedy, lagrange and exact",
     );
     assert_one_line_error(
         &["plan", "--problem", &example(), "--order", "sideways"],

@@ -33,7 +33,7 @@ pub struct Args {
     /// Policies to compare, comma-separated (adl, ad, cba:THETA, alm, delegate, exact, and
     /// adl-oracle: ADL planned on success rates measured in the simulator; adl-free-order: ADL
     /// choosing the order of the tasks too; greedy and greedy-free-order: the facility-location
-    /// greedy)
+    /// greedy; lagrange and lagrange-free-order: local search with a Lagrangian bound)
     #[arg(long, value_delimiter = ',', default_values_t = EvaluationConfig::default().policies)]
     policies: Vec<String>,
     /// Rollouts per (skill, task) pair that measure adl-oracle's success probabilities

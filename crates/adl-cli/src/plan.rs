@@ -9,7 +9,7 @@
 use std::path::PathBuf;
 
 use adl_commands::plan::{PlanRequest, PlanSource, Planned};
-use adl_planner::bench::{BenchConfig, DESCRIPTION, Generator};
+use adl_planner::bench::{BenchConfig, BenchPolicy, DESCRIPTION, Generator};
 use adl_planner::{Action, Costs, Order, Plan};
 use anyhow::Result;
 
@@ -73,13 +73,14 @@ pub struct Args {
     /// Write the problem the model produced to this file (`--problem FILE` replans it exactly)
     #[arg(long)]
     pub emit_problem: Option<PathBuf>,
-    /// adl | ad | cba:THETA | alm | delegate | greedy | exact | all (the free-order versions
-    /// adl-free-order, greedy-free-order and exact-free-order can also be named directly)
+    /// adl | ad | cba:THETA | alm | delegate | greedy | lagrange | exact | all (the free-order
+    /// versions adl-free-order, greedy-free-order, lagrange-free-order and exact-free-order can
+    /// also be named directly)
     #[arg(long, default_value = "adl")]
     pub policy: String,
     /// Task order: `given` (the tasks run as listed; a learned skill serves later tasks) or
     /// `free` (the planner also chooses the order: a learned skill serves every task run after
-    /// it, and the plan runs the learned tasks first). Applies to adl, greedy and exact; with
+    /// it, and the plan runs the learned tasks first). Applies to adl, greedy, lagrange and exact; with
     /// `all`, the free-order policies are listed before the given-order ones
     #[arg(long, default_value = "given", value_parser = ["given", "free"])]
     pub order: String,
@@ -109,9 +110,16 @@ pub struct BenchArgs {
     /// at most 20
     #[arg(long, value_delimiter = ',', default_value = "8,12,16,20")]
     pub exact_sizes: Vec<usize>,
-    /// Instance generators: clustered, random
+    /// Instance generators: clustered, random, kg-a, kg-b, kg-c (Koerkel-Ghosh families, dense)
     #[arg(long, value_delimiter = ',', default_value = "clustered,random")]
     pub generators: Vec<String>,
+    /// Planners run at every size: adl, greedy, lagrange (the exact searches run at
+    /// --exact-sizes)
+    #[arg(long, value_delimiter = ',', default_value = "adl,greedy,lagrange")]
+    pub policies: Vec<String>,
+    /// Hold the random generator's tables sparsely (transfer_sparse: no n x n table in memory)
+    #[arg(long)]
+    pub sparse: bool,
     /// Task orders: given, free
     #[arg(long, value_delimiter = ',', default_value = "given,free")]
     pub orders: Vec<String>,
@@ -311,8 +319,8 @@ fn dash_nan(v: f64, f: impl Fn(f64) -> String) -> String {
     if v.is_nan() { "-".to_string() } else { f(v) }
 }
 
-/// `adl bench-plan`: median times, costs and gaps of the MIP, the greedy and the exact searches
-/// in both orders, on both generators, a row as each is measured.
+/// `adl bench-plan`: median times, costs and gaps of the MIP, the greedy, the Lagrangian policy
+/// and the exact searches in both orders, on the chosen generators, a row as each is measured.
 pub fn bench(args: BenchArgs) -> Result<()> {
     let config = BenchConfig {
         sizes: args.sizes,
@@ -335,22 +343,29 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         tasks_per_cluster: args.tasks_per_cluster,
         degree: args.degree,
         max_assignments: Some(args.max_assignments).filter(|&m| m > 0),
+        policies: args
+            .policies
+            .iter()
+            .map(|p| p.parse::<BenchPolicy>())
+            .collect::<Result<_, _>>()?,
+        sparse: args.sparse,
     };
     config.validate()?;
     println!("{DESCRIPTION}");
     println!(
         "{} instances per n below {} and {} from it on (first seed {}), {} tasks per cluster, \
-         random degree {}, time limit {} s; medians",
+         random degree {}{}, time limit {} s; medians",
         config.instances,
         config.large,
         config.large_instances,
         config.seed,
         config.tasks_per_cluster,
         config.degree,
+        if config.sparse { " (sparse tables)" } else { "" },
         config.time_limit_s
     );
     println!(
-        "{:>6}  {:<9}  {:<5}  {:<6}  {:>10}  {:<14}  {:>11}  {:>11}  {:>8}  {:>10}  {:>8}",
+        "{:>6}  {:<9}  {:<5}  {:<8}  {:>10}  {:<14}  {:>11}  {:>11}  {:>8}  {:>10}  {:>8}",
         "n",
         "generator",
         "order",
@@ -365,7 +380,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     );
     adl_commands::plan::bench_plan(&config, &mut |r| {
         println!(
-            "{:>6}  {:<9}  {:<5}  {:<6}  {:>10.2}  {:<14}  {:>11}  {:>11.2}  {:>9}  {:>10.0}  {:>8}",
+            "{:>6}  {:<9}  {:<5}  {:<8}  {:>10.2}  {:<14}  {:>11}  {:>11.2}  {:>9}  {:>10.0}  {:>8}",
             r.n,
             r.generator.as_str(),
             match r.order {

@@ -644,8 +644,10 @@ pub fn display_name(policy: &str) -> String {
         ORACLE => "ADL (oracle)".to_string(),
         "exact" => "exact".to_string(),
         "greedy" => "greedy".to_string(),
+        "lagrange" => "Lagrange".to_string(),
         "adl-free-order" => "ADL (free order)".to_string(),
         "greedy-free-order" => "greedy (free order)".to_string(),
+        "lagrange-free-order" => "Lagrange (free order)".to_string(),
         "exact-free-order" => "exact (free order)".to_string(),
         other => match other.strip_prefix("cba:") {
             Some(theta) => format!("CBA (θ={theta})"),

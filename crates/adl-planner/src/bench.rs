@@ -1,6 +1,7 @@
-//! The planner benchmark (`cargo xtask bench plan`): the MIP, the greedy and the exact searches
-//! in both orders on seeded instances of the [`generate`](crate::generate) generators, one row
-//! of medians per (size, generator, order, policy).
+//! The planner benchmark (`cargo xtask bench plan`): the MIP, the greedy, the Lagrangian policy
+//! and the exact searches in both orders on seeded instances of the
+//! [`generate`](crate::generate) generators, one row of medians per (size, generator, order,
+//! policy).
 //!
 //! Peak memory is measured by the caller ([`MemoryProbe`]: reading the process's memory is the
 //! operating system's business, not the planner's); rows are handed to `on_row` as they are
@@ -11,35 +12,50 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::generate::{clustered_with, random};
+use crate::generate::{KgClass, clustered_with, korkel_ghosh, random, random_sparse};
 use crate::{
     EXACT_MAX_TASKS, Order, PlanError, Problem, SolveStatus, SolverOptions, evaluate_in_order,
-    exact_search, exact_search_free, exhaustive_search, greedy, solve_adl_ordered,
+    exact_search, exact_search_free, exhaustive_search, greedy, lagrange, solve_adl_ordered,
 };
 
 /// What the benchmark's generators are and what its columns mean.
 pub const DESCRIPTION: &str = "Generators (adl_planner::generate), costs rob 10, hum 100, fail 100, demo 200, \
 rho_pre ~ U(0, 0.6): clustered = ceil(n/P) clusters (P = --tasks-per-cluster), a uniform cluster \
 and u ~ U(0,1) per task, T[j][i] = 0.95 exp(-|u_i - u_j|/0.3) within a cluster, else U(0, 0.1); \
-random = each T[j][i] ~ U(0,1) with probability --degree/(n-1), else 0 (no structure). \
+random = each T[j][i] ~ U(0,1) with probability --degree/(n-1), else 0 (no structure; with \
+--sparse held as transfer_sparse, without the n x n table); kg-a, kg-b, kg-c = Koerkel-Ghosh \
+facility-location families (dense, own costs: service 1000-2000, opening 100-200 / 1000-2000 / \
+10000-20000, mapped onto ADL as in adl_planner::generate::korkel_ghosh). \
 Rows: adl = the MIP (HiGHS, 1 thread, seed 0, mip_rel_gap 0, --time-limit), greedy = the \
-facility-location greedy (within H_n of the optimum), exact = branch and bound over learn sets, \
-2^n = the given-order search without pruning. Columns: median wall time; status (adl: how many \
-proved optimal, else time-limited; searches: agreement with adl's cost); median cost; median best \
-bound = the largest lower bound known on that order's optimum (the MIP's dual bound, the \
-greedy's certified bound, and for the given order also the free order's); median gap = (cost - \
-best bound) / cost; size = variables (adl: 2n binaries + assignments kept), useful pairs \
-(greedy) or search nodes; peak RSS of the process during the solve, the n x n table included \
-(n^2 x 8 bytes).";
+facility-location greedy (within H_n of the optimum), lagrange = local search from the greedy \
+and from the Lagrangian's solutions, with the certified Lagrangian bound (volume algorithm), \
+exact = branch and bound over learn sets, 2^n = the given-order search without pruning. \
+Columns: median wall time; status (adl: how many proved optimal, else time-limited; searches: \
+agreement with adl's cost; lagrange: how often its cost equals adl's proved optimum); median \
+cost; median best bound = the largest lower bound known on that order's optimum (the MIP's dual \
+bound, the greedy's and the Lagrangian's certified bounds, and for the given order also the \
+free order's); median gap = (cost - best bound) / cost; size = variables (adl: 2n binaries + \
+assignments kept), useful pairs (greedy), arcs (lagrange) or search nodes; peak RSS of the \
+process during the solve, the problem's table included (dense: n^2 x 8 bytes).";
 
 /// An instance generator of the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
 pub enum Generator {
     /// [`clustered_with`](crate::generate::clustered_with).
+    #[serde(rename = "clustered")]
     Clustered,
     /// [`random`](crate::generate::random).
+    #[serde(rename = "random")]
     Random,
+    /// [`korkel_ghosh`](crate::generate::korkel_ghosh), class A.
+    #[serde(rename = "kg-a")]
+    KgA,
+    /// [`korkel_ghosh`](crate::generate::korkel_ghosh), class B.
+    #[serde(rename = "kg-b")]
+    KgB,
+    /// [`korkel_ghosh`](crate::generate::korkel_ghosh), class C.
+    #[serde(rename = "kg-c")]
+    KgC,
 }
 
 impl FromStr for Generator {
@@ -48,9 +64,12 @@ impl FromStr for Generator {
         match s {
             "clustered" => Ok(Generator::Clustered),
             "random" => Ok(Generator::Random),
+            "kg-a" => Ok(Generator::KgA),
+            "kg-b" => Ok(Generator::KgB),
+            "kg-c" => Ok(Generator::KgC),
             _ => Err(PlanError::invalid(
                 "generators",
-                format!("unknown generator `{s}` (expected clustered or random)"),
+                format!("unknown generator `{s}` (expected clustered, random, kg-a, kg-b or kg-c)"),
             )),
         }
     }
@@ -62,6 +81,41 @@ impl Generator {
         match self {
             Generator::Clustered => "clustered",
             Generator::Random => "random",
+            Generator::KgA => "kg-a",
+            Generator::KgB => "kg-b",
+            Generator::KgC => "kg-c",
+        }
+    }
+}
+
+/// A planner the benchmark can run at every size (the exact searches run at `exact_sizes`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BenchPolicy {
+    /// The MIP.
+    Adl,
+    /// The facility-location greedy.
+    Greedy,
+    /// The Lagrangian policy.
+    Lagrange,
+}
+
+impl BenchPolicy {
+    /// All of them.
+    pub const ALL: [BenchPolicy; 3] =
+        [BenchPolicy::Adl, BenchPolicy::Greedy, BenchPolicy::Lagrange];
+}
+
+impl FromStr for BenchPolicy {
+    type Err = PlanError;
+    fn from_str(s: &str) -> Result<BenchPolicy, PlanError> {
+        match s {
+            "adl" => Ok(BenchPolicy::Adl),
+            "greedy" => Ok(BenchPolicy::Greedy),
+            "lagrange" => Ok(BenchPolicy::Lagrange),
+            _ => Err(PlanError::invalid(
+                "policies",
+                format!("unknown policy `{s}` (expected adl, greedy or lagrange)"),
+            )),
         }
     }
 }
@@ -93,6 +147,10 @@ pub struct BenchConfig {
     pub degree: usize,
     /// Skip the MIP (status `too large`) above this many assignment variables (`None`: no limit).
     pub max_assignments: Option<usize>,
+    /// The planners run at every size.
+    pub policies: Vec<BenchPolicy>,
+    /// Hold the random generator's tables sparsely ([`random_sparse`]).
+    pub sparse: bool,
 }
 
 impl BenchConfig {
@@ -158,11 +216,13 @@ pub struct BenchRow {
     pub generator: Generator,
     /// The task order.
     pub order: Order,
-    /// `adl`, `greedy`, `exact` or `2^n`.
+    /// `adl`, `greedy`, `lagrange`, `exact` or `2^n`.
     pub policy: &'static str,
     /// Median wall time, ms.
     pub median_ms: f64,
-    /// `k/K optimal` or `too large` (adl), `heuristic` (greedy), `k/K = adl` (searches).
+    /// `k/K optimal` or `too large` (adl), `heuristic` (greedy), `k/K = optimum` (lagrange: its
+    /// cost equals adl's on k of the K instances adl proved optimal; `heuristic` when there
+    /// are none), `k/K = adl` (searches).
     pub status: String,
     /// Median expected cost (NaN when the MIP was too large to build).
     pub median_cost: f64,
@@ -170,7 +230,7 @@ pub struct BenchRow {
     pub best_bound: f64,
     /// Median relative gap `(cost - best bound) / cost` (NaN without a cost).
     pub median_gap: f64,
-    /// Median size: MIP variables, useful pairs (greedy) or search nodes.
+    /// Median size: MIP variables, useful pairs (greedy), arcs (lagrange) or search nodes.
     pub size: f64,
     /// Median peak RSS during the solve, MiB, when the probe measures it.
     pub rss_mib: Option<f64>,
@@ -247,33 +307,50 @@ pub fn run(
             for (k, seed) in (config.seed..config.seed + count).enumerate() {
                 let problem: Problem = match generator {
                     Generator::Clustered => clustered_with(n, seed, config.tasks_per_cluster),
+                    Generator::Random if config.sparse => random_sparse(n, seed, config.degree),
                     Generator::Random => random(n, seed, config.degree),
+                    Generator::KgA => korkel_ghosh(n, seed, KgClass::A),
+                    Generator::KgB => korkel_ghosh(n, seed, KgClass::B),
+                    Generator::KgC => korkel_ghosh(n, seed, KgClass::C),
                 };
+                let runs = |p: BenchPolicy| config.policies.contains(&p);
                 for &order in &config.orders {
                     let o = usize::from(order == Order::Free);
-                    let mip = measured(probe, || {
-                        match solve_adl_ordered(&problem, order, &options) {
-                            Ok(r) => {
-                                let cost = evaluate_in_order(&problem, &r.order, &r.actions)?
-                                    .expected_cost;
-                                let vars = (2 * n + r.assignments) as f64;
-                                Ok((cost, r.bound, r.status == SolveStatus::Optimal, vars))
+                    if runs(BenchPolicy::Adl) {
+                        let mip = measured(probe, || {
+                            match solve_adl_ordered(&problem, order, &options) {
+                                Ok(r) => {
+                                    let cost = evaluate_in_order(&problem, &r.order, &r.actions)?
+                                        .expected_cost;
+                                    let vars = (2 * n + r.assignments) as f64;
+                                    Ok((cost, r.bound, r.status == SolveStatus::Optimal, vars))
+                                }
+                                // Too large to build: a row without cost or bound.
+                                Err(PlanError::ModelTooLarge { assignments, .. }) => {
+                                    Ok((f64::NAN, 0.0, false, (2 * n + assignments) as f64))
+                                }
+                                Err(e) => Err(e),
                             }
-                            // Too large to build: a row without cost or bound.
-                            Err(PlanError::ModelTooLarge { assignments, .. }) => {
-                                Ok((f64::NAN, 0.0, false, (2 * n + assignments) as f64))
-                            }
-                            Err(e) => Err(e),
-                        }
-                    })?;
-                    best_bounds[o][k] = best_bounds[o][k].max(mip.bound);
-                    push(order, "adl", mip);
-                    let g = measured(probe, || {
-                        let r = greedy(&problem, order)?;
-                        Ok((r.expected_cost, r.lower_bound, false, r.pairs as f64))
-                    })?;
-                    best_bounds[o][k] = best_bounds[o][k].max(g.bound);
-                    push(order, "greedy", g);
+                        })?;
+                        best_bounds[o][k] = best_bounds[o][k].max(mip.bound);
+                        push(order, "adl", mip);
+                    }
+                    if runs(BenchPolicy::Greedy) {
+                        let g = measured(probe, || {
+                            let r = greedy(&problem, order)?;
+                            Ok((r.expected_cost, r.lower_bound, false, r.pairs as f64))
+                        })?;
+                        best_bounds[o][k] = best_bounds[o][k].max(g.bound);
+                        push(order, "greedy", g);
+                    }
+                    if runs(BenchPolicy::Lagrange) {
+                        let l = measured(probe, || {
+                            let r = lagrange(&problem, order)?;
+                            Ok((r.expected_cost, r.lower_bound, false, r.arcs as f64))
+                        })?;
+                        best_bounds[o][k] = best_bounds[o][k].max(l.bound);
+                        push(order, "lagrange", l);
+                    }
                     if with_exact {
                         let exact = measured(probe, || {
                             let r = match order {
@@ -297,6 +374,11 @@ pub fn run(
                 // the given order too.
                 best_bounds[0][k] = best_bounds[0][k].max(best_bounds[1][k]);
             }
+            let mip_of = |order: Order| {
+                rows.iter()
+                    .find(|(o2, p, _)| *o2 == order && *p == "adl")
+                    .map(|(_, _, v)| v)
+            };
             for (order, policy, solved) in &rows {
                 let o = usize::from(*order == Order::Free);
                 let bounds = &best_bounds[o];
@@ -318,11 +400,28 @@ pub fn run(
                         format!("{optimal}/{} optimal", solved.len())
                     }
                     "greedy" => "heuristic".to_string(),
+                    "lagrange" => {
+                        let proved: Vec<(f64, f64)> = mip_of(*order)
+                            .map(|m| {
+                                m.iter()
+                                    .zip(solved.iter())
+                                    .filter(|(a, _)| a.optimal)
+                                    .map(|(a, b)| (a.cost, b.cost))
+                                    .collect()
+                            })
+                            .unwrap_or_default();
+                        if proved.is_empty() {
+                            "heuristic".to_string()
+                        } else {
+                            let equal = proved
+                                .iter()
+                                .filter(|(a, b)| (a - b).abs() <= 1e-6 * (1.0 + a))
+                                .count();
+                            format!("{equal}/{} = optimum", proved.len())
+                        }
+                    }
                     _ => {
-                        let mip = rows
-                            .iter()
-                            .find(|(o2, p, _)| o2 == order && *p == "adl")
-                            .map(|(_, _, v)| v);
+                        let mip = mip_of(*order);
                         let agree = mip.map_or(0, |m| {
                             m.iter()
                                 .zip(solved.iter())
@@ -373,19 +472,46 @@ mod tests {
             tasks_per_cluster: 5,
             degree: 4,
             max_assignments: None,
+            policies: BenchPolicy::ALL.to_vec(),
+            sparse: false,
         };
         let mut seen = 0;
         let rows = run(&config, &NoMemoryProbe, &mut |_| seen += 1).unwrap();
         assert_eq!(seen, rows.len());
-        // n = 8: adl, greedy, exact, 2^n given + adl, greedy, exact free; n = 10: 2 x 2.
-        assert_eq!(rows.len(), 2 * 7 + 2 * 4);
+        // n = 8: adl, greedy, lagrange, exact, 2^n given + adl, greedy, lagrange, exact free;
+        // n = 10: 2 x 2 x 3.
+        assert_eq!(rows.len(), 2 * 9 + 2 * 6);
         for r in &rows {
             match r.policy {
                 "adl" => assert_eq!(r.status, "2/2 optimal", "{r:?}"),
                 "exact" | "2^n" => assert_eq!(r.status, "2/2 = adl", "{r:?}"),
+                "lagrange" => assert!(r.status.ends_with("/2 = optimum"), "{r:?}"),
                 _ => assert_eq!(r.status, "heuristic"),
             }
             assert!(r.median_gap >= 0.0 && r.rss_mib.is_none());
+        }
+        // Without the MIP, the Lagrangian rows are heuristic; the sparse random tables give
+        // the same costs as the dense ones.
+        let quick = BenchConfig {
+            exact_sizes: vec![],
+            generators: vec![Generator::Random, Generator::KgA],
+            policies: vec![BenchPolicy::Lagrange],
+            ..config.clone()
+        };
+        let dense = run(&quick, &NoMemoryProbe, &mut |_| {}).unwrap();
+        let sparse = run(
+            &BenchConfig {
+                sparse: true,
+                ..quick.clone()
+            },
+            &NoMemoryProbe,
+            &mut |_| {},
+        )
+        .unwrap();
+        assert_eq!(dense.len(), 4);
+        for (a, b) in dense.iter().zip(&sparse) {
+            assert_eq!((a.policy, a.status.as_str()), ("lagrange", "heuristic"));
+            assert_eq!(a.median_cost, b.median_cost);
         }
         let bad = BenchConfig {
             exact_sizes: vec![30],

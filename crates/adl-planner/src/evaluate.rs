@@ -97,8 +97,7 @@ impl Library {
     /// Add the skill learned on task `j`; it can only help the tasks after j. A strictly higher
     /// probability is needed to replace the current best, so ties keep the earlier source.
     pub(crate) fn learn(&mut self, problem: &Problem, j: usize) {
-        for i in j + 1..problem.n() {
-            let t = problem.transfer(j, i);
+        for (i, t) in problem.transfer_row(j).filter(|&(i, _)| i > j) {
             if t > self.best[i].0 {
                 self.best[i] = (t, Source::Learned(j));
             }
@@ -113,8 +112,7 @@ impl Library {
         j: usize,
         later: impl Fn(usize) -> bool,
     ) {
-        for i in (0..problem.n()).filter(|&i| i != j && later(i)) {
-            let t = problem.transfer[j][i];
+        for (i, t) in problem.transfer_row(j).filter(|&(i, _)| i != j && later(i)) {
             if t > self.best[i].0 {
                 self.best[i] = (t, Source::Learned(j));
             }
@@ -272,9 +270,9 @@ pub(crate) fn best_free_actions_for_learn_set(
     // Row by row (the table is stored by source task): every task's best probability.
     let mut p: Vec<f64> = (0..n).map(|i| problem.rho_pre(i)).collect();
     for j in (0..n).filter(|&j| learned[j]) {
-        for (i, (best, &t)) in p.iter_mut().zip(&problem.transfer[j]).enumerate() {
-            if i != j && t > *best {
-                *best = t;
+        for (i, t) in problem.transfer_row(j) {
+            if i != j && t > p[i] {
+                p[i] = t;
             }
         }
     }

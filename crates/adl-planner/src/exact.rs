@@ -183,7 +183,11 @@ pub fn exact_search_free(problem: &Problem) -> Result<ExactResult, PlanError> {
     for k in (0..n).rev() {
         let (head, tail) = undecided_max.split_at_mut(k + 1);
         for (i, (best, &after)) in head[k].iter_mut().zip(&tail[0]).enumerate() {
-            let t = if k == i { 0.0 } else { problem.transfer[k][i] };
+            let t = if k == i {
+                0.0
+            } else {
+                problem.transfer_to(k, i)
+            };
             *best = after.max(t);
         }
     }
@@ -263,11 +267,11 @@ impl FreeSearch<'_> {
         let try_skip = c.hum.min(c.act(p_any)) < c.demo;
         // Learn first: it raises the other tasks' probabilities, finding good incumbents early.
         let saved: Vec<(usize, f64)> = (0..n)
-            .filter(|&i| i != k && self.problem.transfer[k][i] > self.p[i])
+            .filter(|&i| i != k && self.problem.transfer_to(k, i) > self.p[i])
             .map(|i| (i, self.p[i]))
             .collect();
         for &(i, _) in &saved {
-            self.p[i] = self.problem.transfer[k][i];
+            self.p[i] = self.problem.transfer_to(k, i);
         }
         self.learned[k] = true;
         self.dfs(k + 1, demos + c.demo);

@@ -62,14 +62,14 @@ pub fn per_task_lower_bound(problem: &Problem, order: Order) -> f64 {
     let n = problem.n();
     // Row by row (the table is stored by source task), keeping every task's best probability.
     let mut p: Vec<f64> = (0..n).map(|i| problem.rho_pre(i)).collect();
-    for (j, row) in problem.transfer.iter().enumerate() {
+    for j in 0..n {
         let start = match order {
             Order::Given => j + 1,
             Order::Free => 0,
         };
-        for (i, (best, &t)) in p.iter_mut().zip(row).enumerate().skip(start) {
-            if i != j && t > *best {
-                *best = t;
+        for (i, t) in problem.transfer_row(j).filter(|&(i, _)| i >= start) {
+            if i != j && t > p[i] {
+                p[i] = t;
             }
         }
     }
@@ -119,8 +119,7 @@ pub fn greedy(problem: &Problem, order: Order) -> Result<GreedyResult, PlanError
     // clients[j]: (service cost, client) for the useful pairs of facility j, cheapest first.
     let mut clients: Vec<Vec<(f64, usize)>> = vec![Vec::new(); n];
     let costs: Vec<_> = (0..n).map(|i| problem.task_costs(i)).collect();
-    for (j, row) in problem.transfer.iter().enumerate() {
-        let list = &mut clients[j];
+    for (j, list) in clients.iter_mut().enumerate() {
         if alone[j] > 0.0 {
             list.push((0.0, j));
         }
@@ -128,7 +127,7 @@ pub fn greedy(problem: &Problem, order: Order) -> Result<GreedyResult, PlanError
             Order::Given => j + 1,
             Order::Free => 0,
         };
-        for (i, &t) in row.iter().enumerate().skip(start) {
+        for (i, t) in problem.transfer_row(j).filter(|&(i, _)| i >= start) {
             if i != j {
                 let s = costs[i].act(t);
                 if s < alone[i] {

@@ -8,8 +8,9 @@
 //!   ([`Policy::named`]), the library skill of each pretrained act named, the greedy's bound
 //!   tightened by the MIP's.
 //! * [`plan`]: runs a [`Policy`]: the ADL MIP (HiGHS, [`mip::solve_adl`]), the paper's baselines
-//!   ([`baselines`]), always-delegate, the facility-location greedy ([`greedy::greedy`]), or the
-//!   exact reference search ([`exact::exact_search`]).
+//!   ([`baselines`]), always-delegate, the facility-location greedy ([`greedy::greedy`]), the
+//!   Lagrangian bound with local search ([`lagrange::lagrange`]), or the exact reference search
+//!   ([`exact::exact_search`]).
 //! * [`Order`]: the tasks run in the given order (the paper), or the planner also chooses the
 //!   order (`*-free-order` policies: a learned skill serves every task executed after it).
 //! * [`evaluate()`] / [`evaluate_in_order`]: the expected cost of any action sequence; every
@@ -30,14 +31,18 @@ pub mod evaluate;
 pub mod exact;
 pub mod generate;
 pub mod greedy;
+pub mod lagrange;
+mod local_search;
 pub mod mip;
+mod network;
 pub mod problem;
 
 pub use evaluate::{Action, Decision, Evaluation, evaluate, evaluate_in_order, learned_first};
 pub use exact::{EXACT_MAX_TASKS, ExactResult, exact_search, exact_search_free, exhaustive_search};
 pub use greedy::{GreedyResult, greedy};
+pub use lagrange::{LagrangeResult, lagrange};
 pub use mip::{MipResult, solve_adl, solve_adl_ordered};
-pub use problem::{CostOverrides, Costs, PRETRAINED, Problem, Task};
+pub use problem::{CostOverrides, Costs, PRETRAINED, Problem, SparseTransfer, Task};
 
 /// Errors of the planner; every message is one line naming the offending field or step.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -113,7 +118,8 @@ impl FromStr for Order {
 }
 
 /// A planning policy; parsed from `adl`, `ad`, `cba:THETA`, `alm`, `delegate`, `greedy`,
-/// `exact`, and `adl-free-order`, `greedy-free-order`, `exact-free-order`.
+/// `lagrange`, `exact`, and `adl-free-order`, `greedy-free-order`, `lagrange-free-order`,
+/// `exact-free-order`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Policy {
     /// The ADL mixed-integer program, solved by HiGHS.
@@ -132,25 +138,35 @@ pub enum Policy {
     Delegate,
     /// The facility-location greedy ([`greedy::greedy`]), within `H_n` of the optimum.
     Greedy,
+    /// The Lagrangian bound and local search on the learn set ([`lagrange::lagrange`]): never
+    /// dearer than the greedy, with a certified bound.
+    Lagrange,
     /// The exact reference search (n <= [`EXACT_MAX_TASKS`]).
     Exact,
     /// The ADL MIP with a free order ([`mip::solve_adl_ordered`]).
     AdlFreeOrder,
     /// The greedy with a free order.
     GreedyFreeOrder,
+    /// The Lagrangian bound and local search with a free order.
+    LagrangeFreeOrder,
     /// The exact search with a free order ([`exact::exact_search_free`]).
     ExactFreeOrder,
 }
 
 impl Policy {
     /// The policies compared by `all`: ADL, AD, CBA(0.5), CBA(0.2) (the paper's two
-    /// thresholds), ALM, always-delegate, the greedy, and the exact search when `n <=`
-    /// [`EXACT_MAX_TASKS`]. With [`Order::Free`], the free-order ADL, greedy (and exact search)
-    /// come first and the given-order list follows for comparison.
+    /// thresholds), ALM, always-delegate, the greedy, the Lagrangian policy, and the exact
+    /// search when `n <=` [`EXACT_MAX_TASKS`]. With [`Order::Free`], the free-order ADL, greedy,
+    /// Lagrangian policy (and exact search) come first and the given-order list follows for
+    /// comparison.
     pub fn all(n: usize, order: Order) -> Vec<Policy> {
         let mut all = Vec::new();
         if order == Order::Free {
-            all.extend([Policy::AdlFreeOrder, Policy::GreedyFreeOrder]);
+            all.extend([
+                Policy::AdlFreeOrder,
+                Policy::GreedyFreeOrder,
+                Policy::LagrangeFreeOrder,
+            ]);
             if n <= EXACT_MAX_TASKS {
                 all.push(Policy::ExactFreeOrder);
             }
@@ -163,6 +179,7 @@ impl Policy {
             Policy::Alm,
             Policy::Delegate,
             Policy::Greedy,
+            Policy::Lagrange,
         ]);
         if n <= EXACT_MAX_TASKS {
             all.push(Policy::Exact);
@@ -183,12 +200,16 @@ impl Policy {
     /// The order this policy plans in.
     pub fn order(&self) -> Order {
         match self {
-            Policy::AdlFreeOrder | Policy::GreedyFreeOrder | Policy::ExactFreeOrder => Order::Free,
+            Policy::AdlFreeOrder
+            | Policy::GreedyFreeOrder
+            | Policy::LagrangeFreeOrder
+            | Policy::ExactFreeOrder => Order::Free,
             _ => Order::Given,
         }
     }
 
-    /// This policy planning in `order`: `adl`, `greedy` and `exact` have free-order versions;
+    /// This policy planning in `order`: `adl`, `greedy`, `lagrange` and `exact` have free-order
+    /// versions;
     /// `ad` and `delegate` never learn, so their plans are the same in every order; CBA and ALM
     /// are rules over the given order and have none (an error names them).
     pub fn in_order(self, order: Order) -> Result<Policy, PlanError> {
@@ -196,12 +217,15 @@ impl Policy {
             (Order::Given, p) => Ok(p),
             (Order::Free, Policy::Adl | Policy::AdlFreeOrder) => Ok(Policy::AdlFreeOrder),
             (Order::Free, Policy::Greedy | Policy::GreedyFreeOrder) => Ok(Policy::GreedyFreeOrder),
+            (Order::Free, Policy::Lagrange | Policy::LagrangeFreeOrder) => {
+                Ok(Policy::LagrangeFreeOrder)
+            }
             (Order::Free, Policy::Exact | Policy::ExactFreeOrder) => Ok(Policy::ExactFreeOrder),
             (Order::Free, p @ (Policy::ActDelegate | Policy::Delegate)) => Ok(p),
             (Order::Free, p) => Err(PlanError::invalid(
                 "order",
                 format!(
-                    "policy {p} follows the given order; a free order applies to adl, greedy and exact"
+                    "policy {p} follows the given order; a free order applies to adl, greedy, lagrange and exact"
                 ),
             )),
         }
@@ -217,9 +241,11 @@ impl fmt::Display for Policy {
             Policy::Alm => write!(f, "alm"),
             Policy::Delegate => write!(f, "delegate"),
             Policy::Greedy => write!(f, "greedy"),
+            Policy::Lagrange => write!(f, "lagrange"),
             Policy::Exact => write!(f, "exact"),
             Policy::AdlFreeOrder => write!(f, "adl-free-order"),
             Policy::GreedyFreeOrder => write!(f, "greedy-free-order"),
+            Policy::LagrangeFreeOrder => write!(f, "lagrange-free-order"),
             Policy::ExactFreeOrder => write!(f, "exact-free-order"),
         }
     }
@@ -236,9 +262,11 @@ impl FromStr for Policy {
             "alm" => Ok(Policy::Alm),
             "delegate" => Ok(Policy::Delegate),
             "greedy" => Ok(Policy::Greedy),
+            "lagrange" => Ok(Policy::Lagrange),
             "exact" => Ok(Policy::Exact),
             "adl-free-order" => Ok(Policy::AdlFreeOrder),
             "greedy-free-order" => Ok(Policy::GreedyFreeOrder),
+            "lagrange-free-order" => Ok(Policy::LagrangeFreeOrder),
             "exact-free-order" => Ok(Policy::ExactFreeOrder),
             "cba" => Err(bad("cba needs a threshold, e.g. cba:0.2".into())),
             _ => match s.strip_prefix("cba:") {
@@ -250,7 +278,8 @@ impl FromStr for Policy {
                 },
                 None => Err(bad(format!(
                     "unknown policy `{s}` (expected adl, ad, cba:THETA, alm, delegate, greedy, \
-                     exact, adl-free-order, greedy-free-order or exact-free-order)"
+                     lagrange, exact, adl-free-order, greedy-free-order, lagrange-free-order or \
+                     exact-free-order)"
                 ))),
             },
         }
@@ -310,8 +339,8 @@ pub enum SolveStatus {
     Stopped,
     /// A fixed rule (baseline); no optimality claim.
     Rule,
-    /// The greedy: within its proved factor `H_n` of the optimum; `bound` is a certified lower
-    /// bound on the optimum.
+    /// The greedy (within its proved factor `H_n` of the optimum) or the Lagrangian policy;
+    /// `bound` is a certified lower bound on the optimum.
     Heuristic,
 }
 
@@ -340,7 +369,8 @@ pub struct Plan {
     /// How the plan was obtained.
     pub status: SolveStatus,
     /// Lower bound on the optimal expected cost, for the policy's order (HiGHS's dual bound;
-    /// the cost itself for the exact search; the greedy's certified bound; `None` for rules).
+    /// the cost itself for the exact search; the greedy's or the Lagrangian policy's certified
+    /// bound; `None` for rules).
     pub bound: Option<f64>,
     /// Relative gap `(cost - bound) / max(1, cost)` (HiGHS's for the MIP, 0 for the exact
     /// search; `None` for rules).
@@ -359,9 +389,10 @@ pub struct Plan {
 /// * a decision that acts with the pretrained library names the library skill that attains
 ///   `rho_pre` when `pretrained_names[i]` gives one (`pretrained:<name>`; an empty slice names
 ///   none);
-/// * a greedy plan's bound is its own certified one; when the MIP of the same order is among
-///   `policies`, its dual bound is a lower bound on the same optimum, so the greedy reports the
-///   larger of the two and the gap to it.
+/// * a heuristic plan's bound (greedy, lagrange) is its own certified one; the other plans of
+///   the same order among `policies` bound the same optimum (the MIP's dual bound, the other
+///   heuristic's certified bound, the exact search's cost), so each heuristic reports the
+///   largest of them and the gap to it.
 pub fn plan_all(
     problem: &Problem,
     policies: &[Policy],
@@ -382,29 +413,36 @@ pub fn plan_all(
             Ok(p)
         })
         .collect::<Result<Vec<Plan>, PlanError>>()?;
-    tighten_greedy_bounds(&mut plans);
+    tighten_heuristic_bounds(&mut plans);
     Ok(plans)
 }
 
-/// See [`plan_all`]: the greedy's bound raised to the MIP's dual bound of the same order.
-fn tighten_greedy_bounds(plans: &mut [Plan]) {
-    let mip_bound = |policy: Policy| {
-        let name = policy.to_string();
-        plans
-            .iter()
-            .find(|p| p.policy == name)
-            .and_then(|p| p.bound)
-    };
-    let bounds = [
-        (Policy::Greedy, mip_bound(Policy::Adl)),
-        (Policy::GreedyFreeOrder, mip_bound(Policy::AdlFreeOrder)),
+/// See [`plan_all`]: each heuristic's bound raised to the largest bound of its order.
+fn tighten_heuristic_bounds(plans: &mut [Plan]) {
+    let groups = [
+        [Policy::Adl, Policy::Exact, Policy::Greedy, Policy::Lagrange],
+        [
+            Policy::AdlFreeOrder,
+            Policy::ExactFreeOrder,
+            Policy::GreedyFreeOrder,
+            Policy::LagrangeFreeOrder,
+        ],
     ];
-    for (greedy, bound) in bounds {
-        let name = greedy.to_string();
-        if let (Some(b), Some(plan)) = (bound, plans.iter_mut().find(|p| p.policy == name)) {
-            let best = plan.bound.map_or(b, |own| own.max(b));
-            plan.bound = Some(best);
-            plan.gap = Some((plan.expected_cost - best).max(0.0) / plan.expected_cost.max(1.0));
+    for group in groups {
+        let names: Vec<String> = group.iter().map(Policy::to_string).collect();
+        let best = plans
+            .iter()
+            .filter(|p| names.contains(&p.policy))
+            .filter_map(|p| p.bound)
+            .fold(f64::NEG_INFINITY, f64::max);
+        for plan in plans
+            .iter_mut()
+            .filter(|p| p.status == SolveStatus::Heuristic && names.contains(&p.policy))
+        {
+            if best > plan.bound.unwrap_or(f64::NEG_INFINITY) {
+                plan.bound = Some(best);
+                plan.gap = Some((plan.expected_cost - best).max(0.0) / plan.expected_cost.max(1.0));
+            }
         }
     }
 }
@@ -442,6 +480,16 @@ pub fn plan(
         }
         Policy::Greedy | Policy::GreedyFreeOrder => {
             let r = greedy(problem, policy.order())?;
+            let gap = (r.expected_cost - r.lower_bound).max(0.0) / r.expected_cost.max(1.0);
+            (
+                r.actions,
+                SolveStatus::Heuristic,
+                Some(r.lower_bound),
+                Some(gap),
+            )
+        }
+        Policy::Lagrange | Policy::LagrangeFreeOrder => {
+            let r = lagrange(problem, policy.order())?;
             let gap = (r.expected_cost - r.lower_bound).max(0.0) / r.expected_cost.max(1.0);
             (
                 r.actions,
@@ -515,8 +563,12 @@ mod tests {
 
     #[test]
     fn named_policies_costs_and_tables_parse_with_one_line_errors() {
-        assert_eq!(Policy::named("all", 30, Order::Given).unwrap().len(), 7);
-        assert_eq!(Policy::named("all", 10, Order::Free).unwrap().len(), 11);
+        assert_eq!(Policy::named("all", 30, Order::Given).unwrap().len(), 8);
+        assert_eq!(Policy::named("all", 10, Order::Free).unwrap().len(), 13);
+        assert_eq!(
+            Policy::named("lagrange", 3, Order::Free).unwrap(),
+            [Policy::LagrangeFreeOrder]
+        );
         assert_eq!(
             Policy::named("adl", 3, Order::Free).unwrap(),
             [Policy::AdlFreeOrder]

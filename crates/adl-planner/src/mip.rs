@@ -130,12 +130,12 @@ pub fn solve_adl_ordered(
         c.act(p) < c.hum.min(c.demo)
     };
     let mut learned_sources: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
-    for (j, row) in problem.transfer.iter().enumerate() {
+    for j in 0..n {
         let start = match order {
             Order::Given => j + 1,
             Order::Free => 0,
         };
-        for (i, &t) in row.iter().enumerate().skip(start) {
+        for (i, t) in problem.transfer_row(j).filter(|&(i, _)| i >= start) {
             if i != j && t > problem.rho_pre(i) && useful(i, t) {
                 learned_sources[i].push((j, t));
             }

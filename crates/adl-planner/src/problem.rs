@@ -24,14 +24,24 @@
 //!   is the success probability on this task of the best skill already in the library (0 for an
 //!   empty library); `costs` (optional) overrides the default costs field by field.
 //! * `transfer`: n x n, `transfer[j][i]` is T\[j\]\[i\], the success probability on task i of the
-//!   skill learned from a demonstration on task j. Only entries with j < i are used; the others
-//!   are ignored but must still be probabilities. May be omitted only when there are no tasks.
+//!   skill learned from a demonstration on task j. Only entries with j < i are used in the given
+//!   order (every j != i with a free order); the others are ignored but must still be
+//!   probabilities. May be omitted only when there are no tasks.
+//! * `transfer_sparse` (instead of `transfer`): the table as a list of its nonzero entries
+//!   `[j, i, p]` (0-based task indices, T\[j\]\[i\] = p), every entry not listed being 0; e.g.
+//!   `"transfer_sparse": [[0, 1, 0.9]]` for the table above. Each (j, i) at most once; indices
+//!   below n; p in [0, 1]. A 10,000-task table with 20 nonzero entries per row is 200,000
+//!   triples (about 5 MB of JSON, 10 MB in memory) instead of 10^8 numbers (about 0.5-1.5 GB
+//!   of JSON, 763 MiB in memory). Giving both fields is an error.
 //!
 //! Unknown fields are rejected, so that a misspelt field is not silently ignored.
 
 use std::collections::HashMap;
+use std::fmt;
 
-use serde::{Deserialize, Serialize};
+use serde::de::{self, SeqAccess, Visitor};
+use serde::ser::{SerializeSeq, SerializeStruct};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::PlanError;
 
@@ -153,7 +163,11 @@ pub struct Task {
 }
 
 /// A planning problem: tasks in a fixed order, their costs and the probability tables.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// The transfer table is held densely (`transfer`) or as its nonzero entries
+/// (`transfer_sparse`, with `transfer` empty); the planners read it through
+/// [`Problem::transfer_row`] and [`Problem::transfer_to`], which serve both.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Problem {
     /// Default costs of every task.
@@ -161,9 +175,150 @@ pub struct Problem {
     /// The tasks, in the order they arrive.
     pub tasks: Vec<Task>,
     /// `transfer[j][i]` = T\[j\]\[i\]: success probability on task i of the skill learned on task
-    /// j (n x n, only j < i used).
+    /// j (n x n, only j < i used in the given order); empty when `transfer_sparse` is given.
     #[serde(default)]
     pub transfer: Vec<Vec<f64>>,
+    /// The transfer table as its nonzero entries (`None`: the table is `transfer`).
+    #[serde(default)]
+    pub transfer_sparse: Option<SparseTransfer>,
+}
+
+/// Serialized with the one transfer field in use (`transfer` or `transfer_sparse`).
+impl Serialize for Problem {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut s = serializer.serialize_struct("Problem", 3)?;
+        s.serialize_field("costs", &self.costs)?;
+        s.serialize_field("tasks", &self.tasks)?;
+        match &self.transfer_sparse {
+            Some(sparse) => s.serialize_field("transfer_sparse", sparse)?,
+            None => s.serialize_field("transfer", &self.transfer)?,
+        }
+        s.end()
+    }
+}
+
+/// A transfer table given by its nonzero entries `(j, i, p)`: T\[j\]\[i\] = p, every other
+/// entry 0. Kept as given (for error messages and serialization, as `[[j, i, p], ...]`) and
+/// sorted by (j, i), so that a row is one slice found by binary search.
+#[derive(Debug, Clone, Default)]
+pub struct SparseTransfer {
+    /// The entries as given.
+    given: Vec<(usize, usize, f64)>,
+    /// The same entries sorted by (source j, target i).
+    sorted: Vec<(usize, usize, f64)>,
+    /// Positions in `given` of the first repeated (j, i) and of its earlier occurrence.
+    duplicate: Option<(usize, usize)>,
+}
+
+impl SparseTransfer {
+    /// A table from its entries `(j, i, p)` (checked by [`Problem::validate`]).
+    pub fn new(entries: Vec<(usize, usize, f64)>) -> SparseTransfer {
+        let mut perm: Vec<usize> = (0..entries.len()).collect();
+        perm.sort_by_key(|&k| (entries[k].0, entries[k].1));
+        let duplicate = perm
+            .windows(2)
+            .filter(|w| (entries[w[0]].0, entries[w[0]].1) == (entries[w[1]].0, entries[w[1]].1))
+            .map(|w| (w[0].max(w[1]), w[0].min(w[1])))
+            .min();
+        let sorted = perm.iter().map(|&k| entries[k]).collect();
+        SparseTransfer {
+            given: entries,
+            sorted,
+            duplicate,
+        }
+    }
+
+    /// The entries as given.
+    pub fn entries(&self) -> &[(usize, usize, f64)] {
+        &self.given
+    }
+
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.given.len()
+    }
+
+    /// True when no entry is given (an all-zero table).
+    pub fn is_empty(&self) -> bool {
+        self.given.is_empty()
+    }
+
+    /// The entries of source row `j`, sorted by target.
+    fn row(&self, j: usize) -> &[(usize, usize, f64)] {
+        let lo = self.sorted.partition_point(|e| e.0 < j);
+        let hi = lo + self.sorted[lo..].partition_point(|e| e.0 == j);
+        &self.sorted[lo..hi]
+    }
+}
+
+impl PartialEq for SparseTransfer {
+    fn eq(&self, other: &SparseTransfer) -> bool {
+        self.given == other.given
+    }
+}
+
+impl Serialize for SparseTransfer {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut s = serializer.serialize_seq(Some(self.given.len()))?;
+        for &(j, i, p) in &self.given {
+            s.serialize_element(&(j, i, p))?;
+        }
+        s.end()
+    }
+}
+
+/// `[[j, i, p], ...]`; an entry of another shape is an error naming its position.
+impl<'de> Deserialize<'de> for SparseTransfer {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<SparseTransfer, D::Error> {
+        struct Entries;
+        impl<'de> Visitor<'de> for Entries {
+            type Value = SparseTransfer;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a list of [j, i, p] entries")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<SparseTransfer, A::Error> {
+                let mut entries = Vec::with_capacity(seq.size_hint().unwrap_or(0));
+                loop {
+                    let k = entries.len();
+                    match seq.next_element::<(u64, u64, f64)>() {
+                        Ok(Some((j, i, p))) => entries.push((
+                            usize::try_from(j).unwrap_or(usize::MAX),
+                            usize::try_from(i).unwrap_or(usize::MAX),
+                            p,
+                        )),
+                        Ok(None) => break,
+                        Err(e) => {
+                            return Err(de::Error::custom(format!(
+                                "transfer_sparse[{k}]: expected [j, i, p] with task indices j, i \
+                                 and a probability p ({e})"
+                            )));
+                        }
+                    }
+                }
+                Ok(SparseTransfer::new(entries))
+            }
+        }
+        deserializer.deserialize_seq(Entries)
+    }
+}
+
+/// The entries of one source row of the transfer table, `(target i, T[j][i])` in increasing i
+/// (a dense row yields every entry, zeros included; a sparse one only those given).
+pub enum TransferRow<'a> {
+    /// A row of the dense table.
+    Dense(std::iter::Enumerate<std::slice::Iter<'a, f64>>),
+    /// A row of the sparse table.
+    Sparse(std::slice::Iter<'a, (usize, usize, f64)>),
+}
+
+impl Iterator for TransferRow<'_> {
+    type Item = (usize, f64);
+    fn next(&mut self) -> Option<(usize, f64)> {
+        match self {
+            TransferRow::Dense(it) => it.next().map(|(i, &t)| (i, t)),
+            TransferRow::Sparse(it) => it.next().map(|&(_, i, t)| (i, t)),
+        }
+    }
 }
 
 /// The name used for the pretrained library in decisions (`skill: "pretrained"`).
@@ -241,6 +396,7 @@ impl Problem {
                 .map(|((id, rho_pre), costs)| Task { id, rho_pre, costs })
                 .collect(),
             transfer,
+            transfer_sparse: None,
         };
         problem.validate()?;
         Ok(problem)
@@ -272,7 +428,89 @@ impl Problem {
     /// T\[j\]\[i\]: success probability on task `i` of the skill learned on task `j` (0-based);
     /// 0 when `j >= i` (a skill cannot help a task that came before it).
     pub fn transfer(&self, j: usize, i: usize) -> f64 {
-        if j < i { self.transfer[j][i] } else { 0.0 }
+        if j < i { self.transfer_to(j, i) } else { 0.0 }
+    }
+
+    /// The table's entry T\[j\]\[i\] whatever the order of j and i (the free order uses every
+    /// j != i), from the dense or the sparse table.
+    pub fn transfer_to(&self, j: usize, i: usize) -> f64 {
+        match &self.transfer_sparse {
+            None => self.transfer[j][i],
+            Some(sparse) => {
+                let row = sparse.row(j);
+                row.binary_search_by_key(&i, |e| e.1)
+                    .map_or(0.0, |k| row[k].2)
+            }
+        }
+    }
+
+    /// The entries `(i, T[j][i])` of source row `j` in increasing i: every entry of a dense
+    /// table (zeros and the diagonal included), the given entries of a sparse one. Callers
+    /// skip `i == j` and, in the given order, `i <= j`.
+    pub fn transfer_row(&self, j: usize) -> TransferRow<'_> {
+        match &self.transfer_sparse {
+            None => TransferRow::Dense(self.transfer[j].iter().enumerate()),
+            Some(sparse) => TransferRow::Sparse(sparse.row(j).iter()),
+        }
+    }
+
+    /// Number of stored transfer entries: n^2 for a dense table, the entries of a sparse one.
+    pub fn transfer_entries(&self) -> usize {
+        match &self.transfer_sparse {
+            None => self.transfer.iter().map(Vec::len).sum(),
+            Some(sparse) => sparse.len(),
+        }
+    }
+
+    /// The transfer table as n x n rows, whichever way it is stored.
+    pub fn dense_transfer(&self) -> Vec<Vec<f64>> {
+        match &self.transfer_sparse {
+            None => self.transfer.clone(),
+            Some(sparse) => {
+                let n = self.n();
+                let mut t = vec![vec![0.0; n]; n];
+                for &(j, i, p) in sparse.entries() {
+                    t[j][i] = p;
+                }
+                t
+            }
+        }
+    }
+
+    /// The same problem with its transfer table held sparsely: the nonzero entries, row by row
+    /// (every plan costs the same; a table already sparse is kept as it is).
+    pub fn into_sparse(self) -> Problem {
+        if self.transfer_sparse.is_some() {
+            return self;
+        }
+        let entries = self
+            .transfer
+            .iter()
+            .enumerate()
+            .flat_map(|(j, row)| {
+                row.iter()
+                    .enumerate()
+                    .filter(|&(_, &t)| t != 0.0)
+                    .map(move |(i, &t)| (j, i, t))
+            })
+            .collect();
+        Problem {
+            transfer: Vec::new(),
+            transfer_sparse: Some(SparseTransfer::new(entries)),
+            ..self
+        }
+    }
+
+    /// The same problem with its transfer table held densely (n x n).
+    pub fn into_dense(self) -> Problem {
+        if self.transfer_sparse.is_none() {
+            return self;
+        }
+        Problem {
+            transfer: self.dense_transfer(),
+            transfer_sparse: None,
+            ..self
+        }
     }
 
     /// Check sizes, probabilities, costs and ids; the error names the first offending field,
@@ -310,6 +548,9 @@ impl Problem {
                 }
             }
         }
+        if let Some(sparse) = &self.transfer_sparse {
+            return validate_sparse(sparse, !self.transfer.is_empty(), n);
+        }
         if self.transfer.len() != n {
             return Err(PlanError::invalid(
                 "transfer",
@@ -332,4 +573,39 @@ impl Problem {
         }
         Ok(())
     }
+}
+
+/// The checks of a sparse table: alone (no dense table beside it), indices below `n`,
+/// probabilities, no (j, i) twice.
+fn validate_sparse(sparse: &SparseTransfer, dense_too: bool, n: usize) -> Result<(), PlanError> {
+    if dense_too {
+        return Err(PlanError::invalid(
+            "transfer_sparse",
+            "given together with transfer; give one of them",
+        ));
+    }
+    for (k, &(j, i, p)) in sparse.entries().iter().enumerate() {
+        for index in [j, i] {
+            if index >= n {
+                let shown = if index == usize::MAX {
+                    "out of range".to_string()
+                } else {
+                    index.to_string()
+                };
+                return Err(PlanError::invalid(
+                    format!("transfer_sparse[{k}]"),
+                    format!("task index {shown} is not below the number of tasks, {n}"),
+                ));
+            }
+        }
+        check_probability(|| format!("transfer_sparse[{k}]"), p)?;
+    }
+    if let Some((later, earlier)) = sparse.duplicate {
+        let (j, i, _) = sparse.entries()[later];
+        return Err(PlanError::invalid(
+            format!("transfer_sparse[{later}]"),
+            format!("entry ({j}, {i}) is given twice (also transfer_sparse[{earlier}])"),
+        ));
+    }
+    Ok(())
 }

@@ -168,6 +168,7 @@ fn free_order_plans_list_the_learned_tasks_first() {
     for policy in [
         Policy::AdlFreeOrder,
         Policy::GreedyFreeOrder,
+        Policy::LagrangeFreeOrder,
         Policy::ExactFreeOrder,
     ] {
         let p = plan(&problem, &policy, &SolverOptions::default()).unwrap();
@@ -195,6 +196,7 @@ fn rules_without_an_order_choice_refuse_a_free_order() {
     for (name, ok) in [
         ("adl", true),
         ("greedy", true),
+        ("lagrange", true),
         ("exact", true),
         ("ad", true),
         ("delegate", true),
@@ -208,7 +210,7 @@ fn rules_without_an_order_choice_refuse_a_free_order() {
             assert_eq!(
                 e.to_string(),
                 format!(
-                    "order: policy {name} follows the given order; a free order applies to adl, greedy and exact"
+                    "order: policy {name} follows the given order; a free order applies to adl, greedy, lagrange and exact"
                 )
             );
         }

@@ -24,6 +24,7 @@ fn problem(rho: &[f64], transfer: &[(usize, usize, f64)], costs: Costs) -> Probl
             })
             .collect(),
         transfer: t,
+        transfer_sparse: None,
     }
 }
 
@@ -205,9 +206,11 @@ fn policies_parse_and_display() {
         "alm",
         "delegate",
         "greedy",
+        "lagrange",
         "exact",
         "adl-free-order",
         "greedy-free-order",
+        "lagrange-free-order",
         "exact-free-order",
     ] {
         assert_eq!(s.parse::<Policy>().unwrap().to_string(), s);
@@ -216,7 +219,8 @@ fn policies_parse_and_display() {
     assert_eq!(
         err("greedy-ish"),
         "policy: unknown policy `greedy-ish` (expected adl, ad, cba:THETA, alm, delegate, greedy, \
-         exact, adl-free-order, greedy-free-order or exact-free-order)"
+         lagrange, exact, adl-free-order, greedy-free-order, lagrange-free-order or \
+         exact-free-order)"
     );
     assert_eq!(err("cba"), "policy: cba needs a threshold, e.g. cba:0.2");
     assert_eq!(

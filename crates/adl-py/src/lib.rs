@@ -183,7 +183,13 @@ impl PyProblem {
     #[getter]
     fn transfer<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.problem.n();
-        let flat: Vec<f64> = self.problem.transfer.iter().flatten().copied().collect();
+        // A problem file may hold the table sparsely (`transfer_sparse`): always n x n here.
+        let flat: Vec<f64> = self
+            .problem
+            .dense_transfer()
+            .into_iter()
+            .flatten()
+            .collect();
         PyArray1::from_vec(py, flat)
             .reshape([n, n])
             .map_err(|e| AdlError::new_err(e.to_string()))
@@ -317,7 +323,8 @@ impl PyPlan {
 }
 
 /// Plan `problem` with `policy` ("adl", "ad", "cba:THETA", "alm", "delegate", "greedy",
-/// "exact", or "all" for the list the command line compares) in `order` ("given" or "free").
+/// "lagrange", "exact", or "all" for the list the command line compares) in `order` ("given"
+/// or "free").
 #[pyfunction]
 #[pyo3(signature = (problem, policy="adl", order="given", time_limit=None, gap=0.0))]
 fn plan<'py>(
