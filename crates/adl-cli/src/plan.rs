@@ -120,6 +120,9 @@ pub struct BenchArgs {
     /// Hold the random generator's tables sparsely (transfer_sparse: no n x n table in memory)
     #[arg(long)]
     pub sparse: bool,
+    /// Also measure each instance's problem file: the size of its JSON (column JSON MiB)
+    #[arg(long)]
+    pub json_size: bool,
     /// Task orders: given, free
     #[arg(long, value_delimiter = ',', default_value = "given,free")]
     pub orders: Vec<String>,
@@ -349,6 +352,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             .map(|p| p.parse::<BenchPolicy>())
             .collect::<Result<_, _>>()?,
         sparse: args.sparse,
+        json_size: args.json_size,
     };
     config.validate()?;
     println!("{DESCRIPTION}");
@@ -365,7 +369,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         config.time_limit_s
     );
     println!(
-        "{:>6}  {:<9}  {:<5}  {:<8}  {:>10}  {:<14}  {:>11}  {:>11}  {:>8}  {:>10}  {:>8}",
+        "{:>6}  {:<9}  {:<5}  {:<8}  {:>10}  {:<14}  {:>11}  {:>11}  {:>8}  {:>10}  {:>8}  {:>9}",
         "n",
         "generator",
         "order",
@@ -376,11 +380,12 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         "best bound",
         "gap",
         "size",
-        "RSS MiB"
+        "RSS MiB",
+        "JSON MiB"
     );
     adl_commands::plan::bench_plan(&config, &mut |r| {
         println!(
-            "{:>6}  {:<9}  {:<5}  {:<8}  {:>10.2}  {:<14}  {:>11}  {:>11.2}  {:>9}  {:>10.0}  {:>8}",
+            "{:>6}  {:<9}  {:<5}  {:<8}  {:>10.2}  {:<14}  {:>11}  {:>11.2}  {:>9}  {:>10.0}  {:>8}  {:>9}",
             r.n,
             r.generator.as_str(),
             match r.order {
@@ -395,6 +400,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             dash_nan(100.0 * r.median_gap, |g| format!("{g:.3}%")),
             r.size,
             r.rss_mib.map_or("-".to_string(), |m| format!("{m:.0}")),
+            r.json_mib.map_or("-".to_string(), |m| format!("{m:.1}")),
         );
     })?;
     Ok(())

@@ -785,6 +785,7 @@ impl Measured {
             best[i] = arg;
         }
         problem.transfer = self.seq.clone();
+        problem.transfer_sparse = None;
         (problem, best)
     }
 }

@@ -68,7 +68,8 @@ impl Tables {
                 .collect(),
             library: vec![PRETRAINED.to_string()],
             pre: vec![problem.tasks.iter().map(|t| t.rho_pre).collect()],
-            transfer: problem.transfer.clone(),
+            // Dense here whichever way the problem file held it (`transfer_sparse`).
+            transfer: problem.dense_transfer(),
         }
     }
 

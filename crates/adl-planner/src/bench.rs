@@ -151,6 +151,8 @@ pub struct BenchConfig {
     pub policies: Vec<BenchPolicy>,
     /// Hold the random generator's tables sparsely ([`random_sparse`]).
     pub sparse: bool,
+    /// Measure each instance's problem file: the bytes of its JSON ([`json_bytes`]).
+    pub json_size: bool,
 }
 
 impl BenchConfig {
@@ -234,6 +236,9 @@ pub struct BenchRow {
     pub size: f64,
     /// Median peak RSS during the solve, MiB, when the probe measures it.
     pub rss_mib: Option<f64>,
+    /// Median size of the instances' problem files (JSON, as `adl plan --problem` reads them),
+    /// MiB, when [`BenchConfig::json_size`] asks for it.
+    pub json_mib: Option<f64>,
 }
 
 /// One solve's measurements.
@@ -244,6 +249,25 @@ struct Solved {
     optimal: bool,
     size: f64,
     rss: Option<f64>,
+}
+
+/// The length in bytes of `problem` serialized as JSON (the problem file format), counted
+/// without holding the text.
+pub fn json_bytes(problem: &Problem) -> Result<u64, PlanError> {
+    struct Count(u64);
+    impl std::io::Write for Count {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0 += buf.len() as u64;
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut count = Count(0);
+    serde_json::to_writer(&mut count, problem)
+        .map_err(|e| PlanError::invalid("problem", format!("cannot serialize: {e}")))?;
+    Ok(count.0)
 }
 
 /// Time `f`, with the process's peak memory during it.
@@ -304,6 +328,7 @@ pub fn run(
                 None => rows.push((order, policy, vec![s])),
             };
             let mut best_bounds: Vec<Vec<f64>> = vec![vec![0.0; count as usize]; 2];
+            let mut json_mib: Vec<f64> = Vec::new();
             for (k, seed) in (config.seed..config.seed + count).enumerate() {
                 let problem: Problem = match generator {
                     Generator::Clustered => clustered_with(n, seed, config.tasks_per_cluster),
@@ -313,6 +338,9 @@ pub fn run(
                     Generator::KgB => korkel_ghosh(n, seed, KgClass::B),
                     Generator::KgC => korkel_ghosh(n, seed, KgClass::C),
                 };
+                if config.json_size {
+                    json_mib.push(json_bytes(&problem)? as f64 / (1024.0 * 1024.0));
+                }
                 let runs = |p: BenchPolicy| config.policies.contains(&p);
                 for &order in &config.orders {
                     let o = usize::from(order == Order::Free);
@@ -444,6 +472,7 @@ pub fn run(
                     median_gap: median(gaps),
                     size: median(solved.iter().map(|s| s.size).collect()),
                     rss_mib: (!rss.is_empty()).then(|| median(rss)),
+                    json_mib: (!json_mib.is_empty()).then(|| median(json_mib.clone())),
                 };
                 on_row(&row);
                 out.push(row);
@@ -474,6 +503,7 @@ mod tests {
             max_assignments: None,
             policies: BenchPolicy::ALL.to_vec(),
             sparse: false,
+            json_size: false,
         };
         let mut seen = 0;
         let rows = run(&config, &NoMemoryProbe, &mut |_| seen += 1).unwrap();
@@ -496,6 +526,7 @@ mod tests {
             exact_sizes: vec![],
             generators: vec![Generator::Random, Generator::KgA],
             policies: vec![BenchPolicy::Lagrange],
+            json_size: true,
             ..config.clone()
         };
         let dense = run(&quick, &NoMemoryProbe, &mut |_| {}).unwrap();
@@ -512,7 +543,23 @@ mod tests {
         for (a, b) in dense.iter().zip(&sparse) {
             assert_eq!((a.policy, a.status.as_str()), ("lagrange", "heuristic"));
             assert_eq!(a.median_cost, b.median_cost);
+            // Only the random generator has a sparse form.
+            let (da, sb) = (a.json_mib.unwrap(), b.json_mib.unwrap());
+            assert_eq!(a.generator == Generator::Random, sb != da, "{a:?} {b:?}");
         }
+        // The count is the length of the JSON text. At 200 tasks and about 4 entries a row the
+        // dense table is at least 4 bytes an entry ("0.0,"), 160,000 bytes, and the sparse one
+        // at most about 30 bytes a triple (`[j,i,p],`), some 24,000 (at 10 tasks the sparse
+        // file is not smaller: a zero is shorter than a triple).
+        let dense = random(200, 1, 4);
+        let sparse = dense.clone().into_sparse();
+        for p in [&dense, &sparse] {
+            assert_eq!(
+                json_bytes(p).unwrap(),
+                serde_json::to_string(p).unwrap().len() as u64
+            );
+        }
+        assert!(json_bytes(&sparse).unwrap() * 5 < json_bytes(&dense).unwrap());
         let bad = BenchConfig {
             exact_sizes: vec![30],
             ..config
