@@ -419,3 +419,73 @@ fn a_free_order_of_model_planned_tasks_uses_skills_learned_on_later_tasks() {
     assert!((cost("adl-free-order") - cost("exact-free-order")).abs() < 1e-6);
     assert!(cost("greedy-free-order") >= cost("adl-free-order") - 1e-6);
 }
+
+#[test]
+fn a_sparse_problem_file_plans_like_the_dense_one_and_a_bad_entry_is_a_one_line_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(example()).unwrap()).unwrap();
+    let rows = v["transfer"].as_array().unwrap().clone();
+    let entries: Vec<serde_json::Value> = rows
+        .iter()
+        .enumerate()
+        .flat_map(|(j, row)| {
+            let row = row.as_array().unwrap().clone();
+            row.into_iter()
+                .enumerate()
+                .filter(|(_, t)| t.as_f64().unwrap() != 0.0)
+                .map(move |(i, t)| serde_json::json!([j, i, t]))
+        })
+        .collect();
+    assert!(!entries.is_empty());
+    v.as_object_mut().unwrap().remove("transfer");
+    v["transfer_sparse"] = entries.into();
+    let sparse = dir.path().join("sparse.json");
+    std::fs::write(&sparse, v.to_string()).unwrap();
+    for (policy, order) in [
+        ("adl", "given"),
+        ("lagrange", "given"),
+        ("lagrange", "free"),
+    ] {
+        let run = |path: &str| {
+            let out = adl(&[
+                "plan",
+                "--problem",
+                path,
+                "--policy",
+                policy,
+                "--order",
+                order,
+                "--json",
+            ]);
+            assert!(out.status.success(), "{policy}: {}", stderr(&out));
+            let mut plan: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+            plan.as_object_mut().unwrap().remove("solve_ms");
+            plan
+        };
+        assert_eq!(
+            run(sparse.to_str().unwrap()),
+            run(&example()),
+            "{policy} {order}"
+        );
+    }
+    let out = adl(&[
+        "plan",
+        "--problem",
+        sparse.to_str().unwrap(),
+        "--policy",
+        "lagrange",
+        "--json",
+    ]);
+    let p: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(p["policy"], "lagrange");
+    assert_eq!(p["status"], "heuristic");
+    assert!(p["bound"].as_f64().unwrap() <= p["expected_cost"].as_f64().unwrap());
+    v["transfer_sparse"][0][1] = 9.into();
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, v.to_string()).unwrap();
+    assert_one_line_error(
+        &["plan", "--problem", bad.to_str().unwrap()],
+        "transfer_sparse[0]: task index 9 is not below the number of tasks, 9",
+    );
+}

@@ -131,7 +131,8 @@ def plan(
     gap: float = 0.0,
 ) -> Plan:
     """Plan with a policy: "adl" (the MIP), "ad", "cba:THETA", "alm", "delegate", "greedy",
-    "exact" (n <= 20) or "all"; ``order="free"`` lets adl, greedy and exact choose the order.
+    "lagrange" (local search with a certified Lagrangian bound), "exact" (n <= 20) or "all";
+    ``order="free"`` lets adl, greedy, lagrange and exact choose the order.
     ``time_limit`` (seconds) and ``gap`` (relative MIP gap) apply to adl."""
 
 class Predictor:

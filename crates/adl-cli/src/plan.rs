@@ -365,7 +365,11 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         config.seed,
         config.tasks_per_cluster,
         config.degree,
-        if config.sparse { " (sparse tables)" } else { "" },
+        if config.sparse {
+            " (sparse tables)"
+        } else {
+            ""
+        },
         config.time_limit_s
     );
     println!(

@@ -224,7 +224,7 @@ pub struct BenchRow {
     pub median_ms: f64,
     /// `k/K optimal` or `too large` (adl), `heuristic` (greedy), `k/K = optimum` (lagrange: its
     /// cost equals adl's on k of the K instances adl proved optimal; `heuristic` when there
-    /// are none), `k/K = adl` (searches).
+    /// are none), `k/K = adl` (searches; `exact` when the MIP did not run).
     pub status: String,
     /// Median expected cost (NaN when the MIP was too large to build).
     pub median_cost: f64,
@@ -448,16 +448,18 @@ pub fn run(
                             format!("{equal}/{} = optimum", proved.len())
                         }
                     }
-                    _ => {
-                        let mip = mip_of(*order);
-                        let agree = mip.map_or(0, |m| {
-                            m.iter()
+                    _ => match mip_of(*order) {
+                        // Without the MIP there is nothing to agree with.
+                        None => "exact".to_string(),
+                        Some(m) => {
+                            let agree = m
+                                .iter()
                                 .zip(solved.iter())
                                 .filter(|(a, b)| (a.cost - b.cost).abs() <= 1e-6 * (1.0 + a.cost))
-                                .count()
-                        });
-                        format!("{agree}/{} = adl", solved.len())
-                    }
+                                .count();
+                            format!("{agree}/{} = adl", solved.len())
+                        }
+                    },
                 };
                 let rss: Vec<f64> = solved.iter().filter_map(|s| s.rss).collect();
                 let row = BenchRow {
