@@ -31,9 +31,11 @@ pub struct MipResult {
     pub status: SolveStatus,
     /// The plan's cost, in the user's cost unit: HiGHS's objective value of its optimum; for a
     /// stopped solve, the expected cost of the best of HiGHS's incumbent and the fallback plans
-    /// (no learning, ALM's learn set, the greedy's).
+    /// (no learning, ALM's learn set, the Lagrangian policy's, itself never dearer than the
+    /// greedy's).
     pub objective: f64,
-    /// HiGHS's dual (lower) bound on the optimal cost (`mip_dual_bound`).
+    /// HiGHS's dual (lower) bound on the optimal cost (`mip_dual_bound`); for a stopped solve,
+    /// the larger of it and the Lagrangian policy's certified bound ([`crate::lagrange()`]).
     pub bound: f64,
     /// Relative gap `(objective - bound) / max(1, |objective|)`, from HiGHS's objective and
     /// dual bound (HiGHS's own `mip_gap` info is not used, so that the fallback plan of a
@@ -260,21 +262,26 @@ pub fn solve_adl_ordered(
     } else {
         None
     };
+    let mut bound = bound;
     let (actions, objective) = match (incumbent, stopped) {
         (Some(incumbent), None) => incumbent,
         (incumbent, Some(_)) => {
             // Stopped: the best of HiGHS's incumbent (if any), "learn nothing", ALM's learn set
-            // and the greedy's, each completed with the best act/delegate choice for the order
-            // and compared by expected cost. On large instances the greedy often beats the
-            // incumbent HiGHS has when the time runs out.
+            // and the Lagrangian policy's (local search from the greedy's and more), each
+            // completed with the best act/delegate choice for the order and compared by
+            // expected cost. On large instances these often beat the incumbent HiGHS has when
+            // the time runs out (1,000 random tasks: HiGHS 55,666 after 60 s, the Lagrangian
+            // policy 55,303 in under a second), and the Lagrangian bound can be the larger.
             let learned_of = |actions: &[Action]| -> Vec<bool> {
                 actions.iter().map(|&a| a == Action::Learn).collect()
             };
             let mut candidates = vec![
                 vec![false; n],
                 learned_of(&baselines::act_learn_myopic(problem)),
-                learned_of(&crate::greedy::greedy(problem, order)?.actions),
             ];
+            let lagrangian = crate::lagrange::lagrange(problem, order)?;
+            bound = bound.max(lagrangian.lower_bound);
+            candidates.push(learned_of(&lagrangian.actions));
             if let Some((actions, _)) = &incumbent {
                 candidates.insert(0, learned_of(actions));
             }

@@ -102,9 +102,9 @@ fn stopped_solves_are_never_called_optimal() {
         time_limit_s: Some(0.0),
         ..SolverOptions::default()
     };
-    for (policy, greedy) in [
-        (Policy::Adl, Policy::Greedy),
-        (Policy::AdlFreeOrder, Policy::GreedyFreeOrder),
+    for (policy, greedy, lagrange) in [
+        (Policy::Adl, Policy::Greedy, Policy::Lagrange),
+        (Policy::AdlFreeOrder, Policy::GreedyFreeOrder, Policy::LagrangeFreeOrder),
     ] {
         let p = plan(&problem, &policy, &options).unwrap();
         assert_eq!(p.status, SolveStatus::TimeLimit);
@@ -112,9 +112,13 @@ fn stopped_solves_are_never_called_optimal() {
         if let Some(bound) = p.bound {
             assert!(bound <= p.expected_cost + 1e-6);
         }
-        // A stopped solve keeps the best plan it knows, the greedy's among them.
+        // A stopped solve keeps the best plan it knows, the greedy's and the Lagrangian
+        // policy's among them, and the larger bound.
         let g = plan(&problem, &greedy, &options).unwrap();
         assert!(p.expected_cost <= g.expected_cost + 1e-6, "{policy}");
+        let l = plan(&problem, &lagrange, &options).unwrap();
+        assert!(p.expected_cost <= l.expected_cost + 1e-6, "{policy}");
+        assert!(p.bound.unwrap() >= l.bound.unwrap(), "{policy}");
     }
     // A generous gap: HiGHS may stop early; only a closed gap may be called optimal.
     let options = SolverOptions {
