@@ -122,8 +122,8 @@ impl<'a> Dual<'a> {
     fn value(&mut self, u: &[f64]) -> f64 {
         let net = self.net;
         let n = net.n;
-        for j in 0..n {
-            self.bracket[j] = sub_down(net.open_cost[j], u[j]);
+        for ((b, &f), &uj) in self.bracket.iter_mut().zip(&net.open_cost).zip(u) {
+            *b = sub_down(f, uj);
         }
         for (i, &ui) in u.iter().enumerate() {
             for (j, s) in net.customer(i) {
@@ -217,8 +217,8 @@ pub fn lagrange(problem: &Problem, order: Order) -> Result<LagrangeResult, PlanE
         let l = dual.value(&u);
         // alpha minimising |(1 - alpha) v + alpha g| over [0.01, 0.1] (v = 1 - r_avg, g = 1 - row).
         let (mut num, mut den) = (0.0, 0.0);
-        for i in 0..n {
-            let (v, d) = (1.0 - r_avg[i], dual.row[i] - r_avg[i]);
+        for (&r, &row) in r_avg.iter().zip(&dual.row) {
+            let (v, d) = (1.0 - r, row - r);
             num -= v * d;
             den += d * d;
         }
@@ -352,9 +352,9 @@ mod tests {
             let certified = dual.value(&u);
             // Naive evaluation, exact here.
             let mut bracket: Vec<f64> = (0..net.n).map(|j| net.open_cost[j] - u[j]).collect();
-            for i in 0..net.n {
+            for (i, &ui) in u.iter().enumerate() {
                 for (j, s) in net.customer(i) {
-                    bracket[j] += (s - u[i]).min(0.0);
+                    bracket[j] += (s - ui).min(0.0);
                 }
             }
             let exact: f64 = u.iter().sum::<f64>()

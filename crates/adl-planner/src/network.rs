@@ -64,7 +64,7 @@ impl Network {
         let mut fac_cust: Vec<u32> = Vec::new();
         let mut fac_cost: Vec<f64> = Vec::new();
         fac_start.push(0);
-        for j in 0..n {
+        for (j, &f_j) in open_cost.iter().enumerate() {
             for (i, t) in problem.transfer_row(j) {
                 if !allowed(j, i) {
                     continue;
@@ -73,7 +73,7 @@ impl Network {
                 if s < alone[i] {
                     fac_cust.push(i as u32);
                     fac_cost.push(s);
-                    let via = open_cost[j] + s;
+                    let via = f_j + s;
                     let b = &mut best[i];
                     if via < b.0 {
                         *b = (via, j, b.0);
