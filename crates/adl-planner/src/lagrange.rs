@@ -13,7 +13,11 @@
 //! ```
 //!
 //! (facility j, opened in the relaxed problem when its bracket is negative, serves itself and
-//! every i with `s_ji < u_i`). `L(u)` is a lower bound on the optimum for *every* u, so the
+//! every i with `s_ji < u_i`). `L(u)` is a lower bound on the optimum for *every* u (weak
+//! duality): an optimal plan is feasible for the relaxed problem (it drops constraints only)
+//! and there its relaxed terms `u_i (1 - x_i - z_i - sum_j a_ji)` are all 0, so its cost is
+//! the relaxed objective at a feasible point, at least the relaxed minimum `L(u)`; and the
+//! network keeps an optimal plan of the problem ([`Network`]'s arc rules). So the
 //! bound is certified by evaluating it at the multipliers reported, in floating point rounded
 //! down: every addition and subtraction is followed by `next_down`, and every step is monotone
 //! in its inputs, so the computed value is at most the exact `L(u)` of the `f64` costs that
