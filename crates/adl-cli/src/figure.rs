@@ -7,7 +7,7 @@ use adl_commands::figure::{FigureReport, FigureRequest, SlurmFigureRequest};
 use adl_commands::gen_data::ShardSpec;
 use adl_eval::evaluation::{EvaluationConfig, EvaluationReport, costs_title, display_name};
 use adl_planner::Costs;
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 use crate::gen_data::{SlurmFlags, parse_shard, print_slurm};
 use crate::progress::Phases;
@@ -182,16 +182,9 @@ pub fn merge(args: MergeArgs) -> Result<()> {
 
 /// Run `adl slurm figure`.
 pub fn slurm(args: SlurmFigureArgs) -> Result<()> {
-    let s = args.slurm;
     let request = SlurmFigureRequest {
         figure: args.figure.request(None, ShardSpec::Whole),
-        shards: s.shards,
-        cpus: s.cpus,
-        time: s.time,
-        partition: s.partition,
-        script_dir: s.script_dir,
-        adl: std::env::current_exe().context("cannot locate the adl executable")?,
-        submit: s.submit,
+        slurm: args.slurm.options()?,
     };
     print_slurm(&adl_commands::figure::slurm_figure(&request)?);
     Ok(())

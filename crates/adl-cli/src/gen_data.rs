@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use adl_commands::domains::RunSpec;
-use adl_commands::gen_data::{GenDataRequest, ShardSpec, SlurmReport, SlurmRequest};
+use adl_commands::gen_data::{GenDataRequest, ShardSpec, SlurmOptions, SlurmReport, SlurmRequest};
 use adl_data::gen_data::Shard;
 use adl_data::slurm;
 use anyhow::{Context, Result};
@@ -164,22 +164,30 @@ pub struct SlurmFlags {
     pub submit: bool,
 }
 
+impl SlurmFlags {
+    /// The options of the library's Slurm requests; the jobs run this executable.
+    pub(crate) fn options(self) -> Result<SlurmOptions> {
+        Ok(SlurmOptions {
+            shards: self.shards,
+            cpus: self.cpus,
+            time: self.time,
+            partition: self.partition,
+            script_dir: self.script_dir,
+            adl: std::env::current_exe().context("cannot locate the adl executable")?,
+            submit: self.submit,
+        })
+    }
+}
+
 /// Run `adl slurm ...`.
 pub fn slurm(command: SlurmCommand) -> Result<()> {
     let args = match command {
         SlurmCommand::GenData(args) => args,
         SlurmCommand::Figure(args) => return crate::figure::slurm(args),
     };
-    let s = args.slurm;
     let request = SlurmRequest {
         data: args.data.request(None, ShardSpec::Whole),
-        shards: s.shards,
-        cpus: s.cpus,
-        time: s.time,
-        partition: s.partition,
-        script_dir: s.script_dir,
-        adl: std::env::current_exe().context("cannot locate the adl executable")?,
-        submit: s.submit,
+        slurm: args.slurm.options()?,
     };
     print_slurm(&adl_commands::gen_data::slurm_gen_data(&request)?);
     Ok(())

@@ -15,7 +15,7 @@ use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 
 use crate::domains;
-use crate::gen_data::{ShardSpec, SlurmReport, sbatch_scripts};
+use crate::gen_data::{ShardSpec, SlurmOptions, SlurmReport, absolute, sbatch_scripts};
 use crate::or_default;
 
 /// The file a shard of a figure run writes into its directory (`merge-figure` reads it).
@@ -322,20 +322,8 @@ pub fn merge_figure(out: &Path, shard_dirs: &[PathBuf]) -> Result<FigureReport> 
 pub struct SlurmFigureRequest {
     /// The figure the shards make together (its `out` is the merged figure's directory).
     pub figure: FigureRequest,
-    /// Number of shards K (each evaluates the sequences s with s % K = its index).
-    pub shards: usize,
-    /// CPUs per shard job.
-    pub cpus: usize,
-    /// Wall-time limit of each job (Slurm's format), if any.
-    pub time: Option<String>,
-    /// Partition, if any.
-    pub partition: Option<String>,
-    /// Where the scripts, logs and shards go.
-    pub script_dir: PathBuf,
-    /// The `adl` executable the jobs run.
-    pub adl: PathBuf,
-    /// Submit the scripts with `sbatch`.
-    pub submit: bool,
+    /// How the shards go onto Slurm (each evaluates the sequences s with s % K = its index).
+    pub slurm: SlurmOptions,
 }
 
 /// Run `slurm figure`: write the scripts of a sharded figure run into `script_dir` (every
@@ -345,14 +333,11 @@ pub fn slurm_figure(request: &SlurmFigureRequest) -> Result<SlurmReport> {
     let r = resolve(&request.figure)?;
     let c = &r.config;
     ensure!(
-        request.shards >= 1 && request.shards <= c.sequences,
+        request.slurm.shards >= 1 && request.slurm.shards <= c.sequences,
         "--shards {} must be between 1 and the figure's {} sequences",
-        request.shards,
+        request.slurm.shards,
         c.sequences
     );
-    let abs = |p: &Path| {
-        std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
-    };
     let join = |v: Vec<String>| v.join(",");
     let k = &c.costs;
     let mut flags: Vec<(&str, String)> = vec![
@@ -370,8 +355,8 @@ pub fn slurm_figure(request: &SlurmFigureRequest) -> Result<SlurmReport> {
         ("--policies", join(c.policies.clone())),
         ("--oracle-rollouts", c.oracle_rollouts.to_string()),
         ("--seed", c.seed.to_string()),
-        ("--model", abs(&r.model)?.display().to_string()),
-        ("--scenes", abs(&r.scenes)?.display().to_string()),
+        ("--model", absolute(&r.model)?.display().to_string()),
+        ("--scenes", absolute(&r.scenes)?.display().to_string()),
     ];
     if !c.cba_grid.is_empty() {
         flags.push((
@@ -389,18 +374,7 @@ pub fn slurm_figure(request: &SlurmFigureRequest) -> Result<SlurmReport> {
     if request.figure.cost_sweep {
         words.push("--cost-sweep".into());
     }
-    let job = slurm::SlurmGenData {
-        job: slurm::Job::Figure,
-        shards: request.shards,
-        cpus: request.cpus,
-        time: request.time.clone(),
-        partition: request.partition.clone(),
-        adl: request.adl.clone(),
-        workdir: std::env::current_dir().context("cannot read the working directory")?,
-        script_dir: abs(&request.script_dir)?,
-        out: abs(&r.out)?,
-        gen_data_flags: words,
-    };
-    let submitted = sbatch_scripts(&job, request.submit)?;
+    let job = request.slurm.job(slurm::Job::Figure, &r.out, words)?;
+    let submitted = sbatch_scripts(&job, request.slurm.submit)?;
     Ok(SlurmReport { job, submitted })
 }

@@ -84,11 +84,9 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Manifest> {
     adl_data::gen_data::merge(out, shards)
 }
 
-/// `slurm gen-data`'s arguments.
+/// How a sharded run goes onto Slurm (shared by `slurm gen-data` and `slurm figure`).
 #[derive(Clone, Debug)]
-pub struct SlurmRequest {
-    /// The data the shards make (their `out` is the merged data set).
-    pub data: GenDataRequest,
+pub struct SlurmOptions {
     /// Number of shards K.
     pub shards: usize,
     /// CPUs per shard job.
@@ -103,6 +101,44 @@ pub struct SlurmRequest {
     pub adl: PathBuf,
     /// Submit the scripts with `sbatch`.
     pub submit: bool,
+}
+
+impl SlurmOptions {
+    /// The run to script: `job` with `flags` on every shard, merged into `out` (paths made
+    /// absolute: the jobs run on other machines that share the file system).
+    pub(crate) fn job(
+        &self,
+        job: slurm::Job,
+        out: &Path,
+        flags: Vec<String>,
+    ) -> Result<slurm::SlurmGenData> {
+        Ok(slurm::SlurmGenData {
+            job,
+            shards: self.shards,
+            cpus: self.cpus,
+            time: self.time.clone(),
+            partition: self.partition.clone(),
+            adl: self.adl.clone(),
+            workdir: std::env::current_dir().context("cannot read the working directory")?,
+            script_dir: absolute(&self.script_dir)?,
+            out: absolute(out)?,
+            gen_data_flags: flags,
+        })
+    }
+}
+
+/// `p` as an absolute path.
+pub(crate) fn absolute(p: &Path) -> Result<PathBuf> {
+    std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
+}
+
+/// `slurm gen-data`'s arguments.
+#[derive(Clone, Debug)]
+pub struct SlurmRequest {
+    /// The data the shards make (their `out` is the merged data set).
+    pub data: GenDataRequest,
+    /// How the shards go onto Slurm.
+    pub slurm: SlurmOptions,
 }
 
 /// What `slurm gen-data` did.
@@ -121,32 +157,20 @@ pub fn slurm_gen_data(request: &SlurmRequest) -> Result<SlurmReport> {
     let scenes = or_default(&request.data.scenes, d.scenes);
     // Checks the files and resolves m and n, so every shard runs the same parameters.
     let params = entry.params(&scenes, &request.data.spec)?;
-    let abs = |p: &Path| {
-        std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
-    };
-    let job = slurm::SlurmGenData {
-        job: slurm::Job::GenData,
-        shards: request.shards,
-        cpus: request.cpus,
-        time: request.time.clone(),
-        partition: request.partition.clone(),
-        adl: request.adl.clone(),
-        workdir: std::env::current_dir().context("cannot read the working directory")?,
-        script_dir: abs(&request.script_dir)?,
-        out: abs(&or_default(&request.data.out, d.data))?,
-        gen_data_flags: [
-            ("--domain", d.name.to_string()),
-            ("--m", params.m.to_string()),
-            ("--n", params.n.to_string()),
-            ("--trials", params.trials.to_string()),
-            ("--seed", params.seed.to_string()),
-            ("--scenes", abs(&scenes)?.display().to_string()),
-        ]
-        .into_iter()
-        .flat_map(|(k, v)| [k.to_string(), v])
-        .collect(),
-    };
-    let submitted = sbatch_scripts(&job, request.submit)?;
+    let flags = [
+        ("--domain", d.name.to_string()),
+        ("--m", params.m.to_string()),
+        ("--n", params.n.to_string()),
+        ("--trials", params.trials.to_string()),
+        ("--seed", params.seed.to_string()),
+        ("--scenes", absolute(&scenes)?.display().to_string()),
+    ]
+    .into_iter()
+    .flat_map(|(k, v)| [k.to_string(), v])
+    .collect();
+    let out = or_default(&request.data.out, d.data);
+    let job = request.slurm.job(slurm::Job::GenData, &out, flags)?;
+    let submitted = sbatch_scripts(&job, request.slurm.submit)?;
     Ok(SlurmReport { job, submitted })
 }
 
@@ -156,7 +180,7 @@ pub(crate) fn sbatch_scripts(
     job: &slurm::SlurmGenData,
     submit: bool,
 ) -> Result<Option<(String, String)>> {
-    let scripts = slurm::scripts(&job)?;
+    let scripts = slurm::scripts(job)?;
     std::fs::create_dir_all(job.script_dir.join("logs"))
         .with_context(|| format!("cannot create {}", job.script_dir.display()))?;
     let (array_script, merge_script) = (job.job.array_script(), job.job.merge_script());

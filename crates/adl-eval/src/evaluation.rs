@@ -600,18 +600,11 @@ pub fn evaluate_costs<D: Domain>(
                 }
             })
             .collect::<Result<_>>()?;
-        let points = summarize(&executions);
         let config = EvaluationConfig {
             costs: *costs,
             ..config.clone()
         };
-        reports.push(EvaluationReport {
-            cba_grid: cba_grid(&config, &points),
-            replan: replan_gains(&points),
-            config,
-            points,
-            executions,
-        });
+        reports.push(EvaluationReport::summarised(config, executions));
     }
     Ok(reports)
 }
@@ -708,6 +701,21 @@ fn run_session<'a, D: Domain>(
     Ok(e)
 }
 
+impl EvaluationReport {
+    /// The report of `executions` under `config`: the points, the CBA grid and what the
+    /// re-planning policies recover, all summarised from the executions.
+    fn summarised(config: EvaluationConfig, executions: Vec<Execution>) -> EvaluationReport {
+        let points = summarize(&executions);
+        EvaluationReport {
+            cba_grid: cba_grid(&config, &points),
+            replan: replan_gains(&points),
+            config,
+            points,
+            executions,
+        }
+    }
+}
+
 /// Join the reports of the shards of one evaluation (each a list with one report per cost
 /// setting, from [`evaluate_costs`] with [`EvaluationConfig::shard`] set) into the reports of the
 /// whole run: the executions of every sequence, in sequence order, summarised again. The result
@@ -755,14 +763,7 @@ pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationRe
         // One machine lists the executions by sequence, then level and policy: a stable sort by
         // sequence restores that order.
         executions.sort_by_key(|e| e.sequence);
-        let points = summarize(&executions);
-        merged.push(EvaluationReport {
-            cba_grid: cba_grid(&config, &points),
-            replan: replan_gains(&points),
-            config,
-            points,
-            executions,
-        });
+        merged.push(EvaluationReport::summarised(config, executions));
     }
     Ok(merged)
 }
@@ -1410,7 +1411,7 @@ mod tests {
         let (a, b) = (shard(0), shard(1));
         assert!(a[0].executions.iter().all(|e| e.sequence % 2 == 0));
         assert_eq!(merge_shards(&[b.clone(), a.clone()]).unwrap(), whole);
-        let e = merge_shards(&[a.clone()]).unwrap_err().to_string();
+        let e = merge_shards(std::slice::from_ref(&a)).unwrap_err().to_string();
         assert!(e.contains("sequences [1, 3] of 5 are in no shard"), "{e}");
         let e = merge_shards(&[a.clone(), a.clone()])
             .unwrap_err()

@@ -314,7 +314,9 @@ mod tests {
             };
             for order in [Order::Given, Order::Free] {
                 let net = Network::new(&problem, order);
-                let start: Vec<bool> = (0..14).map(|k| (k * 7 + seed as usize).is_multiple_of(5)).collect();
+                let start: Vec<bool> = (0..14)
+                    .map(|k| (k * 7 + seed as usize).is_multiple_of(5))
+                    .collect();
                 let mut ls = LocalSearch::new(&net, &start);
                 ls.run();
                 let fresh = LocalSearch::new(&net, ls.open());

@@ -104,7 +104,11 @@ fn stopped_solves_are_never_called_optimal() {
     };
     for (policy, greedy, lagrange) in [
         (Policy::Adl, Policy::Greedy, Policy::Lagrange),
-        (Policy::AdlFreeOrder, Policy::GreedyFreeOrder, Policy::LagrangeFreeOrder),
+        (
+            Policy::AdlFreeOrder,
+            Policy::GreedyFreeOrder,
+            Policy::LagrangeFreeOrder,
+        ),
     ] {
         let p = plan(&problem, &policy, &options).unwrap();
         assert_eq!(p.status, SolveStatus::TimeLimit);
