@@ -7,8 +7,11 @@
 //! `apt-get` when it can do so non-interactively (as root), and otherwise prints the exact
 //! command and exits non-zero.
 //!
-//! Every command other than `test`, `test-python` and `bench python` is forwarded to the `adl`
-//! binary (`crates/adl-cli`), built in the workspace's single, optimised profile.
+//! `view` and `test-view` make and check recordings for the rerun viewer (the `view` module).
+//!
+//! Every command other than `test`, `test-python`, `test-view`, `view` and `bench python` is
+//! forwarded to the `adl` binary (`crates/adl-cli`), built in the workspace's single, optimised
+//! profile.
 //!
 //! `test-python` (also the last step of `test`) builds the Python package `adl`
 //! (`crates/adl-py`) into a virtual environment under the target directory (`py-venv`, with the
@@ -44,15 +47,26 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   session       a planning session a robot drives over JSON lines on stdin/stdout (next,
                 observe, status), re-planned after every outcome; --state FILE resumes
   sim-report    learn skills on sampled tasks, cross-evaluate them, print a JSON summary
+  view rollout --task ID [--skill learn|FILE|pretrained:ID] [--seed S] [--trials K] --out F.rrd
+                a recording for the rerun viewer (pip install rerun-sdk; rerun F.rrd): the
+                world, the block at every physics step, targets, forces, contacts, stiffness,
+                depth and outcome of each trial (F.json beside it: the simulator's own data)
+  view learn --task ID [--seed S] --out F.rrd
+                a skill's learning: the demonstration, each CEM iteration's mean, the scores
+  view lego --task PART#IMG [--skill learn|FILE|pretrained:ID] [--trials K] --out F.rrd
+                a Lego tapping skill on a task's image: taps, the 3 cm discs, pressed studs
   bench <what>  benchmarks printing medians: plan | sim | train | python (the Python
                 package against the CLI: planning n = 100, inference on 10,000 pairs)
 
 Commands for developers:
   test          check prerequisites (HiGHS's, and Slurm for its end-to-end test), then run the
-                whole test suite (cargo test --workspace, then test-python); the fuzz targets
-                run there over their seeds and the committed regression inputs only
+                whole test suite (cargo test --workspace, then test-python, then test-view);
+                the fuzz targets run there over their seeds and the committed regression
+                inputs only
   test-python   build the Python package into target/py-venv (pinned maturin, numpy, pytest)
                 and run its pytest suite (crates/adl-py/tests)
+  test-view     record a wall and an open-board task for rerun into target/view-test and read
+                each .rrd back with rerun's own tools (venv target/view-venv, pinned rerun-sdk)
   fuzz TARGET [--time S] | --all [--time S] | --list
                 coverage-guided fuzzing of one input format (or all of them) with
                 libFuzzer for S seconds each (default 60); --run FILE... replays inputs
@@ -130,7 +144,10 @@ fn main() -> ExitCode {
         "test" => ensure_prerequisites()
             .and_then(|()| ensure(&TEST))
             .and_then(|()| cargo(&["test", "--workspace", "--exclude", "adl-py"], &args[1..]))
-            .and_then(|()| python::test(&[])),
+            .and_then(|()| python::test(&[]))
+            .and_then(|()| view::test()),
+        "test-view" => ensure_prerequisites().and_then(|()| view::test()),
+        "view" => ensure_prerequisites().and_then(|()| view::view(&args[1..])),
         "crash" => ensure_prerequisites().and_then(|()| crash(&args[1..])),
         "test-python" => ensure_prerequisites().and_then(|()| python::test(&args[1..])),
         "fuzz" => ensure_prerequisites()
@@ -206,6 +223,7 @@ fn adl(command: &str, rest: &[String]) -> Result<(), String> {
 
 mod fuzz;
 mod python;
+mod view;
 
 fn cargo(args: &[&str], extra: &[String]) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());

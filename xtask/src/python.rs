@@ -31,7 +31,7 @@ pub(crate) fn target_dir() -> PathBuf {
     }
 }
 
-fn run(what: &str, command: &mut Command) -> Result<(), String> {
+pub(crate) fn run(what: &str, command: &mut Command) -> Result<(), String> {
     let start = Instant::now();
     let status = command
         .current_dir(workspace_root())
