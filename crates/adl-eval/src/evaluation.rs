@@ -1130,6 +1130,43 @@ mod tests {
             .predictor
     }
 
+    /// An edge value: a library larger than the sequence is no special case. The planner sees
+    /// each task's best library skill only (`rho_pre`), and the plan names that skill.
+    #[test]
+    fn a_library_larger_than_the_sequence_gives_each_task_its_best_library_skill() {
+        let model = toy_model();
+        let toy = Toy::default();
+        let library: Vec<[u8; 2]> = (0..4).flat_map(|x| (0..4).map(move |y| [x, y])).collect();
+        let tasks = vec![[1u8, 2u8], [3u8, 0u8]];
+        let costs = Costs::PAPER;
+        let policies = Policy::all(tasks.len(), adl_planner::Order::Given);
+        let plans = crate::plan::plan_tasks(
+            &toy,
+            &model,
+            &tasks,
+            &library,
+            &costs,
+            &policies,
+            &SolverOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(plans.problem.n(), 2);
+        assert_eq!(plans.library.len(), 16);
+        let lib: Vec<Vec<f64>> = library.iter().map(|t| toy.features(t)).collect();
+        let seq: Vec<Vec<f64>> = tasks.iter().map(|t| toy.features(t)).collect();
+        let pre = model.transfer_matrix(&lib, &seq).unwrap();
+        for (i, task) in plans.problem.tasks.iter().enumerate() {
+            let best = (0..16).map(|l| pre[l][i]).fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!(task.rho_pre, best, "task {i}");
+        }
+        // The first task can only act with the library: the plan names the best skill.
+        let first = &plans.plans[0].decisions[0];
+        if first.action == Action::Act {
+            let skill = first.skill.as_deref().unwrap_or_default();
+            assert!(skill.starts_with(PRETRAINED), "{skill}");
+        }
+    }
+
     #[test]
     fn evaluation_executes_plans_and_accounts_costs() {
         let model = toy_model();
@@ -1411,7 +1448,9 @@ mod tests {
         let (a, b) = (shard(0), shard(1));
         assert!(a[0].executions.iter().all(|e| e.sequence % 2 == 0));
         assert_eq!(merge_shards(&[b.clone(), a.clone()]).unwrap(), whole);
-        let e = merge_shards(std::slice::from_ref(&a)).unwrap_err().to_string();
+        let e = merge_shards(std::slice::from_ref(&a))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("sequences [1, 3] of 5 are in no shard"), "{e}");
         let e = merge_shards(&[a.clone(), a.clone()])
             .unwrap_err()
