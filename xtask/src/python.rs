@@ -45,11 +45,13 @@ pub(crate) fn run(what: &str, command: &mut Command) -> Result<(), String> {
     }
 }
 
-/// Create the venv, install the pinned tools, build the CLI and install the package; returns
-/// the venv's python.
-fn prepare() -> Result<PathBuf, String> {
+/// Create `<target>/<name>` with `python3` (or `$ADL_PYTHON`) if it is missing and install
+/// the pinned `requirements` (a file under the workspace root) when they changed since the last
+/// install (a copy in the venv says what is installed); `needs` names who needs which Python in
+/// the error; `what` names the install step. Returns the venv's python.
+pub fn venv(name: &str, requirements: &str, needs: &str, what: &str) -> Result<PathBuf, String> {
     let root = workspace_root();
-    let venv = target_dir().join("py-venv");
+    let venv = target_dir().join(name);
     let python = venv.join("bin").join("python");
     if !python.is_file() {
         let base = std::env::var("ADL_PYTHON").unwrap_or_else(|_| "python3".to_string());
@@ -59,24 +61,36 @@ fn prepare() -> Result<PathBuf, String> {
         )
         .map_err(|e| {
             format!(
-                "{e}; the Python tests need CPython >= 3.11 with venv and pip \
-                 (Debian: apt-get install python3-venv), or set ADL_PYTHON"
+                "{e}; {needs} with venv and pip (Debian: apt-get install python3-venv), or set ADL_PYTHON"
             )
         })?;
     }
-    let wanted = std::fs::read_to_string(root.join(REQUIREMENTS))
-        .map_err(|e| format!("cannot read {REQUIREMENTS}: {e}"))?;
-    let stamp = venv.join("adl-requirements.txt");
+    let wanted = std::fs::read_to_string(root.join(requirements))
+        .map_err(|e| format!("cannot read {requirements}: {e}"))?;
+    let stamp = venv.join(format!("adl-{name}-requirements.txt"));
     if std::fs::read_to_string(&stamp).ok().as_deref() != Some(wanted.as_str()) {
         run(
-            "pip install the pinned tools",
+            what,
             Command::new(&python)
                 .args(["-m", "pip", "install", "-q", "-r"])
-                .arg(root.join(REQUIREMENTS)),
+                .arg(root.join(requirements)),
         )?;
         std::fs::write(&stamp, &wanted)
             .map_err(|e| format!("cannot write {}: {e}", stamp.display()))?;
     }
+    Ok(python)
+}
+
+/// Create the venv, install the pinned tools, build the CLI and install the package; returns
+/// the venv's python.
+fn prepare() -> Result<PathBuf, String> {
+    let root = workspace_root();
+    let python = venv(
+        "py-venv",
+        REQUIREMENTS,
+        "the Python tests need CPython >= 3.11",
+        "pip install the pinned tools",
+    )?;
     let start = Instant::now();
     cargo(
         &["build", "--quiet", "--package", "adl-cli", "--bin", "adl"],
@@ -100,7 +114,10 @@ fn prepare() -> Result<PathBuf, String> {
             ])
             .arg(root.join("crates/adl-py"))
             .env("CARGO_TARGET_DIR", target_dir())
-            .env("PATH", path_with(&venv.join("bin"))),
+            .env(
+                "PATH",
+                path_with(python.parent().expect("the venv's bin directory")),
+            ),
     )?;
     Ok(python)
 }

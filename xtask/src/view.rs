@@ -24,39 +24,15 @@ const REQUIREMENTS: &str = "xtask/view/requirements.txt";
 const LOG: &str = "xtask/view/log_rerun.py";
 const CHECK: &str = "xtask/view/check_recording.py";
 
-/// Create `<target>/view-venv` and install the pinned requirements when they changed; returns
-/// the venv's python.
+/// `<target>/view-venv` with the pinned requirements (see [`crate::python::venv`]); returns the
+/// venv's python.
 fn venv() -> Result<PathBuf, String> {
-    let root = workspace_root();
-    let venv = target_dir().join("view-venv");
-    let python = venv.join("bin").join("python");
-    if !python.is_file() {
-        let base = std::env::var("ADL_PYTHON").unwrap_or_else(|_| "python3".to_string());
-        run(
-            &format!("{base} -m venv {}", venv.display()),
-            Command::new(&base).args(["-m", "venv"]).arg(&venv),
-        )
-        .map_err(|e| {
-            format!(
-                "{e}; view needs CPython >= 3.10 with venv and pip \
-                 (Debian: apt-get install python3-venv), or set ADL_PYTHON"
-            )
-        })?;
-    }
-    let wanted = std::fs::read_to_string(root.join(REQUIREMENTS))
-        .map_err(|e| format!("cannot read {REQUIREMENTS}: {e}"))?;
-    let stamp = venv.join("adl-view-requirements.txt");
-    if std::fs::read_to_string(&stamp).ok().as_deref() != Some(wanted.as_str()) {
-        run(
-            "pip install rerun-sdk (xtask/view/requirements.txt)",
-            Command::new(&python)
-                .args(["-m", "pip", "install", "-q", "-r"])
-                .arg(root.join(REQUIREMENTS)),
-        )?;
-        std::fs::write(&stamp, &wanted)
-            .map_err(|e| format!("cannot write {}: {e}", stamp.display()))?;
-    }
-    Ok(python)
+    crate::python::venv(
+        "view-venv",
+        REQUIREMENTS,
+        "view needs CPython >= 3.10",
+        "pip install rerun-sdk (xtask/view/requirements.txt)",
+    )
 }
 
 /// `--out FILE.rrd` (or `--out=FILE.rrd`) of `args`, and the other arguments.
