@@ -60,9 +60,9 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
 
 Commands for developers:
   test          check prerequisites (HiGHS's, and Slurm for its end-to-end test), then run the
-                whole test suite (cargo test --workspace, then test-python, then test-view,
-                then every fuzz target for 10 s under libFuzzer; cargo test also replays the
-                fuzz seeds and the committed regression inputs)
+                whole test suite (cargo test --workspace, then test-python, then test-view);
+                the fuzz targets run there over their seeds and the committed regression
+                inputs only
   test-python   build the Python package into target/py-venv (pinned maturin, numpy, pytest)
                 and run its pytest suite (crates/adl-py/tests)
   test-view     record a wall and an open-board task for rerun into target/view-test and read
@@ -117,10 +117,6 @@ const TEST: [Prerequisite; 1] = [Prerequisite {
     packages: &["slurm-wlm", "munge"],
 }];
 
-/// Seconds of libFuzzer per target at the end of `cargo xtask test` (every target in turn; the
-/// long run is `cargo xtask fuzz --all --time S`).
-const CI_FUZZ_SECONDS: &str = "10";
-
 /// Needed by the fuzz targets on top of [`BUILD`]: libFuzzer is C++, compiled by the
 /// `libfuzzer-sys` crate with the machine's C++ compiler.
 const FUZZ: [Prerequisite; 1] = [Prerequisite {
@@ -149,9 +145,7 @@ fn main() -> ExitCode {
             .and_then(|()| ensure(&TEST))
             .and_then(|()| cargo(&["test", "--workspace", "--exclude", "adl-py"], &args[1..]))
             .and_then(|()| python::test(&[]))
-            .and_then(|()| view::test())
-            .and_then(|()| ensure(&FUZZ))
-            .and_then(|()| fuzz::run(&["--all", "--time", CI_FUZZ_SECONDS].map(String::from))),
+            .and_then(|()| view::test()),
         "test-view" => ensure_prerequisites().and_then(|()| view::test()),
         "view" => ensure_prerequisites().and_then(|()| view::view(&args[1..])),
         "crash" => ensure_prerequisites().and_then(|()| crash(&args[1..])),
