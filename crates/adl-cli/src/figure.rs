@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use adl_commands::figure::{FigureReport, FigureRequest, SlurmFigureRequest};
 use adl_commands::gen_data::ShardSpec;
-use adl_eval::evaluation::{EvaluationConfig, EvaluationReport, costs_title, display_name};
+use adl_eval::evaluation::{
+    EvaluationConfig, EvaluationReport, ORACLE, ORACLE_FULL, costs_title, display_name, paired,
+};
 use adl_planner::Costs;
 use anyhow::Result;
 
@@ -41,6 +43,11 @@ pub struct FigureFlags {
     /// Rollouts per (skill, task) pair that measure adl-oracle's success probabilities
     #[arg(long, default_value_t = EvaluationConfig::default().oracle_rollouts)]
     oracle_rollouts: usize,
+    /// Screening rollouts per pair for adl-oracle: a pair whose first N outcomes agree (all
+    /// failures or all successes) keeps that rate, the others get all --oracle-rollouts; 0 turns
+    /// the screen off (adl-oracle-full is the unscreened oracle, for checking the screen)
+    #[arg(long, default_value_t = EvaluationConfig::default().oracle_screen)]
+    oracle_screen: usize,
     /// A small smoke run for tests; overrides --sequences, --tasks, --pretrained and
     /// --oracle-rollouts
     #[arg(long, help = format!("A small smoke run for tests; overrides --sequences, --tasks, --pretrained and --oracle-rollouts {}", per_domain(|d| {
@@ -88,6 +95,7 @@ impl FigureFlags {
             costs: self.costs,
             policies: self.policies,
             oracle_rollouts: self.oracle_rollouts,
+            oracle_screen: self.oracle_screen,
             quick: self.quick,
             cost_sweep: self.cost_sweep,
             cba_grid: self.cba_grid,
@@ -211,7 +219,9 @@ fn print_report(report: &FigureReport, json: bool) -> Result<()> {
         print_table(r);
         print_replan(r);
         print_cba_grid(r);
+        print_oracle_check(r);
     }
+    print_work(&report.reports[0]);
     println!("wrote {}/{}", report.out.display(), report.files.join(", "));
     Ok(())
 }
@@ -223,8 +233,17 @@ fn print_table(report: &EvaluationReport) {
         "mean realised cost of {} tasks over {} sequences [95 % CI]; paired difference to ADL on the same sequences [95 % CI]; demos / delegations / failures per sequence",
         report.config.n_tasks, report.config.sequences
     );
+    // The policy column is as wide as the longest name shown.
+    let w = report
+        .points
+        .iter()
+        .filter(|p| report.config.policies.contains(&p.policy))
+        .map(|p| display_name(&p.policy).chars().count())
+        .max()
+        .unwrap_or(6)
+        .max(6);
     println!(
-        "{:>10}  {:<19} {:>22} {:>24} {:>9} {:>6} {:>6} {:>6}",
+        "{:>10}  {:<w$} {:>22} {:>24} {:>9} {:>6} {:>6} {:>6}",
         "pretrained",
         "policy",
         "cost [95% CI]",
@@ -244,7 +263,7 @@ fn print_table(report: &EvaluationReport) {
             _ => "-".to_string(),
         };
         println!(
-            "{:>10}  {:<19} {:>7.1} [{:>6.1}, {:>6.1}] {:>24} {:>9.1} {:>6.1} {:>6.1} {:>6.1}",
+            "{:>10}  {:<w$} {:>7.1} [{:>6.1}, {:>6.1}] {:>24} {:>9.1} {:>6.1} {:>6.1} {:>6.1}",
             p.pretrained,
             display_name(&p.policy),
             p.mean_cost,
@@ -257,6 +276,46 @@ fn print_table(report: &EvaluationReport) {
             p.mean_failures
         );
     }
+}
+
+/// The screened oracle against the unscreened one, when both ran.
+fn print_oracle_check(report: &EvaluationReport) {
+    let check = paired(report, ORACLE, ORACLE_FULL);
+    if check.is_empty() {
+        return;
+    }
+    println!();
+    println!(
+        "screened oracle (first {} rollouts per pair, all {} when they disagree) minus the unscreened one, same sequences [95 % CI]",
+        report.config.oracle_screen, report.config.oracle_rollouts
+    );
+    for (k, d, lo, hi) in check {
+        println!("{k:>10}  {d:+7.1} [{lo:+7.1}, {hi:+7.1}]");
+    }
+}
+
+/// How much the simulator did: skills learned and the oracle's rollouts.
+fn print_work(report: &EvaluationReport) {
+    if report.work.is_empty() {
+        return;
+    }
+    let w = report.total_work();
+    print!(
+        "simulator work: {} skills learned over {} sequences (each at most once)",
+        w.learns, w.sequence
+    );
+    if w.oracle_pairs > 0 {
+        let unscreened = w.oracle_pairs * report.config.oracle_rollouts;
+        print!(
+            "; the oracle ran {} rollouts on {} pairs, its rates read {} ({:.1} % of measuring every pair {} times)",
+            w.oracle_rollouts,
+            w.oracle_pairs,
+            w.oracle_screened_rollouts,
+            100.0 * w.oracle_screened_rollouts as f64 / unscreened.max(1) as f64,
+            report.config.oracle_rollouts
+        );
+    }
+    println!();
 }
 
 /// What the re-planning policies recover, level by level, when one ran.

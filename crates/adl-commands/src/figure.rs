@@ -36,8 +36,10 @@ pub struct FigureRequest {
     pub costs: Costs,
     /// Policies to compare.
     pub policies: Vec<String>,
-    /// Rollouts per (skill, task) pair measuring the oracle's rates.
+    /// Rollouts per (skill, task) pair measuring the oracle's rates (at most, when screened).
     pub oracle_rollouts: usize,
+    /// The oracle's screening rollouts per pair (0: no screen).
+    pub oracle_screen: usize,
     /// A small smoke run: the domain's quick levels, sequences, tasks and oracle rollouts.
     pub quick: bool,
     /// The cost study instead of the figure.
@@ -73,6 +75,7 @@ impl Default for FigureRequest {
             costs: e.costs,
             policies: e.policies,
             oracle_rollouts: e.oracle_rollouts,
+            oracle_screen: e.oracle_screen,
             quick: false,
             cost_sweep: false,
             cba_grid: Vec::new(),
@@ -214,6 +217,7 @@ fn resolve(request: &FigureRequest) -> Result<Resolved> {
         costs: request.costs,
         policies: request.policies.clone(),
         oracle_rollouts,
+        oracle_screen: request.oracle_screen,
         cba_grid: request.cba_grid.clone(),
         seed: request.seed,
         update,
@@ -359,6 +363,7 @@ pub fn slurm_figure(request: &SlurmFigureRequest) -> Result<SlurmReport> {
         ),
         ("--policies", join(c.policies.clone())),
         ("--oracle-rollouts", c.oracle_rollouts.to_string()),
+        ("--oracle-screen", c.oracle_screen.to_string()),
         ("--seed", c.seed.to_string()),
         ("--model", absolute(&r.model)?.display().to_string()),
         ("--scenes", absolute(&r.scenes)?.display().to_string()),

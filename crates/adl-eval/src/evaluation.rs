@@ -50,6 +50,11 @@ mod stream {
 /// simulator instead of the model's predictions, then executed like every other plan.
 pub const ORACLE: &str = "adl-oracle";
 
+/// Policy name of the oracle measured without screening: every (skill, task) pair over all
+/// `oracle_rollouts` rollouts, whatever `oracle_screen` says. The check of the screened oracle:
+/// run beside [`ORACLE`], both see the same rollouts (the screened one a prefix of them).
+pub const ORACLE_FULL: &str = "adl-oracle-full";
+
 /// Policy name of receding-horizon ADL whose estimates never move (re-planned as the library
 /// grows, with the model's predictions throughout).
 pub const REPLAN_FIXED: &str = "adl-replan-fixed";
@@ -81,8 +86,15 @@ pub struct EvaluationConfig {
     /// re-plans with the library as it grows but never updates the estimates).
     pub policies: Vec<String>,
     /// Rollouts per (skill, task) pair that measure the oracle's success probabilities
-    /// (default 20).
+    /// (default 20; the most a pair gets when `oracle_screen` is set).
     pub oracle_rollouts: usize,
+    /// The oracle's screen (default 5; 0 turns it off): every pair first gets this many
+    /// rollouts, and only a pair whose outcomes disagree (some success, some failure) gets the
+    /// rest of `oracle_rollouts`. A pair that failed (or succeeded) every screening rollout keeps
+    /// that rate, 0 (or 1). See the crate README for why and for the check against the
+    /// unscreened oracle ([`ORACLE_FULL`]).
+    #[serde(default)]
+    pub oracle_screen: usize,
     /// CBA thresholds to grid-search (default none): CBA(θ) is also run for each θ here, on
     /// the same sequences, and [`EvaluationReport::cba_grid`] names the best.
     #[serde(default)]
@@ -123,6 +135,7 @@ impl Default for EvaluationConfig {
                 .map(String::from)
                 .to_vec(),
             oracle_rollouts: 20,
+            oracle_screen: 5,
             cba_grid: Vec::new(),
             seed: 1,
             update: UpdatePrior::DEFAULT,
@@ -203,6 +216,46 @@ pub struct EvaluationReport {
     /// What each re-planning policy recovers at each level (when one ran beside ADL).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub replan: Vec<ReplanGain>,
+    /// The simulator work of each sequence: skills learned, oracle rollouts (shared by every
+    /// cost setting of a cost study, so the same in each of its reports).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub work: Vec<SequenceWork>,
+}
+
+/// The simulator work one sequence of an evaluation took.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SequenceWork {
+    /// Sequence index.
+    pub sequence: usize,
+    /// Skills learned (pretraining pool and sequence tasks; each at most once, whichever
+    /// policies, levels and cost settings use it).
+    pub learns: usize,
+    /// (skill, task) pairs the oracle measured.
+    pub oracle_pairs: usize,
+    /// Rollouts the oracle ran on them (all `oracle_rollouts` per pair when the unscreened
+    /// oracle ran too).
+    pub oracle_rollouts: usize,
+    /// Of those, the rollouts the screened oracle's rates read.
+    pub oracle_screened_rollouts: usize,
+}
+
+impl EvaluationReport {
+    /// The work summed over the sequences (`sequence`: how many).
+    pub fn total_work(&self) -> SequenceWork {
+        self.work.iter().fold(
+            SequenceWork {
+                sequence: self.work.len(),
+                ..SequenceWork::default()
+            },
+            |t, w| SequenceWork {
+                sequence: t.sequence,
+                learns: t.learns + w.learns,
+                oracle_pairs: t.oracle_pairs + w.oracle_pairs,
+                oracle_rollouts: t.oracle_rollouts + w.oracle_rollouts,
+                oracle_screened_rollouts: t.oracle_screened_rollouts + w.oracle_screened_rollouts,
+            },
+        )
+    }
 }
 
 /// At one level: how far ADL's model is off, and how much of that a re-planning policy
@@ -390,14 +443,16 @@ pub fn evaluate_costs<D: Domain>(
             names.push(name);
         }
     }
-    let with_oracle = names.iter().any(|p| p == ORACLE);
+    let is_oracle = |p: &str| p == ORACLE || p == ORACLE_FULL;
+    let with_oracle = names.iter().any(|p| is_oracle(p));
+    let with_full = names.iter().any(|p| p == ORACLE_FULL);
     ensure!(
         !with_oracle || config.oracle_rollouts > 0,
         "--oracle-rollouts must be at least 1"
     );
     let policies: Vec<Policy> = names
         .iter()
-        .filter(|p| *p != ORACLE && replanning(p, config.update).is_none())
+        .filter(|p| !is_oracle(p) && replanning(p, config.update).is_none())
         .map(|p| p.parse::<Policy>().map_err(|e| anyhow::anyhow!("{e}")))
         .collect::<Result<_>>()?;
     let max_k = *config.pretrained_levels.iter().max().unwrap_or(&0);
@@ -504,6 +559,7 @@ pub fn evaluate_costs<D: Domain>(
             &active,
             &|s, i| learned_skill(s, i),
             config,
+            with_full,
             on_progress,
         );
     }
@@ -517,11 +573,18 @@ pub fn evaluate_costs<D: Domain>(
                 let (problem, best_pre) = problem_for(seq, k, model, costs)?;
                 let mut planned = policies.iter();
                 for name in &names {
-                    if name == ORACLE {
-                        let (problem, best) = measured[s].problem(k, &problem);
+                    if is_oracle(name) {
+                        let rates = match name.as_str() {
+                            ORACLE => &measured[s].screened,
+                            _ => measured[s]
+                                .full
+                                .as_ref()
+                                .context("unscreened rates measured")?,
+                        };
+                        let (problem, best) = rates.problem(k, &problem);
                         let mut p = plan(&problem, &Policy::Adl, &SolverOptions::default())
                             .with_context(|| format!("oracle plan of sequence {s}, level {k}"))?;
-                        p.policy = ORACLE.to_string();
+                        p.policy = name.clone();
                         jobs.push((s, k, Job::Planned(p, best)));
                     } else if let Some((policy, update)) = replanning(name, config.update) {
                         let tables = tables_for(seq, k, model, costs)?;
@@ -604,7 +667,27 @@ pub fn evaluate_costs<D: Domain>(
             costs: *costs,
             ..config.clone()
         };
-        reports.push(EvaluationReport::summarised(config, executions));
+        reports.push(EvaluationReport::summarised(config, executions, Vec::new()));
+    }
+    // What the simulator did for each sequence, over every cost setting.
+    let work: Vec<SequenceWork> = (0..config.sequences)
+        .filter(|&s| active[s])
+        .map(|s| {
+            let m = measured.get(s);
+            SequenceWork {
+                sequence: s,
+                learns: max_k
+                    + (0..config.n_tasks)
+                        .filter(|&i| cache[&(s, i)].get().is_some())
+                        .count(),
+                oracle_pairs: m.map_or(0, |m| m.pairs),
+                oracle_rollouts: m.map_or(0, |m| m.rollouts),
+                oracle_screened_rollouts: m.map_or(0, |m| m.screened_rollouts),
+            }
+        })
+        .collect();
+    for r in &mut reports {
+        r.work = work.clone();
     }
     Ok(reports)
 }
@@ -704,7 +787,11 @@ fn run_session<'a, D: Domain>(
 impl EvaluationReport {
     /// The report of `executions` under `config`: the points, the CBA grid and what the
     /// re-planning policies recover, all summarised from the executions.
-    fn summarised(config: EvaluationConfig, executions: Vec<Execution>) -> EvaluationReport {
+    fn summarised(
+        config: EvaluationConfig,
+        executions: Vec<Execution>,
+        work: Vec<SequenceWork>,
+    ) -> EvaluationReport {
         let points = summarize(&executions);
         EvaluationReport {
             cba_grid: cba_grid(&config, &points),
@@ -712,6 +799,7 @@ impl EvaluationReport {
             config,
             points,
             executions,
+            work,
         }
     }
 }
@@ -732,6 +820,7 @@ pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationRe
     for (c, head) in first.iter().enumerate() {
         let config = whole(head);
         let mut executions: Vec<Execution> = Vec::new();
+        let mut work: Vec<SequenceWork> = Vec::new();
         let mut seen: BTreeSet<usize> = BTreeSet::new();
         for (k, shard) in shards.iter().enumerate() {
             ensure!(
@@ -751,6 +840,7 @@ pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationRe
             }
             seen.extend(mine);
             executions.extend(r.executions.iter().cloned());
+            work.extend(r.work.iter().cloned());
         }
         let missing: Vec<usize> = (0..config.sequences)
             .filter(|s| !seen.contains(s))
@@ -763,7 +853,8 @@ pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationRe
         // One machine lists the executions by sequence, then level and policy: a stable sort by
         // sequence restores that order.
         executions.sort_by_key(|e| e.sequence);
-        merged.push(EvaluationReport::summarised(config, executions));
+        work.sort_by_key(|w| w.sequence);
+        merged.push(EvaluationReport::summarised(config, executions, work));
     }
     Ok(merged)
 }
@@ -771,12 +862,19 @@ pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationRe
 /// Success rates of one sequence measured in the simulator for the oracle:
 /// `pool[p][i]` of pool skill p on task i, `seq[j][i]` of the skill learned on task j on task i
 /// (j < i; 0 otherwise).
-struct Measured {
+struct Rates {
     pool: Vec<Vec<f64>>,
     seq: Vec<Vec<f64>>,
 }
 
-impl Measured {
+impl Rates {
+    fn zeros(pool: usize, n: usize) -> Rates {
+        Rates {
+            pool: vec![vec![0.0; n]; pool],
+            seq: vec![vec![0.0; n]; n],
+        }
+    }
+
     /// The oracle's problem at level k: `model_problem` (ids, costs) with measured tables, and
     /// the pool skill attaining each task's `rho_pre`.
     fn problem(&self, k: usize, model_problem: &Problem) -> (Problem, Vec<Option<usize>>) {
@@ -793,14 +891,52 @@ impl Measured {
     }
 }
 
+/// One sequence's measurement: the screened rates the oracle plans on, the unscreened ones
+/// when [`ORACLE_FULL`] runs too, and the work it took.
+struct Measured {
+    screened: Rates,
+    full: Option<Rates>,
+    pairs: usize,
+    rollouts: usize,
+    screened_rollouts: usize,
+}
+
+/// The rollouts of one pair to run and the rates they give: `outcomes` is rollout t's
+/// success for t = 0, 1, ... (each its own noise draw), of which the screen looks at the
+/// first `screen`; returns (screened rate, rollouts the screened rate used).
+///
+/// A pair whose `screen` outcomes agree keeps their rate (0 or 1); one whose outcomes
+/// disagree is measured over all `rollouts`. `screen` 0 or at least `rollouts` is no screen.
+fn screened_rate(
+    outcomes: &mut dyn FnMut(usize) -> bool,
+    screen: usize,
+    rollouts: usize,
+) -> (f64, usize) {
+    let screen = if screen == 0 {
+        rollouts
+    } else {
+        screen.min(rollouts)
+    };
+    let ok = (0..screen).filter(|&t| outcomes(t)).count();
+    if ok == 0 || ok == screen {
+        return (ok as f64 / screen as f64, screen);
+    }
+    let ok = ok + (screen..rollouts).filter(|&t| outcomes(t)).count();
+    (ok as f64 / rollouts as f64, rollouts)
+}
+
 /// Measure, for every sequence, the success rate of each pool skill and each learned skill on
-/// each (later) task over `config.oracle_rollouts` rollouts with their own noise stream.
+/// each (later) task with up to `config.oracle_rollouts` rollouts of their own noise stream,
+/// screened by `config.oracle_screen` (and, with `full`, unscreened too, from the same
+/// rollouts: the screened rate then reads a prefix of the unscreened one's outcomes).
+#[allow(clippy::too_many_arguments)]
 fn measure<'a, D: Domain>(
     domain: &D,
     sequences: &'a [Sequence<D>],
     active: &[bool],
     learned: &(dyn Fn(usize, usize) -> &'a D::Skill + Sync),
     config: &EvaluationConfig,
+    full: bool,
     on_progress: &(dyn Fn(&str, u64, u64) + Sync),
 ) -> Vec<Measured> {
     let n = config.n_tasks;
@@ -819,7 +955,9 @@ fn measure<'a, D: Domain>(
         .collect();
     let total = jobs.len() as u64;
     let done = std::sync::atomic::AtomicU64::new(0);
-    let rates: Vec<f64> = jobs
+    let r = config.oracle_rollouts;
+    // Per pair: (screened rate, unscreened rate when asked, rollouts run, rollouts screened).
+    let rates: Vec<(f64, Option<f64>, usize, usize)> = jobs
         .par_iter()
         .map(|&(s, src, i)| {
             let seq = &sequences[s];
@@ -829,46 +967,65 @@ fn measure<'a, D: Domain>(
             } else {
                 learned(s, src - pool)
             };
-            let k = config.oracle_rollouts;
-            let ok = (0..k)
-                .filter(|&t| {
-                    domain.execute(
-                        skill,
-                        &seq.tasks[i].task,
-                        derive_seed(
-                            config.seed,
-                            &[
-                                stream::ORACLE_MEASURE,
-                                s as u64,
-                                src as u64,
-                                i as u64,
-                                t as u64,
-                            ],
-                        ),
-                    )
-                })
-                .count();
+            let run = |t: usize| {
+                domain.execute(
+                    skill,
+                    &seq.tasks[i].task,
+                    derive_seed(
+                        config.seed,
+                        &[
+                            stream::ORACLE_MEASURE,
+                            s as u64,
+                            src as u64,
+                            i as u64,
+                            t as u64,
+                        ],
+                    ),
+                )
+            };
+            let out = if full {
+                let outcomes: Vec<bool> = (0..r).map(run).collect();
+                let (screened, used) = screened_rate(&mut |t| outcomes[t], config.oracle_screen, r);
+                let ok = outcomes.iter().filter(|&&o| o).count();
+                (screened, Some(ok as f64 / r as f64), r, used)
+            } else {
+                let (screened, used) = screened_rate(&mut |t| run(t), config.oracle_screen, r);
+                (screened, None, used, used)
+            };
             on_progress(
                 "measure success rates (oracle)",
                 done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                 total,
             );
-            ok as f64 / k as f64
+            out
         })
         .collect();
     let mut out: Vec<Measured> = sequences
         .iter()
         .map(|seq| Measured {
-            pool: vec![vec![0.0; n]; seq.pool_skills.len()],
-            seq: vec![vec![0.0; n]; n],
+            screened: Rates::zeros(seq.pool_skills.len(), n),
+            full: full.then(|| Rates::zeros(seq.pool_skills.len(), n)),
+            pairs: 0,
+            rollouts: 0,
+            screened_rollouts: 0,
         })
         .collect();
-    for (&(s, src, i), r) in jobs.iter().zip(rates) {
-        let pool = out[s].pool.len();
-        if src < pool {
-            out[s].pool[src][i] = r;
-        } else {
-            out[s].seq[src - pool][i] = r;
+    for (&(s, src, i), (screened, unscreened, run, used)) in jobs.iter().zip(rates) {
+        let m = &mut out[s];
+        m.pairs += 1;
+        m.rollouts += run;
+        m.screened_rollouts += used;
+        let pool = m.screened.pool.len();
+        let set = |rates: &mut Rates, v: f64| {
+            if src < pool {
+                rates.pool[src][i] = v;
+            } else {
+                rates.seq[src - pool][i] = v;
+            }
+        };
+        set(&mut m.screened, screened);
+        if let (Some(f), Some(v)) = (m.full.as_mut(), unscreened) {
+            set(f, v);
         }
     }
     out
@@ -956,6 +1113,7 @@ pub fn display_name(policy: &str) -> String {
         "alm" => "ALM".to_string(),
         "delegate" => "always delegate".to_string(),
         ORACLE => "ADL (oracle)".to_string(),
+        ORACLE_FULL => "ADL (oracle, unscreened)".to_string(),
         REPLAN => "ADL (replan)".to_string(),
         REPLAN_FREE_ORDER => "ADL (replan, free order)".to_string(),
         REPLAN_FIXED => "ADL (replan, fixed estimates)".to_string(),
@@ -1026,6 +1184,33 @@ fn summarize(executions: &[Execution]) -> Vec<Point> {
                 mean_delegations: mean(&|e| e.delegations as f64),
                 mean_failures: mean(&|e| e.failures as f64),
             }
+        })
+        .collect()
+}
+
+/// Policy `a`'s realised cost minus policy `b`'s on the same sequences, per level: (level,
+/// mean, 95 % interval low, high), for the levels where both ran on the same sequences.
+pub fn paired(report: &EvaluationReport, a: &str, b: &str) -> Vec<(usize, f64, f64, f64)> {
+    let cost = |policy: &str| -> BTreeMap<(usize, usize), f64> {
+        report
+            .executions
+            .iter()
+            .filter(|e| e.policy == policy)
+            .map(|e| ((e.pretrained, e.sequence), e.realised_cost))
+            .collect()
+    };
+    let (a, b) = (cost(a), cost(b));
+    let mut by_level: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+    for (key, x) in &a {
+        if let Some(y) = b.get(key) {
+            by_level.entry(key.0).or_default().push(x - y);
+        }
+    }
+    by_level
+        .into_iter()
+        .map(|(k, d)| {
+            let (mean, _, lo, hi) = adl_stats::mean_ci95(&d);
+            (k, mean, lo, hi)
         })
         .collect()
 }
@@ -1288,6 +1473,116 @@ mod tests {
     }
 
     #[test]
+    fn the_screen_stops_a_pair_whose_first_outcomes_agree() {
+        let run = |f: &dyn Fn(usize) -> bool, screen: usize, rollouts: usize| {
+            let mut asked = Vec::new();
+            let got = screened_rate(
+                &mut |t| {
+                    asked.push(t);
+                    f(t)
+                },
+                screen,
+                rollouts,
+            );
+            (got, asked)
+        };
+        // Agreeing screens stop after `screen` rollouts, asked in order.
+        assert_eq!(run(&|_| false, 5, 20), ((0.0, 5), (0..5).collect()));
+        assert_eq!(run(&|_| true, 5, 20), ((1.0, 5), (0..5).collect()));
+        // A screen that disagrees measures every rollout: t = 0, 3, ..., 18 succeed.
+        assert_eq!(
+            run(&|t| t % 3 == 0, 5, 20),
+            ((7.0 / 20.0, 20), (0..20).collect())
+        );
+        // Successes after the screen are not seen: that is the screen's bet.
+        assert_eq!(run(&|t| t >= 5, 5, 20).0, (0.0, 5));
+        // No screen (0, or at least the rollouts): every rollout.
+        assert_eq!(run(&|t| t >= 5, 0, 20).0, (15.0 / 20.0, 20));
+        assert_eq!(run(&|t| t >= 5, 20, 20).0, (15.0 / 20.0, 20));
+        assert_eq!(run(&|t| t >= 5, 30, 20).0, (15.0 / 20.0, 20));
+    }
+
+    #[test]
+    fn the_screened_oracle_reads_a_prefix_of_the_unscreened_ones_rollouts() {
+        let model = toy_model();
+        let (n, levels, r) = (6usize, vec![0, 2], 6usize);
+        let pairs_per_sequence = 2 * n + n * (n - 1) / 2;
+        let config = |screen: usize, policies: &[&str]| EvaluationConfig {
+            pretrained_levels: levels.clone(),
+            sequences: 3,
+            n_tasks: n,
+            policies: policies.iter().map(|p| p.to_string()).collect(),
+            oracle_rollouts: r,
+            oracle_screen: screen,
+            ..EvaluationConfig::default()
+        };
+        let costs = |rep: &EvaluationReport, policy: &str| -> Vec<(f64, f64)> {
+            rep.executions
+                .iter()
+                .filter(|e| e.policy == policy)
+                .map(|e| (e.expected_cost, e.realised_cost))
+                .collect()
+        };
+        // A screen as long as the measurement is no screen: both oracles plan and fare alike.
+        let both = evaluate(
+            &Toy::default(),
+            &model,
+            &config(r, &[ORACLE, ORACLE_FULL]),
+            &|_, _, _| {},
+        )
+        .unwrap();
+        assert_eq!(costs(&both, ORACLE), costs(&both, ORACLE_FULL));
+        assert!(
+            paired(&both, ORACLE, ORACLE_FULL)
+                .iter()
+                .all(|&(_, d, _, _)| d == 0.0)
+        );
+        for w in &both.work {
+            assert_eq!(w.oracle_pairs, pairs_per_sequence);
+            assert_eq!(w.oracle_rollouts, pairs_per_sequence * r);
+            assert_eq!(w.oracle_screened_rollouts, pairs_per_sequence * r);
+        }
+        // Where every skill works every pair agrees after the screen: 2 rollouts each, and
+        // the same plans as measuring all 6.
+        let screened = evaluate(
+            &Toy::always_succeeding(),
+            &model,
+            &config(2, &[ORACLE]),
+            &|_, _, _| {},
+        )
+        .unwrap();
+        let full = evaluate(
+            &Toy::always_succeeding(),
+            &model,
+            &config(0, &[ORACLE]),
+            &|_, _, _| {},
+        )
+        .unwrap();
+        assert_eq!(costs(&screened, ORACLE), costs(&full, ORACLE));
+        let work = screened.total_work();
+        assert_eq!(work.oracle_pairs, 3 * pairs_per_sequence);
+        assert_eq!(work.oracle_rollouts, 3 * pairs_per_sequence * 2);
+        assert_eq!(work.oracle_screened_rollouts, work.oracle_rollouts);
+        assert_eq!(
+            full.total_work().oracle_rollouts,
+            3 * pairs_per_sequence * r
+        );
+        // Run beside the unscreened oracle, the screened one still reads 2 of each pair's 6.
+        let beside = evaluate(
+            &Toy::always_succeeding(),
+            &model,
+            &config(2, &[ORACLE, ORACLE_FULL]),
+            &|_, _, _| {},
+        )
+        .unwrap()
+        .total_work();
+        assert_eq!(beside.oracle_rollouts, 3 * pairs_per_sequence * r);
+        assert_eq!(beside.oracle_screened_rollouts, 3 * pairs_per_sequence * 2);
+        // Each sequence learns its pool (2) and, for the oracle, every task (6).
+        assert!(screened.work.iter().all(|w| w.learns == 2 + n));
+    }
+
+    #[test]
     fn the_cba_grid_reports_every_threshold_and_names_the_cheapest() {
         let model = toy_model();
         let config = EvaluationConfig {
@@ -1358,9 +1653,29 @@ mod tests {
                 assert_eq!(e.realised_cost, 5.0 * c.hum);
             }
         }
-        // The paper's setting alone gives the same report as in the sweep.
+        // The paper's setting alone gives the same report as in the sweep, but for the work:
+        // the sweep's counts the skills every setting's plans learned (each once).
         let alone = evaluate(&Toy::default(), &model, &config, &|_, _, _| {}).unwrap();
-        assert_eq!(alone, reports[0]);
+        for (a, b) in alone.work.iter().zip(&reports[0].work) {
+            assert!(a.learns <= b.learns, "{a:?} {b:?}");
+        }
+        let (learned_alone, learned_sweep) =
+            (alone.total_work().learns, reports[0].total_work().learns);
+        assert!(
+            learned_alone < learned_sweep,
+            "the other settings learn more"
+        );
+        assert!(reports.iter().all(|r| r.work == reports[0].work));
+        assert_eq!(
+            EvaluationReport {
+                work: Vec::new(),
+                ..alone
+            },
+            EvaluationReport {
+                work: Vec::new(),
+                ..reports[0].clone()
+            }
+        );
     }
 
     #[test]

@@ -219,6 +219,7 @@ mod tests {
             executions: Vec::new(),
             cba_grid: None,
             replan: Vec::new(),
+            work: Vec::new(),
         }
     }
 
