@@ -8,8 +8,13 @@ per trial, the block's Transform3D has one row per physics step (steps 1..n, n =
 step count) and every row, the final pose included, equals the simulator's block pose (as the
 32-bit floats rerun stores); the contact points add up to the JSON's; the depth plot ends at
 the JSON's final depth; the outcome text names the outcome. For learn recordings: one CEM mean
-path and one elite score per iteration, equal to the JSON's. Prints one line per check, exits
-non-zero on the first failure.
+path and one elite score per iteration, equal to the JSON's. For figure recordings: per
+execution, one action state, one decision text and one running cost per task at steps 1..n, the
+states and costs equal to the JSON's and the last running cost equal to the execution's
+realised cost in the figure's own `report.json`; the transfer and pool images are the tables'
+size, grey exactly where nothing was predicted or measured and coloured as the JSON's values;
+one calibration point per measured pair at (predicted, measured). Prints one line per check,
+exits non-zero on the first failure.
 """
 
 from __future__ import annotations
@@ -89,6 +94,95 @@ def check_lego(data: dict, chunks, entities) -> int:
     return 0
 
 
+def check_figure(data: dict, chunks, entities) -> int:
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from log_rerun import UNDEFINED, action_state, calibration_pairs, entity_name, heat_image, \
+        transfer_defined
+
+    with open(os.path.join(data["dir"], "report.json"), encoding="utf-8") as f:
+        report = json.load(f)
+    realised = {(e["sequence"], e["pretrained"], e["policy"]): e["realised_cost"]
+                for e in report["executions"]}
+    expected = set()
+    for seq in data["sequences"]:
+        base = f"sequence/{seq['sequence']}"
+        expected.add(f"{base}/transfer/model")
+        if seq["measured_transfer"] is not None:
+            expected |= {f"{base}/transfer/measured", f"{base}/calibration"}
+        if seq["pool"]:
+            expected.add(f"{base}/pool/model")
+            if seq["measured_pool"] is not None:
+                expected.add(f"{base}/pool/measured")
+        for e in seq["executions"]:
+            path = f"{base}/pretrained/{e['pretrained']}/{entity_name(e['policy'])}"
+            expected |= {path, f"plots/{path}"}
+    missing = sorted(expected - entities)
+    if missing:
+        fail(f"entity paths missing: {missing}")
+    ok(f"{len(expected)} entity paths present")
+    n_exec = 0
+    for seq in data["sequences"]:
+        s = seq["sequence"]
+        n = len(seq["tasks"])
+        finals = []
+        for e in seq["executions"]:
+            path = f"sequence/{s}/pretrained/{e['pretrained']}/{entity_name(e['policy'])}"
+            want_steps = list(range(1, len(e["steps"]) + 1))
+            states = column(chunks, path, "StateChange:state", "step")
+            texts = column(chunks, path, "TextLog:text", "step")
+            costs = column(chunks, f"plots/{path}", "Scalars:scalars", "step")
+            for name, rows in (("states", states), ("decisions", texts), ("running costs", costs)):
+                if [i for i, _ in rows] != want_steps or len(rows) != n:
+                    fail(f"{path}: {name} at steps {[i for i, _ in rows]}, the sequence has {n} tasks")
+            if [v[0] for _, v in states] != [action_state(st) for st in e["steps"]]:
+                fail(f"{path}: action states differ from the JSON's")
+            got = [v[0] for _, v in costs]
+            if got != [st["total"] for st in e["steps"]]:
+                fail(f"{path}: running costs {got} differ from the JSON's")
+            want = realised[(s, e["pretrained"], e["policy"])]
+            if got[-1] != want:
+                fail(f"{path}: the running cost ends at {got[-1]}, report.json's realised cost is {want}")
+            finals.append(f"{e['policy']}@{e['pretrained']}={got[-1]:g}")
+            n_exec += 1
+        ok(f"sequence {s}: {len(seq['executions'])} executions, {n} steps each; final running "
+           f"costs = report.json's realised costs: {', '.join(finals)}")
+
+        def image(entity: str, table, defined) -> None:
+            buffer = (static_value(chunks, entity, "Image:buffer") or [None])[0]
+            rows, cols = np.asarray(defined).shape
+            if buffer is None or len(buffer) != rows * cols * 3:
+                fail(f"{entity} is not a {rows} x {cols} RGB image")
+            got = np.array(buffer, dtype=np.uint8).reshape(rows, cols, 3)
+            grey = np.all(got == np.array(UNDEFINED, dtype=np.uint8), axis=2)
+            if not np.array_equal(grey, ~np.asarray(defined, dtype=bool)):
+                fail(f"{entity}: grey cells are not the undefined ones")
+            if not np.array_equal(got, heat_image(table, defined)):
+                fail(f"{entity}: colours differ from the JSON's values")
+            ok(f"{entity}: {rows} x {cols} cells, {int((~grey).sum())} with values = the JSON's")
+
+        image(f"sequence/{s}/transfer/model", seq["model_transfer"], transfer_defined(n, False))
+        if seq["measured_transfer"] is not None:
+            image(f"sequence/{s}/transfer/measured", seq["measured_transfer"], transfer_defined(n, True))
+        if seq["pool"]:
+            full = np.ones((len(seq["pool"]), n), dtype=bool)
+            image(f"sequence/{s}/pool/model", seq["model_pool"], full)
+            if seq["measured_pool"] is not None:
+                image(f"sequence/{s}/pool/measured", seq["measured_pool"], full)
+        pairs = calibration_pairs(seq)
+        if pairs:
+            points = static_value(chunks, f"sequence/{s}/calibration", "Points2D:positions")
+            want = np.array([(100.0 * p, 100.0 * (1.0 - m)) for p, m, _ in pairs], dtype=np.float32)
+            if points is None or not np.array_equal(np.array(points, dtype=np.float32), want):
+                fail(f"sequence/{s}/calibration: points differ from the measured pairs")
+            pool = len(seq["pool"]) * n if seq["measured_pool"] is not None else 0
+            ok(f"sequence/{s}/calibration: {len(pairs)} measured pairs ({pool} of pool skills, "
+               f"{len(pairs) - pool} of transfers) at (predicted, measured)")
+    if n_exec != len(report["executions"]):
+        fail(f"{n_exec} executions recorded, report.json has {len(report['executions'])}")
+    ok(f"{n_exec} executions = report.json's")
+    return 0
+
+
 def main(argv: list[str]) -> int:
     if len(argv) != 3:
         print("usage: check_recording.py RECORDING.json OUT.rrd", file=sys.stderr)
@@ -110,6 +204,8 @@ def main(argv: list[str]) -> int:
     entities = {c.entity_path.lstrip("/") for c in chunks}
     if data["kind"] == "lego":
         return check_lego(data, chunks, entities)
+    if data["kind"] == "figure":
+        return check_figure(data, chunks, entities)
     world = data["world"]
     expected = {"world/board", "world/floor", "world/slot"}
     if any(b["kind"] == "wall" for b in world["boxes"]):

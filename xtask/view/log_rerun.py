@@ -1,4 +1,4 @@
-"""Turn a JSON recording of `adl view rollout` / `adl view learn` into a rerun `.rrd` file.
+"""Turn a JSON recording of `adl view rollout|learn|lego|figure` into a rerun `.rrd` file.
 
     python log_rerun.py RECORDING.json OUT.rrd
 
@@ -30,6 +30,23 @@ Lego recordings (image pixels, `(column, row)`): `lego/image` (the task's binari
 image), `trial/<k>/studs` (green: pressed home, red: not), `trial/<k>/taps` (blue: the pad
 touched the part and acts, grey: missed), `trial/<k>/discs` (the effect radius around each
 acting tap), `trial/<k>/outcome` (on the `trial` timeline).
+
+Figure recordings (`adl view figure`, from a figure directory's `trace.json`), per sequence `s`:
+
+- `sequence/<s>/pretrained/<k>/<policy>` (policy names with `:` written `-`: `cba-0.5`): the
+  action the policy chose at each task as a `StateChange` (`learn`, `delegate`, `act: success`,
+  `act: failure`) on the `step` timeline (1 = the first task done), and a `TextLog` per task
+  (task, action, skill, the success the policy counted on and the oracle's measured one, the
+  outcome, its cost and the running cost);
+- `plots/sequence/<s>/pretrained/<k>/<policy>`: the running cost after each step (its last
+  value is the execution's realised cost in `report.json`);
+- `sequence/<s>/transfer/model` and `sequence/<s>/transfer/measured`: the transfer tables as
+  images, row j (the task a skill was learned on) by column i (the task it is tried on), colour
+  from 0 (dark blue) to 1 (yellow), grey where nothing is predicted (the diagonal) or measured
+  (j >= i); `sequence/<s>/pool/model` and `.../pool/measured`: the same for the pretraining
+  pool's skills (row p), when there is a pool;
+- `sequence/<s>/calibration`: each measured pair as a point, the model's predicted success
+  against the measured one (x right, y up, both 0 to 100 %), with the diagonal.
 
 The file is written to a temporary name and renamed, so `OUT.rrd` is never half written.
 """
@@ -300,6 +317,177 @@ def log_lego(rec: rr.RecordingStream, data: dict) -> None:
     rec.reset_time()
 
 
+ACTION_STATES = {
+    "learn": (40, 110, 230),
+    "delegate": (150, 150, 150),
+    "act: success": (40, 180, 70),
+    "act: failure": (230, 60, 40),
+}
+# Viridis at 0, 0.25, 0.5, 0.75 and 1.
+HEAT = np.array([(68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37)], dtype=np.float64)
+UNDEFINED = (90, 90, 90)
+
+
+def entity_name(policy: str) -> str:
+    """A policy name as one entity-path part (`cba:0.5` -> `cba-0.5`)."""
+    return "".join(c if c.isalnum() or c in "-_." else "-" for c in policy)
+
+
+def heat_image(table, defined) -> np.ndarray:
+    """An RGB image of `table` (rows x columns in [0, 1]), grey where `defined` is false."""
+    values = np.clip(np.array(table, dtype=np.float64), 0.0, 1.0)
+    x = values * (len(HEAT) - 1)
+    lo = np.minimum(np.floor(x).astype(int), len(HEAT) - 2)
+    frac = (x - lo)[..., None]
+    rgb = HEAT[lo] * (1.0 - frac) + HEAT[lo + 1] * frac
+    rgb = np.round(rgb).astype(np.uint8)
+    rgb[~np.asarray(defined, dtype=bool)] = UNDEFINED
+    return rgb
+
+
+def transfer_defined(n: int, measured: bool) -> np.ndarray:
+    """Which cells of an n x n transfer table hold a value: j != i predicted, j < i measured."""
+    j, i = np.indices((n, n))
+    return j < i if measured else j != i
+
+
+def action_state(step: dict) -> str:
+    if step["action"] == "act":
+        return "act: success" if step["success"] else "act: failure"
+    return step["action"]
+
+
+def calibration_pairs(seq: dict):
+    """(predicted, measured, label) of every pair the oracle measured: pool skill p on task i,
+    and the skill learned on task j on task i > j."""
+    pairs = []
+    n = len(seq["tasks"])
+    if seq["measured_pool"] is not None:
+        for p, row in enumerate(seq["measured_pool"]):
+            for i, m in enumerate(row):
+                pairs.append((seq["model_pool"][p][i], m, f"pool {p} on task {i + 1}"))
+    if seq["measured_transfer"] is not None:
+        for j in range(n):
+            for i in range(j + 1, n):
+                pairs.append((seq["model_transfer"][j][i], seq["measured_transfer"][j][i],
+                              f"task {j + 1}'s skill on task {i + 1}"))
+    return pairs
+
+
+def log_figure(rec: rr.RecordingStream, data: dict) -> None:
+    names = dict((p, d) for p, d in data["policies"])
+    for seq in data["sequences"]:
+        s = seq["sequence"]
+        base = f"sequence/{s}"
+        n = len(seq["tasks"])
+        for e in seq["executions"]:
+            k, policy = e["pretrained"], e["policy"]
+            path = f"{base}/pretrained/{k}/{entity_name(policy)}"
+            plot = f"plots/{path}"
+            rec.log(path, rr.StateConfiguration(values=list(ACTION_STATES),
+                                                colors=list(ACTION_STATES.values())), static=True)
+            rec.log(plot, rr.SeriesLines(names=f"{names.get(policy, policy)}, {k} pre-trained"),
+                    static=True)
+            steps = e["steps"]
+            order = np.arange(1, len(steps) + 1, dtype=np.int64)
+            rec.send_columns(
+                path,
+                indexes=[rr.TimeColumn("step", sequence=order)],
+                columns=rr.StateChange.columns(state=[action_state(st) for st in steps]),
+            )
+            rec.send_columns(
+                plot,
+                indexes=[rr.TimeColumn("step", sequence=order)],
+                columns=rr.Scalars.columns(scalars=np.array([st["total"] for st in steps])),
+            )
+            texts = []
+            for st in steps:
+                i = st["index"]
+                what = st["action"]
+                if st["action"] == "act":
+                    counted = "-" if st["predicted"] is None else f"{st['predicted']:.2f}"
+                    measured = "-" if st["measured"] is None else f"{st['measured']:.2f}"
+                    what = (f"act with {st['skill'] or 'no skill'} (counted on {counted}, "
+                            f"measured {measured}): {'success' if st['success'] else 'failure'}")
+                texts.append(f"{names.get(policy, policy)}, {k} pre-trained: task {i + 1} "
+                             f"{seq['tasks'][i]}: {what}; cost {st['cost']:g}, "
+                             f"running {st['total']:g}")
+            rec.send_columns(
+                path,
+                indexes=[rr.TimeColumn("step", sequence=order)],
+                columns=rr.TextLog.columns(text=texts),
+            )
+        rec.log(f"{base}/transfer/model",
+                rr.Image(heat_image(seq["model_transfer"], transfer_defined(n, False)),
+                         color_model="RGB", magnification_filter="Nearest"), static=True)
+        if seq["measured_transfer"] is not None:
+            rec.log(f"{base}/transfer/measured",
+                    rr.Image(heat_image(seq["measured_transfer"], transfer_defined(n, True)),
+                             color_model="RGB", magnification_filter="Nearest"), static=True)
+        if seq["pool"]:
+            rec.log(f"{base}/pool/model",
+                    rr.Image(heat_image(seq["model_pool"], np.ones((len(seq["pool"]), n), bool)),
+                             color_model="RGB", magnification_filter="Nearest"), static=True)
+            if seq["measured_pool"] is not None:
+                rec.log(f"{base}/pool/measured",
+                        rr.Image(heat_image(seq["measured_pool"], np.ones((len(seq["pool"]), n), bool)),
+                                 color_model="RGB", magnification_filter="Nearest"), static=True)
+        pairs = calibration_pairs(seq)
+        if pairs:
+            rec.log(
+                f"{base}/calibration",
+                rr.Points2D(
+                    [(100.0 * p, 100.0 * (1.0 - m)) for p, m, _ in pairs],
+                    labels=[f"{label}: predicted {p:.2f}, measured {m:.2f}" for p, m, label in pairs],
+                    show_labels=False,
+                    colors=[(230, 140, 30) if label.startswith("pool") else (40, 110, 230)
+                            for _, _, label in pairs],
+                    radii=1.2,
+                ),
+                static=True,
+            )
+            rec.log(
+                f"{base}/calibration/axes",
+                rr.LineStrips2D(
+                    [[(0, 100), (100, 0)], [(0, 0), (0, 100), (100, 100)]],
+                    colors=[(200, 200, 200), (120, 120, 120)],
+                    labels=["predicted = measured", "x: predicted (%), y: measured (%)"],
+                ),
+                static=True,
+            )
+
+
+def figure_blueprint(data: dict) -> rrb.Blueprint:
+    tabs = []
+    for seq in data["sequences"]:
+        s = seq["sequence"]
+        images = [rrb.Spatial2DView(name=f"model: T[j][i]", origin=f"/sequence/{s}/transfer/model")]
+        if seq["measured_transfer"] is not None:
+            images.append(rrb.Spatial2DView(name="measured: T[j][i]",
+                                            origin=f"/sequence/{s}/transfer/measured"))
+        if seq["pool"]:
+            images.append(rrb.Spatial2DView(name="model: pool skill on task",
+                                            origin=f"/sequence/{s}/pool/model"))
+            if seq["measured_pool"] is not None:
+                images.append(rrb.Spatial2DView(name="measured: pool skill on task",
+                                                origin=f"/sequence/{s}/pool/measured"))
+        if seq["measured_transfer"] is not None or seq["measured_pool"] is not None:
+            images.append(rrb.Spatial2DView(name="predicted (x) vs measured (y)",
+                                            origin=f"/sequence/{s}/calibration"))
+        tabs.append(rrb.Vertical(
+            rrb.Horizontal(
+                rrb.StateTimelineView(name="action per task", origin=f"/sequence/{s}/pretrained"),
+                rrb.TimeSeriesView(name="running cost", origin=f"/plots/sequence/{s}"),
+                column_shares=[3, 2],
+            ),
+            rrb.Horizontal(*images),
+            rrb.TextLogView(name="decisions", origin=f"/sequence/{s}/pretrained"),
+            row_shares=[3, 2, 2],
+            name=f"sequence {s}",
+        ))
+    return rrb.Blueprint(rrb.Tabs(*tabs), rrb.SelectionPanel(state="collapsed"))
+
+
 def eye(world: dict) -> rrb.EyeControls3D:
     """A camera above the slot and off to the diagonal side with the most room (the one whose
     nearest wall is farthest), so that no wall hides the slot, looking at it."""
@@ -319,6 +507,8 @@ def eye(world: dict) -> rrb.EyeControls3D:
 
 def blueprint(data: dict) -> rrb.Blueprint:
     """The default layout: the 3-D world large on the left, the plots and the outcome on the right."""
+    if data["kind"] == "figure":
+        return figure_blueprint(data)
     if data["kind"] == "lego":
         views = [
             rrb.Spatial2DView(
@@ -382,11 +572,17 @@ def main(argv: list[str]) -> int:
         print(f"error: cannot read {source}: {e}", file=sys.stderr)
         return 1
     kind = data.get("kind")
-    if kind not in ("rollout", "learn", "lego"):
+    if kind not in ("rollout", "learn", "lego", "figure"):
         print(f"error: {source} is not an adl view recording", file=sys.stderr)
         return 1
-    task = data["task"] if kind == "lego" else data["world"]["task"]
-    recording_id = f"adl-{kind}-{task}-seed{data['seed']}"
+    if kind == "figure":
+        c = data["config"]
+        task = f"{c['sequences']}x{c['n_tasks']}"
+        seed = c["seed"]
+    else:
+        task = data["task"] if kind == "lego" else data["world"]["task"]
+        seed = data["seed"]
+    recording_id = f"adl-{kind}-{task}-seed{seed}"
     rr.set_strict_mode(True)
     rec = rr.RecordingStream(f"adl_{kind}", recording_id=recording_id)
     rec.set_log_time_enabled(False)
@@ -394,8 +590,10 @@ def main(argv: list[str]) -> int:
     os.makedirs(directory, exist_ok=True)
     tmp = os.path.join(directory, f".{os.path.basename(out)}.{os.getpid()}.tmp")
     rec.save(tmp, default_blueprint=blueprint(data))
-    rec.send_recording_name(f"{kind} {task} seed {data['seed']}")
-    if kind == "rollout":
+    rec.send_recording_name(f"{kind} {task} seed {seed}")
+    if kind == "figure":
+        log_figure(rec, data)
+    elif kind == "rollout":
         log_rollout(rec, data)
     elif kind == "lego":
         log_lego(rec, data)

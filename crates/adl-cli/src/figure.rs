@@ -67,8 +67,8 @@ pub struct FigureFlags {
     /// Directory of the domain's files (`*.toml`)
     #[arg(long, help = format!("Directory of the domain's files (*.toml) {}", per_domain(|d| format!("{}, {}", d.scenes, d.scene_files))))]
     scenes: Option<PathBuf>,
-    /// Output directory (figure.svg, figure.png, figure.csv, report.json)
-    #[arg(long, help = format!("Output directory (figure.svg, figure.png, figure.csv, report.json) {}", per_domain(|d| d.figure_out.into())))]
+    /// Output directory (figure.svg, figure.png, figure.csv, report.json, trace.json)
+    #[arg(long, help = format!("Output directory (figure.svg, figure.png, figure.csv, report.json, trace.json) {}", per_domain(|d| d.figure_out.into())))]
     out: Option<PathBuf>,
     /// Execute the plans in a world other than the one that trained the model, `key=value`
     /// (several comma-separated): block-insertion `noise` (the slot-estimate noise per axis,
@@ -123,7 +123,7 @@ pub struct Args {
 /// Flags of `adl merge-figure`.
 #[derive(clap::Args)]
 pub struct MergeArgs {
-    /// Output directory of the merged figure (figure.svg, figure.png, figure.csv, report.json)
+    /// Output directory of the merged figure (figure.svg, figure.png, figure.csv, report.json, trace.json)
     #[arg(long)]
     out: PathBuf,
     /// The shard directories written by `figure --shard I/K`

@@ -1,10 +1,12 @@
-//! `adl view rollout` and `adl view learn`: flags in, `adl_commands::view` called (it writes the
+//! `adl view rollout|learn|lego|figure`: flags in, `adl_commands::view` called (it writes the
 //! JSON recording), a one-line summary per trial or iteration printed. `cargo xtask view` runs
 //! these, then turns the JSON into a rerun `.rrd` file.
 
 use std::path::PathBuf;
 
-use adl_commands::view::{SkillSource, ViewLearnRequest, ViewLegoRequest, ViewRolloutRequest};
+use adl_commands::view::{
+    SkillSource, ViewFigureRequest, ViewLearnRequest, ViewLegoRequest, ViewRolloutRequest,
+};
 use anyhow::Result;
 
 /// `adl view <what>`.
@@ -16,6 +18,20 @@ pub enum ViewCommand {
     Learn(LearnArgs),
     /// Record a Lego tapping skill on a task's image (taps, the discs they press, studs) as JSON.
     Lego(LegoArgs),
+    /// Record a figure's sequences (each policy's actions, outcomes, running cost; predicted
+    /// and measured success tables) from its directory's trace.json as JSON.
+    Figure(FigureArgs),
+}
+
+/// Arguments of `adl view figure`.
+#[derive(clap::Args)]
+pub struct FigureArgs {
+    /// A directory written by `figure` or `merge-figure` (its trace.json and report.json).
+    #[arg(long)]
+    dir: PathBuf,
+    /// The JSON recording to write.
+    #[arg(long)]
+    out: PathBuf,
 }
 
 /// Arguments of `adl view lego`.
@@ -163,6 +179,21 @@ pub fn run(command: ViewCommand) -> Result<()> {
                     t.acting.len()
                 );
             }
+        }
+        ViewCommand::Figure(a) => {
+            let r = adl_commands::view::view_figure(&ViewFigureRequest {
+                dir: a.dir,
+                out: a.out.clone(),
+            })?;
+            let executions: usize = r.sequences.iter().map(|s| s.executions.len()).sum();
+            println!(
+                "{} sequence(s) of {} tasks, {} pre-trained level(s), {} policies: {executions} executions in {}",
+                r.sequences.len(),
+                r.config.n_tasks,
+                r.config.pretrained_levels.len(),
+                r.policies.len(),
+                a.out.display()
+            );
         }
     }
     Ok(())

@@ -259,7 +259,13 @@ fn write_outputs(
     } else {
         let report = reports.first().context("one cost setting, one report")?;
         write_figure(out, report, d.figure.chart, d.title)?;
-        let mut files = vec!["figure.svg", "figure.png", "figure.csv", "report.json"];
+        let mut files = vec![
+            "figure.svg",
+            "figure.png",
+            "figure.csv",
+            "report.json",
+            "trace.json",
+        ];
         if report.cba_grid.is_some() {
             files.push("cba-grid.csv");
         }

@@ -10,12 +10,18 @@
 //! skill with its candidates' and elites' scores, the refined skill and which one `learn` keeps.
 //! A Lego recording holds a task's camera image and, per trial, where a tapping skill's taps
 //! landed, which touched the part, the discs they press and which studs they pressed home.
+//! A figure recording is a figure directory's `trace.json` (each sequence task by task: the
+//! action each policy chose, the outcome, the running cost; the model's and the simulator's
+//! success tables), checked against its `report.json`.
 //! Same request, same JSON bytes.
 
 use std::path::PathBuf;
 
-use adl_data::fsutil::{read_to_string, write_json};
+use adl_data::fsutil::{read_json, read_to_string, write_json};
 use adl_domain::{Domain, derive_seed};
+use adl_eval::evaluation::{
+    EvaluationConfig, EvaluationReport, EvaluationTrace, SequenceTrace, display_name,
+};
 use adl_sim::{
     BlockInsertion, CemIteration, Frame, Outcome, Skill, StaticBox, Task, learn_traced,
     nominal_poses, rollout_recorded, static_boxes,
@@ -372,6 +378,115 @@ pub fn view_learn(request: &ViewLearnRequest) -> Result<LearnRecording> {
         refined: as_path(&trace.refined),
         final_comparison: trace.final_comparison,
         kept,
+    };
+    write_json(&request.out, &recording)?;
+    Ok(recording)
+}
+
+/// `view figure`'s arguments.
+#[derive(Clone, Debug)]
+pub struct ViewFigureRequest {
+    /// A directory written by `figure` (or `merge-figure`): its `trace.json` and `report.json`.
+    pub dir: PathBuf,
+    /// The JSON recording to write.
+    pub out: PathBuf,
+}
+
+/// A figure recording (`view figure`): the figure's trace, checked against its report, with the
+/// policies' display names.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct FigureRecording {
+    /// `"figure"`.
+    pub kind: &'static str,
+    /// The figure directory read.
+    pub dir: String,
+    /// The evaluation's settings.
+    pub config: EvaluationConfig,
+    /// Each policy of the trace with the name legends use (`adl` -> `ADL`), in the report's
+    /// order.
+    pub policies: Vec<(String, String)>,
+    /// Each sequence task by task, with the model's and the measured success tables.
+    pub sequences: Vec<SequenceTrace>,
+}
+
+/// Read the trace of the figure in `request.dir`, check it against the figure's `report.json`
+/// (the same settings; one trace per execution, each with a step per task, ending at the
+/// execution's realised cost) and write the JSON recording to `request.out`.
+pub fn view_figure(request: &ViewFigureRequest) -> Result<FigureRecording> {
+    let dir = &request.dir;
+    let trace_path = dir.join("trace.json");
+    let report_path = dir.join("report.json");
+    ensure!(
+        report_path.is_file(),
+        "{} holds no report.json: is it a finished `figure` directory?",
+        dir.display()
+    );
+    ensure!(
+        trace_path.is_file(),
+        "{} holds no trace.json: run `figure` again (figures written before trace.json existed have none; a cost study has none)",
+        dir.display()
+    );
+    let trace: EvaluationTrace = read_json(&trace_path)?;
+    let report: EvaluationReport = read_json(&report_path)?;
+    let mismatch = |what: String| {
+        anyhow::anyhow!(
+            "{} and {} are not of the same run: {what}",
+            trace_path.display(),
+            report_path.display()
+        )
+    };
+    if trace.config != report.config {
+        return Err(mismatch("their settings differ".into()));
+    }
+    let mut traced = 0;
+    for seq in &trace.sequences {
+        for t in &seq.executions {
+            traced += 1;
+            let e = report
+                .executions
+                .iter()
+                .find(|e| {
+                    e.sequence == seq.sequence
+                        && e.pretrained == t.pretrained
+                        && e.policy == t.policy
+                })
+                .ok_or_else(|| {
+                    mismatch(format!(
+                        "sequence {} at {} pre-trained with {} is not in the report",
+                        seq.sequence, t.pretrained, t.policy
+                    ))
+                })?;
+            let last = t.steps.last().map_or(0.0, |s| s.total);
+            if t.steps.len() != trace.config.n_tasks || last != e.realised_cost {
+                return Err(mismatch(format!(
+                    "sequence {} at {} pre-trained with {}: {} steps ending at cost {last}, the report's realised cost is {}",
+                    seq.sequence,
+                    t.pretrained,
+                    t.policy,
+                    t.steps.len(),
+                    e.realised_cost
+                )));
+            }
+        }
+    }
+    if traced != report.executions.len() {
+        return Err(mismatch(format!(
+            "{traced} executions traced, {} reported",
+            report.executions.len()
+        )));
+    }
+    let mut policies: Vec<(String, String)> = Vec::new();
+    for e in &report.executions {
+        if !policies.iter().any(|(p, _)| *p == e.policy) {
+            policies.push((e.policy.clone(), display_name(&e.policy)));
+        }
+    }
+    let recording = FigureRecording {
+        kind: "figure",
+        dir: dir.display().to_string(),
+        config: trace.config,
+        policies,
+        sequences: trace.sequences,
     };
     write_json(&request.out, &recording)?;
     Ok(recording)

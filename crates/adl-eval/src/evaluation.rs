@@ -155,6 +155,75 @@ pub struct Execution {
     pub failures: usize,
 }
 
+/// One task of an executed plan, as the viewer's timeline shows it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TraceStep {
+    /// The task's position in its sequence (0-based).
+    pub index: usize,
+    /// What the policy chose.
+    pub action: Action,
+    /// For `act`: the skill acted with, `pretrained:<pool task id>` or the position id
+    /// (`NN:<task id>`) of the sequence task it was learned on; `None` for an empty library.
+    pub skill: Option<String>,
+    /// For `act`: the success the policy counted on (the model's prediction; the oracle's
+    /// measured rate; a re-planning policy's estimate at that moment).
+    pub predicted: Option<f64>,
+    /// For `act`: the skill's success rate on this task measured by the oracle's rollouts
+    /// (when the oracle ran and measured that pair).
+    pub measured: Option<f64>,
+    /// For `act`: whether it succeeded.
+    pub success: Option<bool>,
+    /// What the task cost.
+    pub cost: f64,
+    /// The running cost of the sequence after this task.
+    pub total: f64,
+}
+
+/// The tasks of one executed plan in the order they were done.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ExecutionTrace {
+    /// Number of pre-trained skills.
+    pub pretrained: usize,
+    /// Policy name.
+    pub policy: String,
+    /// Every task, in the order of execution; the last step's `total` is the execution's
+    /// realised cost.
+    pub steps: Vec<TraceStep>,
+}
+
+/// One sequence of an evaluation as the viewer shows it: its tasks, the model's and the
+/// simulator's success tables, and every executed plan task by task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SequenceTrace {
+    /// Sequence index.
+    pub sequence: usize,
+    /// The tasks' ids in the domain, in sequence order.
+    pub tasks: Vec<String>,
+    /// The pretraining pool's task ids (level k pre-trains the first k).
+    pub pool: Vec<String>,
+    /// `model_pool[p][i]`: the model's predicted success of pool skill p on task i.
+    pub model_pool: Vec<Vec<f64>>,
+    /// `model_transfer[j][i]`: the model's predicted success on task i of the skill learned on
+    /// task j (the diagonal 0).
+    pub model_transfer: Vec<Vec<f64>>,
+    /// The oracle's measured `model_pool` (when the oracle ran).
+    pub measured_pool: Option<Vec<Vec<f64>>>,
+    /// The oracle's measured `model_transfer`, for j < i (0 elsewhere: not measured).
+    pub measured_transfer: Option<Vec<Vec<f64>>>,
+    /// Every plan executed on this sequence, by level then policy (the order of
+    /// [`EvaluationReport::executions`]).
+    pub executions: Vec<ExecutionTrace>,
+}
+
+/// What a figure's `trace.json` holds: the evaluation's settings and each sequence task by task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvaluationTrace {
+    /// The settings (those of `report.json`).
+    pub config: EvaluationConfig,
+    /// The sequences, in order.
+    pub sequences: Vec<SequenceTrace>,
+}
+
 /// Mean figures of one policy at one pretraining level, over the sequences.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Point {
@@ -203,6 +272,10 @@ pub struct EvaluationReport {
     /// What each re-planning policy recovers at each level (when one ran beside ADL).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub replan: Vec<ReplanGain>,
+    /// Each evaluated sequence task by task, in sequence order (what `view figure` shows; the
+    /// figure writes it to `trace.json`, beside a `report.json` without it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub trace: Vec<SequenceTrace>,
 }
 
 /// At one level: how far ADL's model is off, and how much of that a re-planning policy
@@ -507,6 +580,16 @@ pub fn evaluate_costs<D: Domain>(
             on_progress,
         );
     }
+    // The model's tables of each sequence (the whole pool as the library), for the trace.
+    let model_tables: Vec<Option<Tables>> = sequences
+        .iter()
+        .enumerate()
+        .map(|(s, seq)| {
+            active[s]
+                .then(|| tables_for(seq, max_k, model, &config.costs))
+                .transpose()
+        })
+        .collect::<Result<_>>()?;
     let mut reports = Vec::with_capacity(cost_settings.len());
     for costs in cost_settings {
         // Plan every (sequence, level, policy), in the order of `config.policies`; a
@@ -566,7 +649,7 @@ pub fn evaluate_costs<D: Domain>(
             .filter(|(_, _, j)| matches!(j, Job::Session(..)))
             .count() as u64;
         let run = std::sync::atomic::AtomicU64::new(0);
-        let executions: Vec<Execution> = jobs
+        let done: Vec<(Execution, ExecutionTrace)> = jobs
             .into_par_iter()
             .map(|(s, k, job)| match job {
                 Job::Planned(p, best_pre) => execute_plan(
@@ -577,6 +660,7 @@ pub fn evaluate_costs<D: Domain>(
                     &p,
                     &best_pre,
                     &|i| cache[&(s, i)].get(),
+                    measured.get(s),
                     costs,
                     seed,
                 ),
@@ -589,6 +673,7 @@ pub fn evaluate_costs<D: Domain>(
                         &name,
                         *session,
                         &|i| learned_skill(s, i),
+                        measured.get(s),
                         seed,
                     );
                     on_progress(
@@ -600,11 +685,34 @@ pub fn evaluate_costs<D: Domain>(
                 }
             })
             .collect::<Result<_>>()?;
+        let (executions, traces): (Vec<Execution>, Vec<ExecutionTrace>) = done.into_iter().unzip();
+        let trace = sequences
+            .iter()
+            .enumerate()
+            .filter_map(|(s, seq)| {
+                let tables = model_tables[s].as_ref()?;
+                Some(SequenceTrace {
+                    sequence: s,
+                    tasks: seq.tasks.iter().map(|t| t.id.clone()).collect(),
+                    pool: seq.pool.iter().map(|t| t.id.clone()).collect(),
+                    model_pool: tables.pre.clone(),
+                    model_transfer: tables.transfer.clone(),
+                    measured_pool: measured.get(s).map(|m| m.pool.clone()),
+                    measured_transfer: measured.get(s).map(|m| m.seq.clone()),
+                    executions: executions
+                        .iter()
+                        .zip(&traces)
+                        .filter(|(e, _)| e.sequence == s)
+                        .map(|(_, t)| t.clone())
+                        .collect(),
+                })
+            })
+            .collect();
         let config = EvaluationConfig {
             costs: *costs,
             ..config.clone()
         };
-        reports.push(EvaluationReport::summarised(config, executions));
+        reports.push(EvaluationReport::summarised(config, executions, trace));
     }
     Ok(reports)
 }
@@ -648,8 +756,11 @@ fn run_session<'a, D: Domain>(
     name: &str,
     mut session: Session,
     learned: &(dyn Fn(usize) -> &'a D::Skill + Sync),
+    measured: Option<&Measured>,
     seed: u64,
-) -> Result<Execution> {
+) -> Result<(Execution, ExecutionTrace)> {
+    let mut steps = Vec::new();
+    let mut total = 0.0;
     let mut e = Execution {
         sequence: s,
         pretrained: k,
@@ -694,17 +805,45 @@ fn run_session<'a, D: Domain>(
                 Some(success)
             }
         };
-        session.observe(&d.task, outcome)?;
+        let step = session.observe(&d.task, outcome)?;
+        total += step.cost;
+        let measured = d.skill_index.and_then(|j| {
+            let m = measured?;
+            if j < k {
+                m.pool_rate(j, d.index)
+            } else {
+                m.learned_rate(j - k, d.index)
+            }
+        });
+        steps.push(TraceStep {
+            index: d.index,
+            action: d.action,
+            skill: d.skill,
+            predicted: d.success,
+            measured,
+            success: outcome,
+            cost: step.cost,
+            total,
+        });
     }
     e.realised_cost = session.total_cost();
     e.expected_cost = session.initial_expected_cost.unwrap_or(0.0);
-    Ok(e)
+    let trace = ExecutionTrace {
+        pretrained: k,
+        policy: name.to_string(),
+        steps,
+    };
+    Ok((e, trace))
 }
 
 impl EvaluationReport {
     /// The report of `executions` under `config`: the points, the CBA grid and what the
     /// re-planning policies recover, all summarised from the executions.
-    fn summarised(config: EvaluationConfig, executions: Vec<Execution>) -> EvaluationReport {
+    fn summarised(
+        config: EvaluationConfig,
+        executions: Vec<Execution>,
+        trace: Vec<SequenceTrace>,
+    ) -> EvaluationReport {
         let points = summarize(&executions);
         EvaluationReport {
             cba_grid: cba_grid(&config, &points),
@@ -712,6 +851,23 @@ impl EvaluationReport {
             config,
             points,
             executions,
+            trace,
+        }
+    }
+
+    /// The report's trace with its settings (what `trace.json` holds).
+    pub fn trace_file(&self) -> EvaluationTrace {
+        EvaluationTrace {
+            config: self.config.clone(),
+            sequences: self.trace.clone(),
+        }
+    }
+
+    /// The report without its trace (what `report.json` holds).
+    pub fn without_trace(&self) -> EvaluationReport {
+        EvaluationReport {
+            trace: Vec::new(),
+            ..self.clone()
         }
     }
 }
@@ -732,6 +888,7 @@ pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationRe
     for (c, head) in first.iter().enumerate() {
         let config = whole(head);
         let mut executions: Vec<Execution> = Vec::new();
+        let mut trace: Vec<SequenceTrace> = Vec::new();
         let mut seen: BTreeSet<usize> = BTreeSet::new();
         for (k, shard) in shards.iter().enumerate() {
             ensure!(
@@ -751,6 +908,7 @@ pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationRe
             }
             seen.extend(mine);
             executions.extend(r.executions.iter().cloned());
+            trace.extend(r.trace.iter().cloned());
         }
         let missing: Vec<usize> = (0..config.sequences)
             .filter(|s| !seen.contains(s))
@@ -763,7 +921,8 @@ pub fn merge_shards(shards: &[Vec<EvaluationReport>]) -> Result<Vec<EvaluationRe
         // One machine lists the executions by sequence, then level and policy: a stable sort by
         // sequence restores that order.
         executions.sort_by_key(|e| e.sequence);
-        merged.push(EvaluationReport::summarised(config, executions));
+        trace.sort_by_key(|t| t.sequence);
+        merged.push(EvaluationReport::summarised(config, executions, trace));
     }
     Ok(merged)
 }
@@ -777,6 +936,20 @@ struct Measured {
 }
 
 impl Measured {
+    /// The measured rate of pool skill `p` on task `i`.
+    fn pool_rate(&self, p: usize, i: usize) -> Option<f64> {
+        self.pool.get(p)?.get(i).copied()
+    }
+
+    /// The measured rate on task `i` of the skill learned on task `j` (measured for j < i).
+    fn learned_rate(&self, j: usize, i: usize) -> Option<f64> {
+        if j < i {
+            self.seq.get(j)?.get(i).copied()
+        } else {
+            None
+        }
+    }
+
     /// The oracle's problem at level k: `model_problem` (ids, costs) with measured tables, and
     /// the pool skill attaining each task's `rho_pre`.
     fn problem(&self, k: usize, model_problem: &Problem) -> (Problem, Vec<Option<usize>>) {
@@ -874,7 +1047,8 @@ fn measure<'a, D: Domain>(
     out
 }
 
-/// Execute one plan in the domain (see the module docs for the cost of each action).
+/// Execute one plan in the domain (see the module docs for the cost of each action), task by
+/// task in the order of execution (a free-order plan's `order`, else the sequence's).
 #[allow(clippy::too_many_arguments)]
 fn execute_plan<'a, D: Domain>(
     domain: &D,
@@ -884,15 +1058,38 @@ fn execute_plan<'a, D: Domain>(
     p: &Plan,
     best_pre: &[Option<usize>],
     learned: &dyn Fn(usize) -> Option<&'a D::Skill>,
+    measured: Option<&Measured>,
     costs: &Costs,
     seed: u64,
-) -> Result<Execution> {
+) -> Result<(Execution, ExecutionTrace)> {
     let index_of: HashMap<String, usize> = seq
         .tasks
         .iter()
         .enumerate()
         .map(|(i, t)| (position_id(i, &t.id), i))
         .collect();
+    let order: Vec<usize> = match &p.order {
+        Some(ids) => {
+            let order: Vec<usize> = ids
+                .iter()
+                .map(|id| {
+                    index_of
+                        .get(id)
+                        .copied()
+                        .with_context(|| format!("plan orders unknown task {id}"))
+                })
+                .collect::<Result<_>>()?;
+            let distinct: BTreeSet<usize> = order.iter().copied().collect();
+            ensure!(
+                order.len() == p.decisions.len() && distinct.len() == order.len(),
+                "a free-order plan orders {} of its {} tasks",
+                distinct.len(),
+                p.decisions.len()
+            );
+            order
+        }
+        None => (0..p.decisions.len()).collect(),
+    };
     let mut e = Execution {
         sequence: s,
         pretrained: k,
@@ -904,25 +1101,46 @@ fn execute_plan<'a, D: Domain>(
         attempts: 0,
         failures: 0,
     };
-    for (i, d) in p.decisions.iter().enumerate() {
+    let mut steps = Vec::with_capacity(order.len());
+    for i in order {
+        let d = &p.decisions[i];
+        let mut step = TraceStep {
+            index: i,
+            action: d.action,
+            skill: None,
+            predicted: d.success,
+            measured: None,
+            success: None,
+            cost: 0.0,
+            total: 0.0,
+        };
         match d.action {
             Action::Learn => {
                 e.demos += 1;
                 e.realised_cost += costs.demo;
+                step.cost = costs.demo;
             }
             Action::Delegate => {
                 e.delegations += 1;
                 e.realised_cost += costs.hum;
+                step.cost = costs.hum;
             }
             Action::Act => {
                 e.attempts += 1;
                 e.realised_cost += costs.rob;
+                step.cost = costs.rob;
                 let skill = match d.skill.as_deref() {
-                    Some(PRETRAINED) => best_pre[i].map(|b| &seq.pool_skills[b]),
+                    Some(PRETRAINED) => best_pre[i].map(|b| {
+                        step.skill = Some(format!("{PRETRAINED}:{}", seq.pool[b].id));
+                        step.measured = measured.and_then(|m| m.pool_rate(b, i));
+                        &seq.pool_skills[b]
+                    }),
                     Some(id) => {
                         let j = *index_of
                             .get(id)
                             .with_context(|| format!("plan names unknown skill {id}"))?;
+                        step.skill = Some(id.to_string());
+                        step.measured = measured.and_then(|m| m.learned_rate(j, i));
                         Some(
                             learned(j)
                                 .with_context(|| format!("skill of task {id} was not learned"))?,
@@ -941,11 +1159,20 @@ fn execute_plan<'a, D: Domain>(
                 if !success {
                     e.failures += 1;
                     e.realised_cost += costs.fail;
+                    step.cost += costs.fail;
                 }
+                step.success = Some(success);
             }
         }
+        step.total = e.realised_cost;
+        steps.push(step);
     }
-    Ok(e)
+    let trace = ExecutionTrace {
+        pretrained: k,
+        policy: p.policy.clone(),
+        steps,
+    };
+    Ok((e, trace))
 }
 
 /// The paper's name of a policy, for legends and tables: `ADL`, `AD`, `CBA (θ=0.2)`, `ALM`.

@@ -111,7 +111,9 @@ pub fn report_chart(report: &EvaluationReport, kind: ChartKind, domain_title: &s
 
 /// Write a figure's files into `out` (atomically): `figure.svg` and `figure.png` (the chart of
 /// [`report_chart`]), `figure.csv` (the points shown), `cba-grid.csv` when the report has a
-/// CBA grid, and `report.json`.
+/// CBA grid, `report.json` (the report without its trace) and `trace.json` (the trace: each
+/// sequence task by task, with the model's and the measured success tables; `view figure`
+/// reads it).
 pub fn write_figure(
     out: &Path,
     report: &EvaluationReport,
@@ -124,7 +126,8 @@ pub fn write_figure(
     if let Some(grid) = &report.cba_grid {
         write_atomic(&out.join("cba-grid.csv"), &cba_grid_csv(grid)?)?;
     }
-    write_json(&out.join("report.json"), report)
+    write_json(&out.join("trace.json"), &report.trace_file())?;
+    write_json(&out.join("report.json"), &report.without_trace())
 }
 
 /// Draw `chart` to `<stem>.svg` and `<stem>.png` (atomically).
@@ -175,6 +178,7 @@ pub fn write_cost_sweep(out: &Path, reports: &[EvaluationReport]) -> Result<()> 
     let mut text = csv.join("\n");
     text.push('\n');
     write_atomic(&out.join("costs.csv"), text.as_bytes())?;
+    let reports: Vec<EvaluationReport> = reports.iter().map(|r| r.without_trace()).collect();
     write_json(&out.join("costs.json"), &reports)
 }
 
@@ -219,6 +223,7 @@ mod tests {
             executions: Vec::new(),
             cba_grid: None,
             replan: Vec::new(),
+            trace: Vec::new(),
         }
     }
 
@@ -259,7 +264,13 @@ mod tests {
     fn the_figure_files_are_written_whole() {
         let dir = tempfile::tempdir().unwrap();
         write_figure(dir.path(), &report(), ChartKind::Lines, "x").unwrap();
-        for f in ["figure.svg", "figure.png", "figure.csv", "report.json"] {
+        for f in [
+            "figure.svg",
+            "figure.png",
+            "figure.csv",
+            "report.json",
+            "trace.json",
+        ] {
             assert!(dir.path().join(f).is_file(), "{f}");
         }
         let csv = std::fs::read_to_string(dir.path().join("figure.csv")).unwrap();
