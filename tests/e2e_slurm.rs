@@ -271,7 +271,13 @@ fn sharded_gen_data_and_figure_run_as_slurm_arrays_and_merge_to_the_one_machine_
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for file in ["figure.csv", "report.json", "figure.svg", "figure.png"] {
+    for file in [
+        "figure.csv",
+        "report.json",
+        "trace.json",
+        "figure.svg",
+        "figure.png",
+    ] {
         let merged = std::fs::read(fig_merged.join(file))
             .unwrap_or_else(|e| panic!("the merge job wrote no {file}: {e}\n{fig_logs}"));
         assert!(

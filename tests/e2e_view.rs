@@ -1,4 +1,4 @@
-//! End-to-end test of `adl view rollout` and `adl view learn`, the JSON recordings that
+//! End-to-end test of `adl view rollout`, `learn`, `lego` and `figure`, the JSON recordings that
 //! `cargo xtask view` turns into rerun files (the rerun side, reading the `.rrd` back with
 //! rerun's own tools, is `cargo xtask test-view`): the same request writes the same bytes, a
 //! skill file of the learned skill replays its rollouts exactly, each trial has one frame per
@@ -236,4 +236,105 @@ fn lego_recordings_show_taps_studs_and_the_image() {
         ],
         "is not a lego task",
     );
+}
+
+/// A small Lego figure (a second) into `out`, with the default policies and the oracle.
+fn small_figure(out: &std::path::Path, seed: &str) {
+    let o = adl(&[
+        "figure",
+        "--domain",
+        "lego",
+        "--pretrained",
+        "0,2",
+        "--sequences",
+        "2",
+        "--tasks",
+        "4",
+        "--oracle-rollouts",
+        "2",
+        "--seed",
+        seed,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn figure_recordings_trace_every_execution_to_its_realised_cost() {
+    let dir = tempfile::tempdir().unwrap();
+    let fig = dir.path().join("fig");
+    small_figure(&fig, "3");
+    let report: Value =
+        serde_json::from_slice(&std::fs::read(fig.join("report.json")).unwrap()).unwrap();
+    assert!(report.get("trace").is_none(), "report.json holds no trace");
+    let fig_arg = fig.to_str().unwrap();
+    let args = ["figure", "--dir", fig_arg];
+    let (a, rec) = record(&args, &dir.path().join("a.json"));
+    let (b, _) = record(&args, &dir.path().join("b.json"));
+    assert!(a == b, "the same request wrote different bytes");
+    assert_eq!(rec["kind"], "figure");
+    let sequences = rec["sequences"].as_array().unwrap();
+    assert_eq!(sequences.len(), 2);
+    let executions = report["executions"].as_array().unwrap();
+    assert_eq!(
+        executions.len(),
+        2 * 2 * 7,
+        "2 sequences x 2 levels x 7 policies"
+    );
+    let mut traced = 0;
+    for seq in sequences {
+        let s = &seq["sequence"];
+        assert_eq!(seq["tasks"].as_array().unwrap().len(), 4);
+        assert_eq!(seq["pool"].as_array().unwrap().len(), 2);
+        assert!(seq["measured_transfer"].is_array(), "the oracle ran");
+        for t in seq["executions"].as_array().unwrap() {
+            traced += 1;
+            let e = executions
+                .iter()
+                .find(|e| {
+                    &e["sequence"] == s
+                        && e["pretrained"] == t["pretrained"]
+                        && e["policy"] == t["policy"]
+                })
+                .unwrap();
+            let steps = t["steps"].as_array().unwrap();
+            assert_eq!(steps.len(), 4);
+            let mut total = 0.0;
+            let count = |action: &str| steps.iter().filter(|x| x["action"] == action).count();
+            for x in steps {
+                total += x["cost"].as_f64().unwrap();
+                assert_eq!(x["total"].as_f64().unwrap(), total);
+                assert_eq!(x["success"].is_boolean(), x["action"] == "act", "{x}");
+            }
+            assert_eq!(total, e["realised_cost"].as_f64().unwrap(), "{t}");
+            assert_eq!(count("learn") as u64, e["demos"].as_u64().unwrap());
+            assert_eq!(count("delegate") as u64, e["delegations"].as_u64().unwrap());
+            assert_eq!(count("act") as u64, e["attempts"].as_u64().unwrap());
+            let failed = steps.iter().filter(|x| x["success"] == false).count();
+            assert_eq!(failed as u64, e["failures"].as_u64().unwrap());
+        }
+    }
+    assert_eq!(traced, executions.len());
+
+    // A figure directory without a trace, or a trace of another run, is refused.
+    let out = dir.path().join("x.json");
+    let out = out.to_str().unwrap();
+    assert_one_line_error(
+        &["view", "figure", "--dir", "/nonexistent", "--out", out],
+        "holds no report.json",
+    );
+    let other = dir.path().join("other");
+    small_figure(&other, "4");
+    std::fs::copy(other.join("report.json"), fig.join("report.json")).unwrap();
+    assert_one_line_error(
+        &["view", "figure", "--dir", fig_arg, "--out", out],
+        "are not of the same run",
+    );
+    std::fs::remove_file(fig.join("trace.json")).unwrap();
+    assert_one_line_error(
+        &["view", "figure", "--dir", fig_arg, "--out", out],
+        "holds no trace.json",
+    );
+    assert!(!std::path::Path::new(out).exists());
 }

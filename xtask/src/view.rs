@@ -1,5 +1,5 @@
-//! `cargo xtask view rollout|learn|lego ... --out FILE.rrd` and `cargo xtask test-view`: recordings
-//! for the rerun viewer.
+//! `cargo xtask view rollout|learn|lego|figure ... --out FILE.rrd` and `cargo xtask test-view`:
+//! recordings for the rerun viewer.
 //!
 //! `view` runs `adl view <what> ... --out FILE.json` (the simulator's recording, written beside
 //! the `.rrd`), then `xtask/view/log_rerun.py FILE.json FILE.rrd` in a virtual environment under
@@ -8,9 +8,13 @@
 //!
 //! `test-view` (also the last step of `test`) records a wall task (two trials) and an open-board
 //! task (a skill transferred from another task), a learning run and a Lego skill on its own
-//! part and on another, writes each `.rrd`, and
+//! part and on another, and two small figures (block insertion, one sequence, and Lego, two; 4
+//! tasks, 2 levels of pre-training, the default policies with the oracle) through `figure` then
+//! `view figure`, writes
+//! each `.rrd`, and
 //! reads each back with rerun's own tools (`xtask/view/check_recording.py`: `rerun rrd verify`,
-//! the SDK's `RrdReader`) against the JSON; then records the wall task again and checks that
+//! the SDK's `RrdReader`) against the JSON (a figure's also against its own `report.json`);
+//! then records the wall task again and checks that
 //! the JSON is byte-identical and `rerun rrd compare` finds the two `.rrd` files equal.
 
 use std::path::{Path, PathBuf};
@@ -81,12 +85,13 @@ fn absolute(path: &Path) -> PathBuf {
     workspace_root().join(path)
 }
 
-/// `cargo xtask view rollout|learn|lego [adl view flags] --out FILE.rrd`.
+/// `cargo xtask view rollout|learn|lego|figure [adl view flags] --out FILE.rrd`.
 pub fn view(args: &[String]) -> Result<(), String> {
     let what = args.first().map(String::as_str);
-    if !matches!(what, Some("rollout" | "learn" | "lego")) {
+    if !matches!(what, Some("rollout" | "learn" | "lego" | "figure")) {
         return Err(
-            "usage: cargo xtask view (rollout | learn | lego) --task ID [...] --out FILE.rrd \
+            "usage: cargo xtask view (rollout | learn | lego) --task ID [...] --out FILE.rrd, \
+             or cargo xtask view figure [--dir FIGURE_DIR] --out FILE.rrd \
              (cargo xtask view rollout --help for the flags)"
                 .into(),
         );
@@ -187,6 +192,45 @@ pub fn test() -> Result<(), String> {
         "wall-again",
         &["rollout", "--task", wall, "--trials", "2", "--seed", "3"],
     )?;
+    // Small figures, then their recordings: block insertion (2 levels, so pretrained skills
+    // act and the pool tables are shown) and Lego.
+    let figure = |name: &str, flags: &[&str]| -> Result<(), String> {
+        let fig_dir = dir.join(name);
+        run(
+            &format!("adl figure {}", flags.join(" ")),
+            Command::new(&adl_bin)
+                .arg("figure")
+                .args(flags)
+                .arg("--out")
+                .arg(&fig_dir)
+                .stdout(std::process::Stdio::null()),
+        )?;
+        let dir_arg = fig_dir.display().to_string();
+        let (_, rrd) = record(name, &["figure", "--dir", &dir_arg])?;
+        let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
+        eprintln!("xtask: test-view: {name}.rrd is {size} bytes");
+        Ok(())
+    };
+    let small = |sequences: &'static str| {
+        [
+            "--pretrained",
+            "0,2",
+            "--sequences",
+            sequences,
+            "--tasks",
+            "4",
+            "--oracle-rollouts",
+            "2",
+            "--seed",
+            "3",
+        ]
+    };
+    // One block-insertion sequence (its 6 skills take the CEM learner most of 10 s), two Lego
+    // ones (a second).
+    figure("figure", &small("1"))?;
+    let mut lego = vec!["--domain", "lego"];
+    lego.extend(small("2"));
+    figure("figure-lego", &lego)?;
     let read = |p: &Path| std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()));
     if read(&wall_json)? != read(&again_json)? {
         return Err("the same request gave different JSON recordings".into());

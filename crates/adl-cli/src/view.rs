@@ -26,8 +26,9 @@ pub enum ViewCommand {
 /// Arguments of `adl view figure`.
 #[derive(clap::Args)]
 pub struct FigureArgs {
-    /// A directory written by `figure` or `merge-figure` (its trace.json and report.json).
-    #[arg(long)]
+    /// A directory written by `figure` or `merge-figure` (its trace.json and report.json);
+    /// `figure`'s default output directory unless given.
+    #[arg(long, default_value = "out/figure")]
     dir: PathBuf,
     /// The JSON recording to write.
     #[arg(long)]

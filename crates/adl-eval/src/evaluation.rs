@@ -1427,6 +1427,47 @@ mod tests {
                 assert_eq!(e.delegations, 6);
             }
         }
+        // The trace: every execution task by task, its running cost ending at the realised
+        // cost, one step per task, the model's tables beside it (no oracle ran: no measured).
+        assert_eq!(report.trace.len(), 3);
+        for (s, seq) in report.trace.iter().enumerate() {
+            assert_eq!(seq.sequence, s);
+            assert_eq!((seq.tasks.len(), seq.pool.len()), (6, 3));
+            assert_eq!(seq.model_pool.len(), 3);
+            assert!((0..6).all(|i| seq.model_transfer[i][i] == 0.0));
+            assert_eq!(seq.measured_transfer, None);
+            let mine: Vec<&Execution> = report
+                .executions
+                .iter()
+                .filter(|e| e.sequence == s)
+                .collect();
+            assert_eq!(seq.executions.len(), mine.len());
+            for (t, e) in seq.executions.iter().zip(mine) {
+                assert_eq!((t.pretrained, &t.policy), (e.pretrained, &e.policy));
+                let mut indexes: Vec<usize> = t.steps.iter().map(|x| x.index).collect();
+                indexes.sort_unstable();
+                assert_eq!(indexes, (0..6).collect::<Vec<_>>());
+                assert_eq!(t.steps.last().unwrap().total, e.realised_cost);
+                let failures = t.steps.iter().filter(|x| x.success == Some(false)).count();
+                assert_eq!(failures, e.failures);
+                for x in &t.steps {
+                    assert_eq!(x.success.is_some(), x.action == Action::Act);
+                    assert_eq!(x.measured, None);
+                    if let Some(skill) = &x.skill {
+                        let pool = skill.strip_prefix("pretrained:");
+                        assert!(
+                            pool.is_some_and(|id| seq.pool[..e.pretrained].iter().any(|p| p == id))
+                                || seq
+                                    .tasks
+                                    .iter()
+                                    .enumerate()
+                                    .any(|(i, t)| *skill == position_id(i, t)),
+                            "{skill}"
+                        );
+                    }
+                }
+            }
+        }
         // Same seed, same report (thread count aside, everything is seeded).
         assert_eq!(
             report,
@@ -1506,6 +1547,37 @@ mod tests {
             assert_eq!(e.realised_cost, e.expected_cost);
         }
         assert_ne!(expected(&toy, ORACLE), expected(&universal, ORACLE));
+        // The trace holds the measured tables, and each act its skill's measured rate on the
+        // task (known for a pool skill and for a skill learned earlier in the sequence).
+        for seq in &toy.trace {
+            let pool = seq.measured_pool.as_ref().unwrap();
+            let transfer = seq.measured_transfer.as_ref().unwrap();
+            for t in seq.executions.iter() {
+                for x in t.steps.iter().filter(|x| x.action == Action::Act) {
+                    let Some(skill) = &x.skill else { continue };
+                    let want = match skill.strip_prefix("pretrained:") {
+                        Some(id) => pool[seq.pool.iter().position(|p| p == id).unwrap()][x.index],
+                        None => {
+                            let j = seq
+                                .tasks
+                                .iter()
+                                .enumerate()
+                                .position(|(j, t)| *skill == position_id(j, t))
+                                .unwrap();
+                            transfer[j][x.index]
+                        }
+                    };
+                    assert_eq!(x.measured, Some(want), "{skill} on task {}", x.index);
+                    if t.policy == ORACLE {
+                        assert_eq!(
+                            x.predicted,
+                            Some(want),
+                            "the oracle counts on what it measured"
+                        );
+                    }
+                }
+            }
+        }
         let names: Vec<String> = universal
             .points
             .iter()
