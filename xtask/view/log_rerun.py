@@ -391,11 +391,6 @@ def log_figure(rec: rr.RecordingStream, data: dict) -> None:
             steps = e["steps"]
             order = np.arange(1, len(steps) + 1, dtype=np.int64)
             rec.send_columns(
-                path,
-                indexes=[rr.TimeColumn("step", sequence=order)],
-                columns=rr.StateChange.columns(state=[action_state(st) for st in steps]),
-            )
-            rec.send_columns(
                 plot,
                 indexes=[rr.TimeColumn("step", sequence=order)],
                 columns=rr.Scalars.columns(scalars=np.array([st["total"] for st in steps])),
@@ -415,7 +410,10 @@ def log_figure(rec: rr.RecordingStream, data: dict) -> None:
             rec.send_columns(
                 path,
                 indexes=[rr.TimeColumn("step", sequence=order)],
-                columns=rr.TextLog.columns(text=texts),
+                columns=[
+                    *rr.StateChange.columns(state=[action_state(st) for st in steps]),
+                    *rr.TextLog.columns(text=texts),
+                ],
             )
         rec.log(f"{base}/transfer/model",
                 rr.Image(heat_image(seq["model_transfer"], transfer_defined(n, False)),
@@ -442,7 +440,7 @@ def log_figure(rec: rr.RecordingStream, data: dict) -> None:
                     show_labels=False,
                     colors=[(230, 140, 30) if label.startswith("pool") else (40, 110, 230)
                             for _, _, label in pairs],
-                    radii=1.2,
+                    radii=2.0,
                 ),
                 static=True,
             )
@@ -451,7 +449,7 @@ def log_figure(rec: rr.RecordingStream, data: dict) -> None:
                 rr.LineStrips2D(
                     [[(0, 100), (100, 0)], [(0, 0), (0, 100), (100, 100)]],
                     colors=[(200, 200, 200), (120, 120, 120)],
-                    labels=["predicted = measured", "x: predicted (%), y: measured (%)"],
+                    radii=0.4,
                 ),
                 static=True,
             )
