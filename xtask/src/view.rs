@@ -111,7 +111,7 @@ pub fn view(args: &[String]) -> Result<(), String> {
     log(&python, &json, &rrd)?;
     let size = std::fs::metadata(&rrd).map(|m| m.len()).unwrap_or(0);
     println!(
-        "wrote {} ({size} bytes; the simulator's recording: {}); open it with: rerun {}",
+        "wrote {} ({size} bytes; the JSON it was logged from: {}); open it with: rerun {}",
         rrd.display(),
         json.display(),
         rrd.display()
