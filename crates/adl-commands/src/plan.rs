@@ -145,9 +145,11 @@ pub fn plan(request: &PlanRequest) -> Result<PlanReport> {
             if is_feature_task_list(&value) {
                 feature_plans(request, file, &value, &options)?
             } else {
-                let ids = serde_json::from_value::<Vec<String>>(value).with_context(|| {
-                    format!("{} must hold a JSON list of task ids", file.display())
-                })?;
+                let ids = serde_json::from_value::<Vec<String>>(value)
+                    .with_context(|| {
+                        format!("{} must hold a JSON list of task ids", file.display())
+                    })
+                    .map_err(fsutil::one_line_error)?;
                 domain_plans(request, TaskSource::IdList(ids), &options)?
             }
         }

@@ -259,7 +259,8 @@ fn read_skill(path: &std::path::Path) -> Result<Skill> {
                 "{} is neither a block-insertion skill nor a library file",
                 path.display()
             )
-        })?;
+        })
+        .map_err(adl_data::fsutil::one_line_error)?;
     let n = library.len();
     match <[_; 1]>::try_from(library) {
         Ok([entry]) => Ok(entry.skill),
@@ -494,7 +495,8 @@ pub fn view_lego(request: &ViewLegoRequest) -> Result<LegoRecording> {
         }
         SkillSource::File(path) => {
             let skill: adl_lego::Skill = serde_json::from_str(&read_to_string(path)?)
-                .with_context(|| format!("{} is not a Lego skill", path.display()))?;
+                .with_context(|| format!("{} is not a Lego skill", path.display()))
+                .map_err(adl_data::fsutil::one_line_error)?;
             (skill, path.display().to_string())
         }
     };

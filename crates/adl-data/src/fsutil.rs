@@ -70,30 +70,15 @@ pub fn read_to_string(path: &Path) -> Result<String> {
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     let text = read_to_string(path)?;
     serde_json::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}", escape_controls(&e.to_string())))
+        .map_err(|e| anyhow::anyhow!("{}", adl_text::escape_controls(&e.to_string())))
         .with_context(|| format!("malformed JSON in {}", path.display()))
-}
-
-/// `text` with its control characters (newlines among them) escaped as in a Rust string, for
-/// an error message that quotes a file's content (a JSON key, a CSV header, a TOML string):
-/// errors are one line.
-pub fn escape_controls(text: &str) -> String {
-    text.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
 }
 
 /// `error` as one line: its whole chain (`{:#}`) with control characters escaped.
 pub fn one_line_error(error: anyhow::Error) -> anyhow::Error {
     let message = format!("{error:#}");
     if message.chars().any(char::is_control) {
-        anyhow::anyhow!("{}", escape_controls(&message))
+        anyhow::anyhow!("{}", adl_text::escape_controls(&message))
     } else {
         error
     }

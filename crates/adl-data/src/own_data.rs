@@ -145,7 +145,7 @@ impl Schema {
         let name = path.display();
         let schema: Schema = if path.extension().is_some_and(|e| e == "toml") {
             toml::from_str(&text)
-                .map_err(|e| anyhow::anyhow!("{}", one_line(&e.to_string())))
+                .map_err(|e| anyhow::anyhow!("{}", adl_text::collapse(&e.to_string())))
                 .with_context(|| format!("malformed schema {name}"))?
         } else {
             serde_json::from_str(&text).with_context(|| format!("malformed schema {name}"))?
@@ -296,7 +296,8 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
     let mut groups: Vec<String> = Vec::new();
     let mut group_index: HashMap<String, usize> = HashMap::new();
     for record in reader.records() {
-        let record = record.map_err(|e| anyhow::anyhow!("{name}: {}", one_line(&e.to_string())))?;
+        let record = record
+            .map_err(|e| anyhow::anyhow!("{name}: {}", adl_text::collapse(&e.to_string())))?;
         let line = record.position().map_or(0, |p| p.line());
         let cell = |c: usize| record.get(c).unwrap_or("");
         let at = |c: usize| format!("{name}: line {line}, column {}", headers[c]);
@@ -484,10 +485,6 @@ fn header_list(headers: &[String]) -> String {
         Some((at, _)) => format!("{} ...", &all[..at]),
         None => all,
     }
-}
-
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 #[cfg(test)]

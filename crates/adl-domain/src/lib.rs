@@ -77,20 +77,6 @@ pub fn no_progress(_phase: &str, _done: u64, _total: u64) {}
 #[cfg(feature = "toy")]
 pub mod toy;
 
-/// A parser's error as one line for a domain's file errors: the first line of `message` without
-/// its trailing period, plus ` (line L)` when the byte `offset` of the error in `text` is known.
-/// Shared by the domains' TOML parsers (scenes, parts) so that their errors read alike.
-pub fn one_line_parse_error(message: &str, offset: Option<usize>, text: &str) -> String {
-    let first = message.lines().next().unwrap_or("").trim_end_matches('.');
-    match offset {
-        Some(at) => {
-            let line = text.get(..at).unwrap_or(text).matches('\n').count() + 1;
-            format!("{first} (line {line})")
-        }
-        None => first.to_string(),
-    }
-}
-
 /// Derive an independent 64-bit seed from a base seed and a path of indices
 /// (SplitMix64 finaliser applied along the path). Stable across platforms and releases:
 /// data sets depend on it.

@@ -188,8 +188,13 @@ fn feature_vector(value: &Value, names: &[String], at: &str) -> Result<Vec<f64>>
 }
 
 /// Parse a task list (see the module documentation) for a model with these feature names.
-/// `what` names the list in errors (`tasks`, `library`).
+/// `what` names the list in errors (`tasks`, `library`). Every error is one line (a key, an
+/// id or a feature name quoted with a control character in it is escaped).
 pub fn parse_task_list(value: &Value, names: &[String], what: &str) -> Result<FeatureTaskList> {
+    parse_task_list_inner(value, names, what).map_err(fsutil::one_line_error)
+}
+
+fn parse_task_list_inner(value: &Value, names: &[String], what: &str) -> Result<FeatureTaskList> {
     let (costs, items) = match value {
         Value::Array(items) => (None, items),
         Value::Object(map) => {
@@ -450,5 +455,31 @@ mod tests {
         assert!(e.contains("unknown field \"feature\""), "{e}");
         let e = err(json!({"tasks": [], "cost": {}}));
         assert!(e.contains("unknown field \"cost\""), "{e}");
+    }
+
+    #[test]
+    fn a_key_quoted_with_a_control_character_is_escaped_on_one_line() {
+        for (list, needle) in [
+            (
+                json!({"tasks": [], "\rcosts": {}}),
+                r#"unknown field "\rcosts""#,
+            ),
+            (
+                json!({"tasks": [{"features\n": [1, 2]}]}),
+                r#"unknown field "features\n""#,
+            ),
+            (
+                json!({"tasks": [], "costs": {"\rob": 1}}),
+                r"costs: unknown field `\rob`",
+            ),
+            (
+                json!({"tasks": [{"features": [1, 2], "costs": {"h\num": 1}}]}),
+                r"tasks[0].costs: unknown field `h\num`",
+            ),
+        ] {
+            let e = err(list);
+            assert!(!e.contains('\n') && !e.contains('\r'), "{e:?}");
+            assert!(e.contains(needle), "{e}");
+        }
     }
 }

@@ -90,7 +90,7 @@ impl Part {
     pub fn from_toml_str(name: &str, text: &str) -> Result<Part, PartError> {
         let spec: PartFile = toml::from_str(text).map_err(|e| PartError::Malformed {
             name: name.to_string(),
-            message: adl_domain::one_line_parse_error(e.message(), e.span().map(|s| s.start), text),
+            message: adl_text::parse_error(e.message(), e.span().map(|s| s.start), text),
         })?;
         Part::new(name, spec)
     }

@@ -83,9 +83,11 @@ pub enum PlanError {
 
 impl PlanError {
     pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> PlanError {
+        // A field or message may quote the user's text (a task id, say): one line whatever it
+        // holds.
         PlanError::Invalid {
-            field: field.into(),
-            message: message.into(),
+            field: adl_text::escape_controls(&field.into()),
+            message: adl_text::escape_controls(&message.into()),
         }
     }
 }
@@ -606,5 +608,24 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert_eq!(e, "ids: 1 ids for 3 tasks");
+    }
+
+    /// Fuzzing found it (crates/adl-fuzz/regressions/problem-json/): serde's message quotes an
+    /// unknown key as written, so a key holding a carriage return made a two-line error.
+    #[test]
+    fn a_key_or_id_with_a_control_character_is_quoted_escaped_on_one_line() {
+        let text = r#"{"costs": {"\rob": 10, "hum": 100, "fail": 100, "demo": 200},
+            "tasks": [{"id": "a", "rho_pre": 0.2}], "transfer": [[0.0]]}"#;
+        let e = Problem::from_json_str(text).unwrap_err().to_string();
+        assert!(!e.contains('\r') && !e.contains('\n'), "{e:?}");
+        assert!(
+            e.contains(r"unknown field `\rob`") && e.contains("line 1"),
+            "{e}"
+        );
+        let text = r#"{"costs": {"rob": 10, "hum": 100, "fail": 100, "demo": 200},
+            "tasks": [{"id": "a\nb", "rho_pre": 0.2}, {"id": "a\nb", "rho_pre": 0.2}],
+            "transfer": [[0.0, 0.0], [0.0, 0.0]]}"#;
+        let e = Problem::from_json_str(text).unwrap_err().to_string();
+        assert_eq!(e, r#"tasks[1].id: duplicate id "a\nb" (also tasks[0].id)"#);
     }
 }

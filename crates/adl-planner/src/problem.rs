@@ -404,8 +404,8 @@ impl Problem {
 
     /// Parse a problem from JSON text (see the module documentation) and validate it.
     pub fn from_json_str(text: &str) -> Result<Problem, PlanError> {
-        let problem: Problem =
-            serde_json::from_str(text).map_err(|e| PlanError::Parse(e.to_string()))?;
+        let problem: Problem = serde_json::from_str(text)
+            .map_err(|e| PlanError::Parse(adl_text::escape_controls(&e.to_string())))?;
         problem.validate()?;
         Ok(problem)
     }

@@ -235,15 +235,21 @@ impl Predictor {
     /// character quoted from the config, in a field name say, is escaped).
     pub fn from_bytes(config_json: &str, weights: &[u8]) -> Result<Self, PrecondError> {
         let info: ModelInfo = serde_json::from_str(config_json)
-            .map_err(|e| PrecondError::CorruptConfig(escaped(&e.to_string())))?;
+            .map_err(|e| PrecondError::CorruptConfig(adl_text::escape_controls(&e.to_string())))?;
         info.validate().map_err(|e| match e {
-            PrecondError::InvalidConfig(m) => PrecondError::InvalidConfig(escaped(&m)),
-            PrecondError::CorruptConfig(m) => PrecondError::CorruptConfig(escaped(&m)),
-            PrecondError::FeatureMismatch(m) => PrecondError::FeatureMismatch(escaped(&m)),
+            PrecondError::InvalidConfig(m) => {
+                PrecondError::InvalidConfig(adl_text::escape_controls(&m))
+            }
+            PrecondError::CorruptConfig(m) => {
+                PrecondError::CorruptConfig(adl_text::escape_controls(&m))
+            }
+            PrecondError::FeatureMismatch(m) => {
+                PrecondError::FeatureMismatch(adl_text::escape_controls(&m))
+            }
             other => other,
         })?;
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(weights.to_vec()))
-            .map_err(|e| PrecondError::CorruptWeights(one_line(&e.to_string())))?;
+            .map_err(|e| PrecondError::CorruptWeights(adl_text::collapse(&e.to_string())))?;
         let device = cpu_device();
         let fresh = PrecondMlp::new(info.config.input_width(), info.config.hidden, 0, &device);
         let model = fresh.try_load_record(record).map_err(|e| {
@@ -251,7 +257,7 @@ impl Predictor {
                 "weights do not fit input width {} and hidden width {}: {}",
                 info.config.input_width(),
                 info.config.hidden,
-                one_line(&e.to_string())
+                adl_text::collapse(&e.to_string())
             ))
         })?;
         // Shapes are validated by the record, but check explicitly: a wrong width must never load.
@@ -279,21 +285,4 @@ impl Predictor {
             device,
         })
     }
-}
-
-/// `s` with its control characters (newlines among them) escaped as in a Rust string.
-fn escaped(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
-}
-
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }

@@ -90,7 +90,7 @@ impl Scene {
     pub fn from_toml_str(name: &str, text: &str) -> Result<Scene, SceneError> {
         let spec: SceneFile = toml::from_str(text).map_err(|e| SceneError::Malformed {
             name: name.to_string(),
-            message: adl_domain::one_line_parse_error(e.message(), e.span().map(|s| s.start), text),
+            message: adl_text::parse_error(e.message(), e.span().map(|s| s.start), text),
         })?;
         Scene::new(name, spec)
     }
