@@ -1,6 +1,7 @@
 //! One writer per directory: a second `gen-data`, `train` or `figure` pointed at a directory
-//! another process is writing is refused with a one-line error naming that process, and the
-//! lock a killed (SIGKILL) writer leaves behind does not block the next run.
+//! another process is writing, or a second `session` on the state file another session keeps,
+//! is refused with a one-line error naming that process, and the lock a killed (SIGKILL)
+//! writer leaves behind does not block the next run.
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -150,4 +151,68 @@ fn a_second_writer_is_refused_and_a_killed_writers_lock_does_not_block() {
         ])
     };
     second_refused_then_stale_lock_ignored(&fig, &figure("4000"), &figure("2"), &figure("2"));
+}
+
+#[test]
+fn a_second_session_on_a_state_file_is_refused_and_a_killed_sessions_lock_does_not_block() {
+    let tmp = tempfile::tempdir().unwrap();
+    let state = tmp.path().join("state.json");
+    let lock = tmp.path().join(".state.json.lock");
+    let session = |stdin: Stdio| {
+        Command::new(adl_binary())
+            .args(["session", "--problem", "scenes/example-problem.json", "--state"])
+            .arg(&state)
+            .current_dir(workspace())
+            .stdin(stdin)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("cannot run adl")
+    };
+    // The first session answers a line (its state file written), then waits for the next.
+    let mut first = session(Stdio::piped());
+    let pid = first.id();
+    let mut to_first = first.stdin.take().unwrap();
+    std::io::Write::write_all(&mut to_first, b"{\"op\":\"next\"}\n").unwrap();
+    let mut answer = String::new();
+    std::io::BufRead::read_line(
+        &mut std::io::BufReader::new(first.stdout.as_mut().unwrap()),
+        &mut answer,
+    )
+    .unwrap();
+    assert!(answer.contains("\"action\""), "{answer}");
+    assert!(state.is_file());
+    assert!(
+        std::fs::read_to_string(&lock)
+            .unwrap()
+            .starts_with(&format!("process {pid} ("))
+    );
+    // A second session on the same file is refused, before it reads a line.
+    let second = session(Stdio::null()).wait_with_output().unwrap();
+    assert!(!second.status.success(), "a second session ran beside the first");
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "not one line: {err}");
+    assert!(
+        err.contains(&format!("is being written by process {pid} (")) && err.contains("session"),
+        "{err}"
+    );
+    assert!(second.stdout.is_empty());
+    // Killed (SIGKILL), the first leaves its lock file; the next session resumes the state.
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(
+        std::fs::read_to_string(&lock)
+            .unwrap()
+            .starts_with(&format!("process {pid} ("))
+    );
+    let mut again = session(Stdio::piped());
+    let mut to_again = again.stdin.take().unwrap();
+    std::io::Write::write_all(&mut to_again, b"{\"op\":\"status\"}\n").unwrap();
+    drop(to_again);
+    let o = again.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let status: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // Resumed: the decision the first session gave is still pending.
+    assert!(status["pending"].is_string(), "{status}");
+    drop(to_first);
 }

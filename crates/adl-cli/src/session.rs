@@ -74,6 +74,7 @@ pub fn run(args: Args) -> Result<()> {
         gap: args.gap,
         state: args.state,
     };
+    let _lock = adl_commands::session::lock_state(&request)?;
     let mut session = adl_commands::session::open(&request)?;
     let stdin = std::io::stdin();
     let mut out = std::io::stdout().lock();

@@ -15,7 +15,8 @@
 //! A malformed line, an unknown `op`, an outcome for another task than the one waiting or
 //! before any decision: `{"error": "line L: ..."}` on the same channel; nothing changes. With a
 //! state file the session is written (atomically) after every line that changed it, and a
-//! session started on an existing state file resumes from it.
+//! session started on an existing state file resumes from it; one session at a time keeps a
+//! state file ([`lock_state`]).
 
 use std::path::{Path, PathBuf};
 
@@ -225,6 +226,18 @@ fn step(session: &mut Session, line: &str) -> Result<(Value, bool)> {
             false,
         )),
     }
+}
+
+/// Lock the state file of `request` (when it has one) for this process, before [`open`]: a
+/// second session on the same file is refused with a one-line error naming the process that
+/// holds it; the lock of a killed session does not block ([`adl_data::lock::DirLock`]). Hold
+/// the lock until the session ends.
+pub fn lock_state(request: &SessionRequest) -> Result<Option<adl_data::lock::DirLock>> {
+    request
+        .state
+        .as_deref()
+        .map(adl_data::lock::DirLock::acquire_file)
+        .transpose()
 }
 
 /// Write the session to its state file (atomically).

@@ -1,6 +1,7 @@
 //! One writer per output directory: an advisory lock that a command holds on the directory it
-//! writes (gen-data's and merge's data set, train's model directory, figure's output) for as
-//! long as it runs, and the clean-up of what a killed writer left behind.
+//! writes (gen-data's and merge's data set, train's model directory, figure's output) or on the
+//! one file it keeps (a session's `--state` file, [`DirLock::acquire_file`]) for as long as it
+//! runs, and the clean-up of what a killed writer left behind.
 //!
 //! The lock is `flock(2)` (std's [`File::try_lock`]) on a file beside the directory,
 //! `.<name>.lock` in its parent (beside rather than inside, since train swaps the whole
@@ -79,6 +80,21 @@ impl DirLock {
     /// process that holds it; then clean up what a killed writer left (see the module
     /// documentation).
     pub fn acquire(dir: &Path) -> Result<DirLock> {
+        let lock = DirLock::lock(dir)?;
+        lock.recover()?;
+        Ok(lock)
+    }
+
+    /// Lock output file `file` (a session's `--state` file, rewritten atomically after every
+    /// line) for this process: the same lock as a directory's, `.<name>.lock` beside it, and
+    /// the same one-line refusal naming the holder; a lock left by a killed process does not
+    /// block. There is no clean-up: the file's directory is not the writer's alone.
+    pub fn acquire_file(file: &Path) -> Result<DirLock> {
+        DirLock::lock(file)
+    }
+
+    /// Take the lock of `dir` (a directory or a file), or fail naming its holder.
+    fn lock(dir: &Path) -> Result<DirLock> {
         let path = lock_path(dir)?;
         let mut file = OpenOptions::new()
             .read(true)
@@ -121,13 +137,11 @@ impl DirLock {
             .and_then(|()| file.write_all(record.as_bytes()))
             .and_then(|()| file.flush())
             .with_context(|| format!("cannot write the lock file {}", path.display()))?;
-        let lock = DirLock {
+        Ok(DirLock {
             dir: dir.to_path_buf(),
             path,
             _file: file,
-        };
-        lock.recover()?;
-        Ok(lock)
+        })
     }
 
     /// The lock file.
