@@ -14,7 +14,16 @@
 //!
 //! `cargo xtask fuzz TARGET --time S` runs one target for S seconds of libFuzzer;
 //! `--all` runs every target in turn; `--list` lists them; `--run FILE...` runs the target once
-//! on each file (a crash's input, say). Per target, under `<target>/fuzz/<name>/`: `seeds/`
+//! on each file (a crash's input, say).
+//!
+//! `--runs N` (and `--ci`, every target with its committed number of runs, which `cargo xtask
+//! test` runs) is the deterministic mode: N inputs instead of a time, libFuzzer's `-seed` fixed,
+//! one process, `-reload=0`, starting from the seeds and regressions only into a fresh
+//! `ci-corpus/` (the kept corpus is neither read nor written), rayon on one thread (8-bit edge
+//! counters are not atomic) and the inputs' files in a scratch directory with the same relative
+//! path on every machine (a message quoting it has the same length, so a loop over it counts
+//! the same). What it explores, and so whether it fails, is a function of the commit; each
+//! target's line ends with a hash of the corpus it ended with, to compare two runs. Per target, under `<target>/fuzz/<name>/`: `seeds/`
 //! (written by the binary from the committed examples, plus `crates/adl-fuzz/regressions/`),
 //! `corpus/` (what libFuzzer keeps, reused by the next run), `artifacts/` (a crash, a timeout or
 //! an out-of-memory input) and `log.txt`. Each input is bounded: `-timeout` seconds (a hang is
@@ -32,20 +41,23 @@ use crate::workspace_root;
 const WRAPPER_ENV: &str = "ADL_XTASK_RUSTC_WRAPPER";
 
 /// The targets (the names of `adl_fuzz::TARGETS`) with the largest input each may grow to,
-/// bytes (at least its largest seed).
-const TARGETS: [(&str, usize); 11] = [
-    ("scene-toml", 4096),
-    ("part-toml", 4096),
-    ("problem-json", 8192),
-    ("task-list", 8192),
-    ("library", 8192),
-    ("own-data", 16384),
-    ("model-config", 8192),
-    ("model-weights", 65536),
-    ("model-metrics", 65536),
-    ("session-lines", 4096),
-    ("session-state", 32768),
+/// bytes (at least its largest seed), and the inputs `--ci` runs (seeds included; about 5 s of
+/// each target on 2 busy cores, the whole step about 2 minutes with the instrumented build).
+const TARGETS: [(&str, usize, u64); 11] = [
+    ("scene-toml", 4096, 1500),
+    ("part-toml", 4096, 1500),
+    ("problem-json", 8192, 4000),
+    ("task-list", 8192, 1500),
+    ("library", 8192, 1500),
+    ("own-data", 16384, 1500),
+    ("model-config", 8192, 1500),
+    ("model-weights", 65536, 500),
+    ("model-metrics", 65536, 1500),
+    ("session-lines", 4096, 1500),
+    ("session-state", 32768, 500),
 ];
+/// libFuzzer's `-seed` of the deterministic runs (`--runs`, `--ci`) and the default of `--seed`.
+const SEED: u64 = 1;
 
 /// Seconds one input may take before libFuzzer calls it a hang.
 const TIMEOUT_S: u32 = 10;
@@ -159,12 +171,20 @@ struct Options {
     time_s: u64,
     seed: u64,
     run_files: Vec<PathBuf>,
+    /// Deterministic mode: the inputs of each target (`--runs N`, or `--ci`: each its own).
+    runs: Option<Runs>,
+}
+
+#[derive(Clone, Copy)]
+enum Runs {
+    Each(u64),
+    Committed,
 }
 
 fn usage() -> String {
     let names: Vec<&str> = TARGETS.iter().map(|t| t.0).collect();
     format!(
-        "usage: cargo xtask fuzz (TARGET | --all) [--time S] [--seed N] [--run FILE...] | --list\n\
+        "usage: cargo xtask fuzz (TARGET | --all) [--time S | --runs N] [--seed N] [--run FILE...] | --ci | --list\n\
          targets: {}",
         names.join(", ")
     )
@@ -174,8 +194,9 @@ fn parse(args: &[String]) -> Result<Option<Options>, String> {
     let mut options = Options {
         targets: Vec::new(),
         time_s: 60,
-        seed: 1,
+        seed: SEED,
         run_files: Vec::new(),
+        runs: None,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -186,7 +207,7 @@ fn parse(args: &[String]) -> Result<Option<Options>, String> {
         };
         match a.as_str() {
             "--list" => {
-                for (name, _) in TARGETS {
+                for (name, _, _) in TARGETS {
                     println!("{name}");
                 }
                 return Ok(None);
@@ -196,6 +217,19 @@ fn parse(args: &[String]) -> Result<Option<Options>, String> {
                 return Ok(None);
             }
             "--all" => options.targets = TARGETS.iter().map(|t| t.0).collect(),
+            "--ci" => {
+                options.targets = TARGETS.iter().map(|t| t.0).collect();
+                options.runs = Some(Runs::Committed);
+            }
+            "--runs" => {
+                let v = value("--runs")?;
+                let n = v
+                    .parse()
+                    .ok()
+                    .filter(|n| *n > 0)
+                    .ok_or_else(|| format!("--runs {v:?} is not a positive number of inputs"))?;
+                options.runs = Some(Runs::Each(n));
+            }
             "--time" => {
                 let v = value("--time")?;
                 options.time_s = v
@@ -219,6 +253,9 @@ fn parse(args: &[String]) -> Result<Option<Options>, String> {
     }
     if options.targets.is_empty() {
         return Err(usage());
+    }
+    if matches!(options.runs, Some(Runs::Committed)) {
+        options.seed = SEED;
     }
     if options.time_s == 0 {
         return Err("--time must be at least 1 second".into());
@@ -260,7 +297,7 @@ fn libfuzzer(
     dir: &Path,
     args: &[String],
 ) -> Result<(PathBuf, bool), String> {
-    for sub in ["corpus", "artifacts", "scratch"] {
+    for sub in ["corpus", "artifacts", "scratch", "ci-corpus"] {
         std::fs::create_dir_all(dir.join(sub))
             .map_err(|e| format!("cannot create {}: {e}", dir.join(sub).display()))?;
     }
@@ -269,18 +306,53 @@ fn libfuzzer(
     let log = dir.join("log.txt");
     let log_file =
         std::fs::File::create(&log).map_err(|e| format!("cannot write {}: {e}", log.display()))?;
+    // The scratch directory by a relative path, the same on every machine (see the module
+    // documentation); one thread of rayon.
     let status = Command::new(binary)
         .args(args)
         .env("ADL_FUZZ_TARGET", target)
         .env("ADL_FUZZ_SEEDS", &seeds)
-        .env("ADL_FUZZ_SCRATCH", dir.join("scratch"))
-        .current_dir(workspace_root())
+        .env("ADL_FUZZ_SCRATCH", "scratch")
+        .env("RAYON_NUM_THREADS", "1")
+        .current_dir(dir)
         .stdout(log_file.try_clone().map_err(|e| e.to_string())?)
         .stderr(log_file)
         .status()
         .map_err(|e| format!("cannot run {}: {e}", binary.display()))?;
     let _ = std::fs::remove_dir_all(dir.join("scratch"));
     Ok((log, status.success()))
+}
+
+/// FNV-1a (64 bits) of the sorted names of the files in `dir`: libFuzzer names a corpus file by
+/// the SHA-1 of its bytes, so equal hashes are equal corpora.
+fn corpus_hash(dir: &Path) -> u64 {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for name in names {
+        for b in name.bytes().chain([b'\n']) {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+/// `cargo xtask test`'s fuzzing step: `cargo xtask fuzz --ci`.
+pub fn ci() -> Result<(), String> {
+    let start = Instant::now();
+    let result = run(&["--ci".to_string()]);
+    eprintln!(
+        "xtask: fuzz --ci (build included): {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
+    result
 }
 
 /// `cargo xtask fuzz ...`.
@@ -293,10 +365,15 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let mut rows = Vec::new();
     let mut failed = Vec::new();
     for target in &options.targets {
-        let max_len = TARGETS
+        let (_, max_len, ci_runs) = TARGETS
             .iter()
             .find(|t| t.0 == *target)
-            .map_or(4096, |t| t.1);
+            .copied()
+            .unwrap_or((target, 4096, 1000));
+        let runs = options.runs.map(|r| match r {
+            Runs::Each(n) => n,
+            Runs::Committed => ci_runs,
+        });
         let dir = target_dir().join("fuzz").join(target);
         let regressions = root.join("crates/adl-fuzz/regressions").join(target);
         let mut lf: Vec<String> = vec![
@@ -306,7 +383,20 @@ pub fn run(args: &[String]) -> Result<(), String> {
             format!("-artifact_prefix={}/", dir.join("artifacts").display()),
             "-print_final_stats=1".into(),
         ];
-        if options.run_files.is_empty() {
+        if !options.run_files.is_empty() {
+            lf.extend(options.run_files.iter().map(|f| f.display().to_string()));
+        } else if let Some(runs) = runs {
+            let fresh = dir.join("ci-corpus");
+            let _ = std::fs::remove_dir_all(&fresh);
+            lf.push(format!("-runs={runs}"));
+            lf.push(format!("-seed={}", options.seed));
+            lf.push("-reload=0".into());
+            lf.push(fresh.display().to_string());
+            lf.push(dir.join("seeds").display().to_string());
+            if regressions.is_dir() {
+                lf.push(regressions.display().to_string());
+            }
+        } else {
             lf.push(format!("-max_total_time={}", options.time_s));
             lf.push(format!("-seed={}", options.seed));
             lf.push(dir.join("corpus").display().to_string());
@@ -314,11 +404,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
             if regressions.is_dir() {
                 lf.push(regressions.display().to_string());
             }
-        } else {
-            lf.extend(options.run_files.iter().map(|f| f.display().to_string()));
         }
         let start = Instant::now();
-        eprintln!("xtask: fuzz {target}: {} s", options.time_s);
+        match runs {
+            Some(n) => eprintln!("xtask: fuzz {target}: {n} runs, seed {}", options.seed),
+            None => eprintln!("xtask: fuzz {target}: {} s", options.time_s),
+        }
         let (log, ok) = libfuzzer(&binary, target, &dir, &lf)?;
         let seconds = start.elapsed().as_secs_f64();
         let text = std::fs::read_to_string(&log).unwrap_or_default();
@@ -337,8 +428,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
                 dir.join("artifacts").display()
             )
         };
+        let hash = match runs {
+            Some(_) => format!("  corpus hash {:016x}", corpus_hash(&dir.join("ci-corpus"))),
+            None => String::new(),
+        };
         let row = format!(
-            "{target:<14} {:>10} runs {:>6.1} s  cov {:>6} of {:>6} edges  ft {:>7}  corpus {:>5}  rss {:>4} MiB  {outcome}",
+            "{target:<14} {:>10} runs {:>6.1} s  cov {:>6} of {:>6} edges  ft {:>7}  corpus {:>5}  rss {:>4} MiB{hash}  {outcome}",
             s.runs, seconds, s.cov, s.counters, s.features, s.corpus, s.peak_rss_mb
         );
         eprintln!("xtask: {row}");

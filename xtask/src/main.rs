@@ -59,17 +59,21 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
                 package against the CLI: planning n = 100, inference on 10,000 pairs)
 
 Commands for developers:
-  test          check prerequisites (HiGHS's, and Slurm for its end-to-end test), then run the
-                whole test suite (cargo test --workspace, then test-python, then test-view);
-                the fuzz targets run there over their seeds and the committed regression
-                inputs only
+  test          check prerequisites (HiGHS's, Slurm for its end-to-end test, a C++ compiler
+                for libFuzzer), then run the whole test suite (cargo test --workspace, then
+                fuzz --ci, then test-python, then test-view); cargo test replays the fuzz
+                targets' seeds and committed regression inputs
   test-python   build the Python package into target/py-venv (pinned maturin, numpy, pytest)
                 and run its pytest suite (crates/adl-py/tests)
   test-view     record a wall and an open-board task for rerun into target/view-test and read
                 each .rrd back with rerun's own tools (venv target/view-venv, pinned rerun-sdk)
   fuzz TARGET [--time S] | --all [--time S] | --list
                 coverage-guided fuzzing of one input format (or all of them) with
-                libFuzzer for S seconds each (default 60); --run FILE... replays inputs
+                libFuzzer for S seconds each (default 60); --run FILE... replays inputs;
+                --runs N instead of --time: N inputs each, deterministic (fixed seed, one
+                process, from the seeds and regressions only)
+  fuzz --ci     every target for its committed number of inputs, deterministically: the
+                fuzzing step of `test`, whose outcome depends only on the commit
   crash [--kills N]
                 kill -9 gen-data, merge, train, figure and a session N times each at random
                 moments (default 50) and check the outputs and the resumed runs
@@ -143,7 +147,9 @@ fn main() -> ExitCode {
         "prereqs" => ensure_prerequisites().and_then(|()| ensure(&TEST)),
         "test" => ensure_prerequisites()
             .and_then(|()| ensure(&TEST))
+            .and_then(|()| ensure(&FUZZ))
             .and_then(|()| cargo(&["test", "--workspace", "--exclude", "adl-py"], &args[1..]))
+            .and_then(|()| fuzz::ci())
             .and_then(|()| python::test(&[]))
             .and_then(|()| view::test()),
         "test-view" => ensure_prerequisites().and_then(|()| view::test()),

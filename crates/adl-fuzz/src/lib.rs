@@ -114,18 +114,22 @@ thread_local! {
     static SCRATCH: RefCell<Option<PathBuf>> = const { RefCell::new(None) };
 }
 
-/// An empty scratch directory `name` of this thread (the fuzzing binary's is under
-/// `ADL_FUZZ_SCRATCH` when set; tests run targets on several threads at once).
+/// An empty scratch directory `name` of this thread: under `ADL_FUZZ_SCRATCH` when set (the
+/// fuzzing binary's, one process; `cargo xtask fuzz` gives a relative path, the same on every
+/// machine, so that the messages quoting it are too), else under the system's temporary
+/// directory by process (tests run targets on several threads at once).
 fn scratch(name: &str) -> PathBuf {
     let base = SCRATCH.with(|s| {
         s.borrow_mut()
             .get_or_insert_with(|| {
-                let root = std::env::var_os("ADL_FUZZ_SCRATCH")
-                    .map(PathBuf::from)
-                    .unwrap_or_else(|| std::env::temp_dir().join("adl-fuzz"));
                 let id = format!("{:?}", std::thread::current().id());
                 let id: String = id.chars().filter(char::is_ascii_digit).collect();
-                root.join(format!("{}-{id}", std::process::id()))
+                match std::env::var_os("ADL_FUZZ_SCRATCH") {
+                    Some(root) => PathBuf::from(root).join(format!("thread-{id}")),
+                    None => std::env::temp_dir()
+                        .join("adl-fuzz")
+                        .join(format!("{}-{id}", std::process::id())),
+                }
             })
             .clone()
     });
@@ -154,6 +158,41 @@ fn assert_one_line(error: &anyhow::Error, file: &Path) {
         "the error does not name {}: {message:?}",
         file.display()
     );
+}
+
+/// The property of every rejection of a JSON file whose syntax is broken: it names the line,
+/// `line N` with N at most the line of the first syntax error (a typed parser reads in order,
+/// so it may stop earlier, at an unknown key say, never later).
+#[track_caller]
+fn assert_json_error_names_line(data: &[u8], error: &anyhow::Error) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Err(syntax) = serde_json::from_str::<Value>(text) else {
+        return;
+    };
+    let message = format!("{error:#}");
+    let named = message.match_indices("line ").any(|(at, key)| {
+        let digits: String = message[at + key.len()..]
+            .chars()
+            .take_while(char::is_ascii_digit)
+            .collect();
+        digits
+            .parse::<usize>()
+            .is_ok_and(|l| (1..=syntax.line().max(1)).contains(&l))
+    });
+    assert!(
+        named,
+        "a JSON syntax error at line {} is refused without its line: {message:?}",
+        syntax.line()
+    );
+}
+
+/// A rejection of a JSON file: one line, names the file and, for broken syntax, the line.
+#[track_caller]
+fn assert_json_rejection(data: &[u8], error: &anyhow::Error, file: &Path) {
+    assert_one_line(error, file);
+    assert_json_error_names_line(data, error);
 }
 
 fn scene_toml(data: &[u8]) {
@@ -256,7 +295,7 @@ fn problem_json(data: &[u8]) {
     };
     match adl_commands::plan::plan(&request) {
         Ok(report) => plan_small(&report.problem),
-        Err(e) => assert_one_line(&e, &file),
+        Err(e) => assert_json_rejection(data, &e, &file),
     }
 }
 
@@ -305,7 +344,7 @@ fn task_list(data: &[u8]) {
                 }
             }
         }
-        Err(e) => assert_one_line(&e, &file),
+        Err(e) => assert_json_rejection(data, &e, &file),
     }
 }
 
@@ -324,7 +363,7 @@ fn library(data: &[u8]) {
         }),
     ] {
         if let Err(e) = result {
-            assert_one_line(&e, &file);
+            assert_json_rejection(data, &e, &file);
         }
     }
 }
@@ -342,7 +381,13 @@ fn own_data(data: &[u8]) {
     write(&csv_file, csv);
     let schema = match adl_data::own_data::resolve_schema(&csv_file, None, None) {
         Ok((schema, _)) => schema,
-        Err(e) => return assert_one_line(&e, &schema_file),
+        Err(e) => {
+            assert_one_line(&e, &schema_file);
+            if schema_file.extension().is_some_and(|x| x == "json") {
+                assert_json_error_names_line(schema, &e);
+            }
+            return;
+        }
     };
     match adl_data::own_data::read_pairs(&csv_file.display().to_string(), csv, &schema) {
         Ok(own) => {
@@ -385,7 +430,7 @@ fn model_dir_with(file: &str, bytes: &[u8]) -> PathBuf {
 }
 
 /// Load the model in `dir`; a loaded model predicts probabilities for inputs of its width.
-fn load_and_predict(dir: &Path, file: &str) {
+fn load_and_predict(dir: &Path, file: &str, data: &[u8]) {
     match adl_data::model::load_model_unchecked(dir) {
         Ok(model) => {
             let k = model.features();
@@ -401,16 +446,21 @@ fn load_and_predict(dir: &Path, file: &str) {
                 Err(e) => panic!("inputs of the model's width refused: {e}"),
             }
         }
-        Err(e) => assert_one_line(&e, &dir.join(file)),
+        Err(e) => {
+            assert_one_line(&e, &dir.join(file));
+            if file.ends_with(".json") {
+                assert_json_error_names_line(data, &e);
+            }
+        }
     }
 }
 
 fn model_config(data: &[u8]) {
-    load_and_predict(&model_dir_with("config.json", data), "config.json");
+    load_and_predict(&model_dir_with("config.json", data), "config.json", data);
 }
 
 fn model_weights(data: &[u8]) {
-    load_and_predict(&model_dir_with("weights.bpk", data), "weights.bpk");
+    load_and_predict(&model_dir_with("weights.bpk", data), "weights.bpk", data);
 }
 
 fn model_metrics(data: &[u8]) {
@@ -422,7 +472,7 @@ fn model_metrics(data: &[u8]) {
             "skill_offset_sd {sd} accepted"
         ),
         Ok(None) => {}
-        Err(e) => assert_one_line(&e, &file),
+        Err(e) => assert_json_rejection(data, &e, &file),
     }
 }
 
@@ -487,7 +537,7 @@ fn session_state(data: &[u8]) {
     write(&file, data);
     let mut session = match adl_commands::session::open(&example_request(Some(file.clone()))) {
         Ok(s) => s,
-        Err(e) => return assert_one_line(&e, &file),
+        Err(e) => return assert_json_rejection(data, &e, &file),
     };
     // Drive it to the end: every decision succeeds when acted on.
     let n = session.tables.n();

@@ -46,3 +46,32 @@ fn an_own_data_input_splits_at_its_separator_line() {
     );
     assert_eq!(split_own_data(b"a = 1"), (&b"a = 1"[..], &b""[..]));
 }
+
+/// Broken JSON syntax in every JSON input is refused naming its line: each seed with a stray
+/// `@` at the start of its second line (the targets check the property; this makes sure each
+/// meets such an input, not only when fuzzing happens to).
+#[test]
+fn a_json_file_with_broken_syntax_is_refused_naming_the_line() {
+    for name in [
+        "problem-json",
+        "task-list",
+        "library",
+        "model-config",
+        "model-metrics",
+        "session-state",
+    ] {
+        let target = target(name).unwrap();
+        for (seed, bytes) in seeds(name) {
+            let text = String::from_utf8(bytes).unwrap();
+            let Some(at) = text.find('\n') else {
+                // A one-line seed: break it on its first line.
+                (target.run)(format!("@{text}").as_bytes());
+                continue;
+            };
+            let broken = format!("{}\n@{}", &text[..at], &text[at + 1..]);
+            assert!(serde_json::from_str::<Value>(&broken).is_err(), "{name} {seed}");
+            eprintln!("{name} {seed} broken at line 2");
+            (target.run)(broken.as_bytes());
+        }
+    }
+}
