@@ -160,7 +160,12 @@ fn a_second_session_on_a_state_file_is_refused_and_a_killed_sessions_lock_does_n
     let lock = tmp.path().join(".state.json.lock");
     let session = |stdin: Stdio| {
         Command::new(adl_binary())
-            .args(["session", "--problem", "scenes/example-problem.json", "--state"])
+            .args([
+                "session",
+                "--problem",
+                "scenes/example-problem.json",
+                "--state",
+            ])
             .arg(&state)
             .current_dir(workspace())
             .stdin(stdin)
@@ -189,7 +194,10 @@ fn a_second_session_on_a_state_file_is_refused_and_a_killed_sessions_lock_does_n
     );
     // A second session on the same file is refused, before it reads a line.
     let second = session(Stdio::null()).wait_with_output().unwrap();
-    assert!(!second.status.success(), "a second session ran beside the first");
+    assert!(
+        !second.status.success(),
+        "a second session ran beside the first"
+    );
     let err = String::from_utf8_lossy(&second.stderr);
     assert_eq!(err.trim().lines().count(), 1, "not one line: {err}");
     assert!(

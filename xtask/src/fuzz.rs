@@ -223,11 +223,10 @@ fn parse(args: &[String]) -> Result<Option<Options>, String> {
             }
             "--runs" => {
                 let v = value("--runs")?;
-                let n = v
-                    .parse()
-                    .ok()
-                    .filter(|n| *n > 0)
-                    .ok_or_else(|| format!("--runs {v:?} is not a positive number of inputs"))?;
+                let n =
+                    v.parse().ok().filter(|n| *n > 0).ok_or_else(|| {
+                        format!("--runs {v:?} is not a positive number of inputs")
+                    })?;
                 options.runs = Some(Runs::Each(n));
             }
             "--time" => {

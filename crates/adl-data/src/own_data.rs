@@ -296,8 +296,7 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
     let mut groups: Vec<String> = Vec::new();
     let mut group_index: HashMap<String, usize> = HashMap::new();
     for record in reader.records() {
-        let record = record
-            .map_err(|e| anyhow::anyhow!("{name}: {}", adl_text::collapse(&e.to_string())))?;
+        let record = record.map_err(|e| anyhow::anyhow!("{name}: {}", csv_error(&e)))?;
         let line = record.position().map_or(0, |p| p.line());
         let cell = |c: usize| record.get(c).unwrap_or("");
         let at = |c: usize| format!("{name}: line {line}, column {}", headers[c]);
@@ -478,6 +477,28 @@ pub fn recorded_schema(model_dir: &Path) -> Result<Option<serde_json::Value>> {
     }
 }
 
+/// A CSV reader's error as one line that starts with the line it is on (`line L: ...`, as the
+/// errors of a cell read), not the csv crate's `record R (line: L, byte: B)`.
+fn csv_error(e: &csv::Error) -> String {
+    match e.kind() {
+        csv::ErrorKind::UnequalLengths {
+            pos: Some(pos),
+            expected_len,
+            len,
+        } => format!(
+            "line {}: {len} fields, the header has {expected_len}",
+            pos.line()
+        ),
+        csv::ErrorKind::Utf8 { pos: Some(pos), err } => {
+            format!("line {}: not UTF-8 ({err})", pos.line())
+        }
+        _ => match e.position() {
+            Some(pos) => format!("line {}: {}", pos.line(), adl_text::collapse(&e.to_string())),
+            None => adl_text::collapse(&e.to_string()),
+        },
+    }
+}
+
 /// The header row as an error quotes it: comma-joined, cut after 200 characters.
 fn header_list(headers: &[String]) -> String {
     let all = headers.join(",");
@@ -542,6 +563,8 @@ mod tests {
         let s = schema();
         let e = err(&CSV.replace("test_b,", "test_c,"), &s);
         assert!(e.contains("no column \"test_b\""), "{e}");
+        let e = err(&CSV.replace("s1,t2,0.1,0.2,0.9", "s1,t2,0.1"), &s);
+        assert!(e.contains("p.csv: line 3: 6 fields, the header has 8"), "{e}");
         let e = err(&CSV.replace("s1,t2,0.1,0.2,0.9", "s1,t2,0.1,x,0.9"), &s);
         assert!(
             e.contains("line 3, column train_b: \"x\" is not a number"),

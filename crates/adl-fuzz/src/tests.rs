@@ -69,7 +69,10 @@ fn a_json_file_with_broken_syntax_is_refused_naming_the_line() {
                 continue;
             };
             let broken = format!("{}\n@{}", &text[..at], &text[at + 1..]);
-            assert!(serde_json::from_str::<Value>(&broken).is_err(), "{name} {seed}");
+            assert!(
+                serde_json::from_str::<Value>(&broken).is_err(),
+                "{name} {seed}"
+            );
             eprintln!("{name} {seed} broken at line 2");
             (target.run)(broken.as_bytes());
         }
