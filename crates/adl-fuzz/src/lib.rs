@@ -188,6 +188,25 @@ fn assert_json_error_names_line(data: &[u8], error: &anyhow::Error) {
     );
 }
 
+/// The property of every rejection of a TOML file whose syntax is broken: it names the line
+/// (`(line L)`, [`adl_text::parse_error`]'s) when the TOML parser points at one.
+#[track_caller]
+fn assert_toml_error_names_line(data: &[u8], error: &anyhow::Error) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Err(syntax) = text.parse::<toml::Table>() else {
+        return;
+    };
+    if syntax.span().is_some() {
+        let message = format!("{error:#}");
+        assert!(
+            message.contains("(line "),
+            "a TOML syntax error is refused without its line: {message:?}"
+        );
+    }
+}
+
 /// A rejection of a JSON file: one line, names the file and, for broken syntax, the line.
 #[track_caller]
 fn assert_json_rejection(data: &[u8], error: &anyhow::Error, file: &Path) {
@@ -208,7 +227,10 @@ fn scene_toml(data: &[u8]) {
                 assert!(w.size.iter().chain(&w.center).all(|v| v.is_finite()));
             }
         }
-        Err(e) => assert_one_line(&e, &file),
+        Err(e) => {
+            assert_one_line(&e, &file);
+            assert_toml_error_names_line(data, &e);
+        }
     }
 }
 
@@ -222,7 +244,10 @@ fn part_toml(data: &[u8]) {
             assert!((1..=adl_lego::MAX_PART_STUDS).contains(&part.cols));
             assert!((1..=adl_lego::MAX_PART_STUDS).contains(&part.rows));
         }
-        Err(e) => assert_one_line(&e, &file),
+        Err(e) => {
+            assert_one_line(&e, &file);
+            assert_toml_error_names_line(data, &e);
+        }
     }
 }
 

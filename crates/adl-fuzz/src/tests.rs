@@ -78,3 +78,19 @@ fn a_json_file_with_broken_syntax_is_refused_naming_the_line() {
         }
     }
 }
+
+/// Broken TOML syntax in a scene or a part is refused naming its line: each seed with a stray
+/// `=` line after its first line.
+#[test]
+fn a_toml_file_with_broken_syntax_is_refused_naming_the_line() {
+    for name in ["scene-toml", "part-toml"] {
+        let target = target(name).unwrap();
+        for (seed, bytes) in seeds(name) {
+            let text = String::from_utf8(bytes).unwrap();
+            let at = text.find('\n').map_or(text.len(), |i| i + 1);
+            let broken = format!("{}= 1\n{}", &text[..at], &text[at..]);
+            assert!(broken.parse::<toml::Table>().is_err(), "{name} {seed}");
+            (target.run)(broken.as_bytes());
+        }
+    }
+}
