@@ -489,11 +489,18 @@ fn csv_error(e: &csv::Error) -> String {
             "line {}: {len} fields, the header has {expected_len}",
             pos.line()
         ),
-        csv::ErrorKind::Utf8 { pos: Some(pos), err } => {
+        csv::ErrorKind::Utf8 {
+            pos: Some(pos),
+            err,
+        } => {
             format!("line {}: not UTF-8 ({err})", pos.line())
         }
         _ => match e.position() {
-            Some(pos) => format!("line {}: {}", pos.line(), adl_text::collapse(&e.to_string())),
+            Some(pos) => format!(
+                "line {}: {}",
+                pos.line(),
+                adl_text::collapse(&e.to_string())
+            ),
             None => adl_text::collapse(&e.to_string()),
         },
     }
@@ -564,7 +571,10 @@ mod tests {
         let e = err(&CSV.replace("test_b,", "test_c,"), &s);
         assert!(e.contains("no column \"test_b\""), "{e}");
         let e = err(&CSV.replace("s1,t2,0.1,0.2,0.9", "s1,t2,0.1"), &s);
-        assert!(e.contains("p.csv: line 3: 6 fields, the header has 8"), "{e}");
+        assert!(
+            e.contains("p.csv: line 3: 6 fields, the header has 8"),
+            "{e}"
+        );
         let e = err(&CSV.replace("s1,t2,0.1,0.2,0.9", "s1,t2,0.1,x,0.9"), &s);
         assert!(
             e.contains("line 3, column train_b: \"x\" is not a number"),

@@ -248,6 +248,7 @@ impl Predictor {
             }
             other => other,
         })?;
+        check_weight_dtypes(weights)?;
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(weights.to_vec()))
             .map_err(|e| PrecondError::CorruptWeights(adl_text::collapse(&e.to_string())))?;
         let device = cpu_device();
@@ -284,5 +285,25 @@ impl Predictor {
             model: model.with_fixed_ids(),
             device,
         })
+    }
+}
+
+/// Every tensor of burnpack `weights` must be `f32`, as [`Predictor::to_bytes`] writes them:
+/// burn loads a record's tensor in the record's dtype and panics on an integer or boolean one
+/// in a float parameter (fuzzing found it: crates/adl-fuzz/regressions/model-weights/).
+fn check_weight_dtypes(weights: &[u8]) -> Result<(), PrecondError> {
+    let corrupt =
+        |e: burn_pack::Error| PrecondError::CorruptWeights(adl_text::collapse(&e.to_string()));
+    let tensors = burn_pack::Reader::from_bytes(Bytes::from_bytes_vec(weights.to_vec()))
+        .map_err(corrupt)?
+        .into_tensors()
+        .map_err(corrupt)?;
+    match tensors.iter().find(|t| t.dtype != burn::tensor::DType::F32) {
+        Some(t) => Err(PrecondError::CorruptWeights(format!(
+            "tensor {}: {:?} values, expected f32",
+            adl_text::escape_controls(&t.name),
+            t.dtype
+        ))),
+        None => Ok(()),
     }
 }

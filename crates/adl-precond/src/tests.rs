@@ -234,3 +234,22 @@ fn weights_that_are_not_finite_numbers_are_refused() {
         "corrupt model weights: a weight is NaN or infinite"
     );
 }
+
+#[test]
+fn weights_stored_as_integers_are_refused() {
+    // What fuzzing found (crates/adl-fuzz/regressions/model-weights/): weights that decode and
+    // have the committed model's shapes but hold a tensor of integers, on which burn panicked.
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let config = std::fs::read_to_string(root.join("models/precond/config.json")).unwrap();
+    let weights = std::fs::read(
+        root.join("crates/adl-fuzz/regressions/model-weights/integer-weights-panicked.bpk"),
+    )
+    .unwrap();
+    let err = Predictor::from_bytes(&config, &weights).unwrap_err();
+    assert!(matches!(err, PrecondError::CorruptWeights(_)), "{err}");
+    let message = err.to_string();
+    assert!(
+        message.contains("values, expected f32") && !message.contains('\n'),
+        "{message}"
+    );
+}
