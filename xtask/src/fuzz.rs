@@ -20,9 +20,10 @@
 //! test` runs) is the deterministic mode: N inputs instead of a time, libFuzzer's `-seed` fixed,
 //! one process, `-reload=0`, starting from the seeds and regressions only into a fresh
 //! `ci-corpus/` (the kept corpus is neither read nor written), rayon on one thread (8-bit edge
-//! counters are not atomic) and the inputs' files in a scratch directory with the same relative
-//! path on every machine (a message quoting it has the same length, so a loop over it counts
-//! the same). What it explores, and so whether it fails, is a function of the commit; each
+//! counters are not atomic), no address-space randomization (`setarch -R`), libFuzzer's
+//! comparison tracing and hit counts not used (`-use_cmp=0 -use_counters=0`: a hash map's
+//! random seed shows in both) and the inputs' files in a scratch directory with the same
+//! relative path on every machine (a message quoting it has the same length). What it explores, and so whether it fails, is a function of the commit; each
 //! target's line ends with a hash of the corpus it ended with, to compare two runs. Per target, under `<target>/fuzz/<name>/`: `seeds/`
 //! (written by the binary from the committed examples, plus `crates/adl-fuzz/regressions/`),
 //! `corpus/` (what libFuzzer keeps, reused by the next run), `artifacts/` (a crash, a timeout or
@@ -44,17 +45,17 @@ const WRAPPER_ENV: &str = "ADL_XTASK_RUSTC_WRAPPER";
 /// bytes (at least its largest seed), and the inputs `--ci` runs (seeds included; about 5 s of
 /// each target on 2 busy cores, the whole step about 2 minutes with the instrumented build).
 const TARGETS: [(&str, usize, u64); 11] = [
-    ("scene-toml", 4096, 1500),
-    ("part-toml", 4096, 1500),
-    ("problem-json", 8192, 4000),
-    ("task-list", 8192, 1500),
-    ("library", 8192, 1500),
-    ("own-data", 16384, 1500),
-    ("model-config", 8192, 1500),
-    ("model-weights", 65536, 500),
-    ("model-metrics", 65536, 1500),
-    ("session-lines", 4096, 1500),
-    ("session-state", 32768, 500),
+    ("scene-toml", 4096, 2000),
+    ("part-toml", 4096, 2000),
+    ("problem-json", 8192, 2500),
+    ("task-list", 8192, 2000),
+    ("library", 8192, 2000),
+    ("own-data", 16384, 2000),
+    ("model-config", 8192, 2000),
+    ("model-weights", 65536, 2000),
+    ("model-metrics", 65536, 5000),
+    ("session-lines", 4096, 1000),
+    ("session-state", 32768, 5000),
 ];
 /// libFuzzer's `-seed` of the deterministic runs (`--runs`, `--ci`) and the default of `--seed`.
 const SEED: u64 = 1;
@@ -295,6 +296,7 @@ fn libfuzzer(
     target: &str,
     dir: &Path,
     args: &[String],
+    deterministic: bool,
 ) -> Result<(PathBuf, bool), String> {
     for sub in ["corpus", "artifacts", "scratch", "ci-corpus"] {
         std::fs::create_dir_all(dir.join(sub))
@@ -307,7 +309,17 @@ fn libfuzzer(
         std::fs::File::create(&log).map_err(|e| format!("cannot write {}: {e}", log.display()))?;
     // The scratch directory by a relative path, the same on every machine (see the module
     // documentation); one thread of rayon.
-    let status = Command::new(binary)
+    // Deterministic: without address-space randomization (`setarch -R`, util-linux) when it is
+    // there, so that a hash seeded from an address is the same in every run.
+    let no_aslr = deterministic && crate::on_path("setarch");
+    let mut command = if no_aslr {
+        let mut c = Command::new("setarch");
+        c.arg("-R").arg(binary);
+        c
+    } else {
+        Command::new(binary)
+    };
+    let status = command
         .args(args)
         .env("ADL_FUZZ_TARGET", target)
         .env("ADL_FUZZ_SEEDS", &seeds)
@@ -390,6 +402,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
             lf.push(format!("-runs={runs}"));
             lf.push(format!("-seed={}", options.seed));
             lf.push("-reload=0".into());
+            lf.push("-use_cmp=0".into());
+            lf.push("-use_counters=0".into());
             lf.push(fresh.display().to_string());
             lf.push(dir.join("seeds").display().to_string());
             if regressions.is_dir() {
@@ -409,7 +423,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             Some(n) => eprintln!("xtask: fuzz {target}: {n} runs, seed {}", options.seed),
             None => eprintln!("xtask: fuzz {target}: {} s", options.time_s),
         }
-        let (log, ok) = libfuzzer(&binary, target, &dir, &lf)?;
+        let (log, ok) = libfuzzer(&binary, target, &dir, &lf, runs.is_some())?;
         let seconds = start.elapsed().as_secs_f64();
         let text = std::fs::read_to_string(&log).unwrap_or_default();
         let s = stats(&text);

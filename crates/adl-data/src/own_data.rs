@@ -28,7 +28,7 @@
 //!
 //! Errors are one line naming the file, the line (the header is line 1) and the column.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use adl_precond::{Sample, TrainingSet};
@@ -161,7 +161,7 @@ impl Schema {
 
     fn check(&self) -> Result<()> {
         ensure!(!self.features.is_empty(), "features: none given");
-        let mut seen = HashMap::new();
+        let mut seen = BTreeMap::new();
         for (i, f) in self.features.iter().enumerate() {
             ensure!(!f.name.trim().is_empty(), "features[{i}].name: is empty");
             if let Some(first) = seen.insert(f.name.as_str(), i) {
@@ -294,7 +294,7 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
     let k = resolved.features.len();
     let mut samples = Vec::new();
     let mut groups: Vec<String> = Vec::new();
-    let mut group_index: HashMap<String, usize> = HashMap::new();
+    let mut group_index: BTreeMap<String, usize> = BTreeMap::new();
     for record in reader.records() {
         let record = record.map_err(|e| anyhow::anyhow!("{name}: {}", csv_error(&e)))?;
         let line = record.position().map_or(0, |p| p.line());

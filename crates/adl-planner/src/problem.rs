@@ -36,7 +36,7 @@
 //!
 //! Unknown fields are rejected, so that a misspelt field is not silently ignored.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::fmt;
 
 use serde::de::{self, SeqAccess, Visitor};
@@ -518,7 +518,7 @@ impl Problem {
     pub fn validate(&self) -> Result<(), PlanError> {
         check_costs("costs", &self.costs)?;
         let n = self.n();
-        let mut seen: HashMap<&str, usize> = HashMap::new();
+        let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
         for (i, task) in self.tasks.iter().enumerate() {
             if task.id.is_empty() {
                 return Err(PlanError::invalid(format!("tasks[{i}].id"), "is empty"));
