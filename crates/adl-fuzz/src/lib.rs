@@ -5,7 +5,8 @@
 //! loader the commands call, and checks the property every input must have: the loader
 //! returns, without a panic, either a value that holds its documented invariants (which the
 //! target then uses as a command would: planning a problem, predicting with a model, driving a
-//! session) or an error that is one line and names the file. Time and memory are bounded by
+//! session) or an error that is one line and names the file (and, when the input's JSON or
+//! TOML syntax is broken, the line). Time and memory are bounded by
 //! the runner: libFuzzer's `-timeout` per input, and in the fuzzing binary (`src/main.rs`) an
 //! allocator that aborts on any single allocation over [`MAX_ALLOCATION`], so that a size read
 //! from a file and trusted shows up as a crash.
