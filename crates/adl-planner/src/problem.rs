@@ -36,7 +36,7 @@
 //!
 //! Unknown fields are rejected, so that a misspelt field is not silently ignored.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::fmt;
 
 use serde::de::{self, SeqAccess, Visitor};
@@ -404,8 +404,8 @@ impl Problem {
 
     /// Parse a problem from JSON text (see the module documentation) and validate it.
     pub fn from_json_str(text: &str) -> Result<Problem, PlanError> {
-        let problem: Problem =
-            serde_json::from_str(text).map_err(|e| PlanError::Parse(e.to_string()))?;
+        let problem: Problem = serde_json::from_str(text)
+            .map_err(|e| PlanError::Parse(adl_text::escape_controls(&e.to_string())))?;
         problem.validate()?;
         Ok(problem)
     }
@@ -518,7 +518,7 @@ impl Problem {
     pub fn validate(&self) -> Result<(), PlanError> {
         check_costs("costs", &self.costs)?;
         let n = self.n();
-        let mut seen: HashMap<&str, usize> = HashMap::new();
+        let mut seen: BTreeMap<&str, usize> = BTreeMap::new();
         for (i, task) in self.tasks.iter().enumerate() {
             if task.id.is_empty() {
                 return Err(PlanError::invalid(format!("tasks[{i}].id"), "is empty"));
