@@ -9,9 +9,12 @@
 //!
 //! `view` and `test-view` make and check recordings for the rerun viewer (the `view` module).
 //!
-//! Every command other than `test`, `test-python`, `test-view`, `view` and `bench python` is
-//! forwarded to the `adl` binary (`crates/adl-cli`), built in the workspace's single, optimised
-//! profile.
+//! `bench sim --mujoco` runs our rollouts and MuJoCo's on the same geometry (the `peer`
+//! module, `xtask/peer/`).
+//!
+//! Every command other than `test`, `test-python`, `test-view`, `view`, `bench python` and
+//! `bench sim --mujoco` is forwarded to the `adl` binary (`crates/adl-cli`), built in the
+//! workspace's single, optimised profile.
 //!
 //! `test-python` (also the last step of `test`) builds the Python package `adl`
 //! (`crates/adl-py`) into a virtual environment under the target directory (`py-venv`, with the
@@ -56,7 +59,9 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   view lego --task PART#IMG [--skill learn|FILE|pretrained:ID] [--trials K] --out F.rrd
                 a Lego tapping skill on a task's image: taps, the 3 cm discs, pressed studs
   bench <what>  benchmarks printing medians: plan | sim | train | python (the Python
-                package against the CLI: planning n = 100, inference on 10,000 pairs)
+                package against the CLI: planning n = 100, inference on 10,000 pairs);
+                bench sim --mujoco [--repeat N]: ours and MuJoCo's steps per second on the
+                same rollouts, side by side, and the ratio (venv target/mujoco-venv)
 
 Commands for developers:
   test          check prerequisites (HiGHS's, and Slurm for its end-to-end test), then run the
@@ -156,6 +161,16 @@ fn main() -> ExitCode {
         "bench" if args.get(1).is_some_and(|a| a == "python") => {
             ensure_prerequisites().and_then(|()| python::bench(&args[2..]))
         }
+        "bench"
+            if args.get(1).is_some_and(|a| a == "sim") && args.iter().any(|a| a == "--mujoco") =>
+        {
+            let rest: Vec<String> = args[2..]
+                .iter()
+                .filter(|a| *a != "--mujoco")
+                .cloned()
+                .collect();
+            ensure_prerequisites().and_then(|()| peer::bench(&rest))
+        }
         "bench" => match args.get(1) {
             Some(what) => {
                 ensure_prerequisites().and_then(|()| adl(&format!("bench-{what}"), &args[2..]))
@@ -222,6 +237,7 @@ fn adl(command: &str, rest: &[String]) -> Result<(), String> {
 }
 
 mod fuzz;
+mod peer;
 mod python;
 mod view;
 

@@ -58,6 +58,11 @@ pub struct BenchArgs {
     /// Print one JSON object on stdout.
     #[arg(long)]
     json: bool,
+    /// Also write the timed rollouts (settings, block, each task's static boxes, skills,
+    /// estimate errors and outcomes) to this JSON file, for a peer simulator (`cargo xtask
+    /// bench sim --mujoco`).
+    #[arg(long)]
+    workload: Option<PathBuf>,
 }
 
 /// Run `adl sim-report`.
@@ -163,6 +168,9 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             seed: args.seed,
         },
     )?;
+    if let Some(path) = &args.workload {
+        adl_data::fsutil::write_json(path, &b.workload)?;
+    }
     if args.json {
         println!(
             "{}",
@@ -170,6 +178,8 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         );
     } else {
         println!("rollouts            {} (1 thread)", b.rollouts);
+        println!("successes           {}", b.successes);
+        println!("steps               {}", b.steps);
         println!("rollout_ms_median   {:.3}", b.rollout_ms_median);
         println!("steps_per_second    {:.0}", b.steps_per_second);
         println!(

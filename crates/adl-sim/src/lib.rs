@@ -44,8 +44,8 @@ pub mod scene;
 pub mod skill;
 
 pub use rollout::{
-    Contact, Frame, Outcome, Recorder, Rollout, SimConfig, StaticBox, rollout, rollout_recorded,
-    static_boxes,
+    Contact, Frame, Outcome, Recorder, Rollout, SimConfig, StaticBox, block_inertia, rollout,
+    rollout_recorded, static_boxes,
 };
 pub use scene::{Scene, SceneError, SceneFile, WallSpec};
 pub use skill::{Skill, Waypoint, naive_skill, nominal_poses};

@@ -15,6 +15,7 @@ use adl_stats::median;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::scene::{BLOCK_HALF, BLOCK_LENGTH, SLOT_HALF};
 use crate::{BlockInsertion, Rollout, Skill, Task, naive_skill};
 
 /// One task of the report.
@@ -419,6 +420,11 @@ pub fn shown_rollout(domain: &BlockInsertion, report: &SimReport) -> Option<(Tas
 pub struct BenchResult {
     /// Rollouts timed.
     pub rollouts: usize,
+    /// Successful rollouts among them (the same for the same seed on every machine: a check
+    /// that a speed change left the physics alone).
+    pub successes: usize,
+    /// Physics steps run by the timed rollouts (deterministic like `successes`).
+    pub steps: u64,
     /// Median wall time of one rollout, ms.
     pub rollout_ms_median: f64,
     /// Physics steps per second over all timed rollouts.
@@ -429,6 +435,61 @@ pub struct BenchResult {
     pub learn_ms_median: f64,
     /// Rayon threads used (always 1).
     pub threads: usize,
+    /// What the timed rollouts ran, for a peer simulator (not part of the JSON summary).
+    #[serde(skip)]
+    pub workload: BenchWorkload,
+}
+
+/// The rollouts `bench` timed, described so that another simulator can run the same ones
+/// (`xtask/peer/mujoco_peer.py`): the settings, the block, each task's static boxes, the skills
+/// and, per rollout, which skill on which task with which slot-estimate error, and how it
+/// ended here. SI units, world frame `y` up, board top at `y = 0`.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct BenchWorkload {
+    /// Always `adl-bench-sim-workload/1`.
+    pub format: String,
+    /// Simulator and controller settings of the rollouts.
+    pub sim: crate::SimConfig,
+    /// Half extents of the end-effector + block body, metres (`x, y, z`; long along `y`).
+    pub block_half: [f64; 3],
+    /// Principal rotational inertia of that body about its centre, kg m^2 (`x, y, z`).
+    pub block_inertia: [f64; 3],
+    /// Half size of the square slot opening, metres.
+    pub slot_half: f64,
+    /// The tasks.
+    pub tasks: Vec<WorkloadTask>,
+    /// The skills (learned ones, then the naive skill).
+    pub skills: Vec<Skill>,
+    /// The timed rollouts, in order.
+    pub rollouts: Vec<WorkloadRollout>,
+}
+
+/// One task of a [`BenchWorkload`].
+#[derive(Clone, Debug, Serialize)]
+pub struct WorkloadTask {
+    /// Task id.
+    pub id: String,
+    /// True slot centre `(x, z)`, metres.
+    pub slot: [f64; 2],
+    /// Half the board's side, metres (a block centre beyond it has left the board).
+    pub board_half: f64,
+    /// The static cuboids of the world ([`crate::static_boxes`]).
+    pub boxes: Vec<crate::StaticBox>,
+}
+
+/// One timed rollout of a [`BenchWorkload`].
+#[derive(Clone, Debug, Serialize)]
+pub struct WorkloadRollout {
+    /// Index into `tasks`.
+    pub task: usize,
+    /// Index into `skills`.
+    pub skill: usize,
+    /// Slot-estimate error `(x, z)`, metres: the block starts above `slot + estimate_error`.
+    pub estimate_error: [f64; 2],
+    /// Physics steps it ran here.
+    pub steps: u32,
+    /// How it ended here.
+    pub outcome: crate::Outcome,
 }
 
 /// Time `learns` learn calls on sampled tasks and `rollouts` rollouts (the learned skills on their
@@ -452,19 +513,52 @@ pub fn bench(
             learn_ms.push(t0.elapsed().as_secs_f64() * 1000.0);
         }
         let naive = naive_skill();
-        let (mut ms, mut steps, mut total) = (Vec::new(), 0u64, 0.0);
+        let (mut ms, mut steps, mut total, mut successes) = (Vec::new(), 0u64, 0.0, 0);
+        let mut runs = Vec::with_capacity(rollouts);
         for r in 0..rollouts {
             let k = r % tasks.len();
             let skill = if r % 2 == 0 { &skills[k] } else { &naive };
+            let noise_seed = derive_seed(seed, &[4, r as u64]);
             let t0 = Instant::now();
-            let out = domain.rollout(skill, &tasks[k], derive_seed(seed, &[4, r as u64]), false);
+            let out = domain.rollout(skill, &tasks[k], noise_seed, false);
             let e = t0.elapsed().as_secs_f64();
             ms.push(e * 1000.0);
             total += e;
             steps += u64::from(out.steps);
+            successes += usize::from(out.success);
+            runs.push(WorkloadRollout {
+                task: k,
+                skill: if r % 2 == 0 { k } else { skills.len() },
+                estimate_error: domain.noise(noise_seed),
+                steps: out.steps,
+                outcome: out.outcome,
+            });
         }
+        let workload = BenchWorkload {
+            format: "adl-bench-sim-workload/1".to_string(),
+            sim: domain.sim.clone(),
+            block_half: [BLOCK_HALF, BLOCK_LENGTH / 2.0, BLOCK_HALF],
+            block_inertia: crate::block_inertia(&domain.sim),
+            slot_half: SLOT_HALF,
+            tasks: tasks
+                .iter()
+                .map(|t| {
+                    let scene = domain.scene_of(t);
+                    WorkloadTask {
+                        id: t.id.clone(),
+                        slot: t.slot,
+                        board_half: scene.spec.board_size / 2.0,
+                        boxes: crate::static_boxes(scene, t.slot),
+                    }
+                })
+                .collect(),
+            skills: skills.iter().cloned().chain([naive.clone()]).collect(),
+            rollouts: runs,
+        };
         BenchResult {
             rollouts,
+            successes,
+            steps,
             rollout_ms_median: median(&ms),
             steps_per_second: if total > 0.0 {
                 steps as f64 / total
@@ -474,6 +568,7 @@ pub fn bench(
             learn_calls: learn_ms.len(),
             learn_ms_median: median(&learn_ms),
             threads: 1,
+            workload,
         }
     }))
 }
@@ -513,5 +608,56 @@ mod tests {
         let (task, rollout) = shown_rollout(&d, &a).unwrap();
         assert_eq!(task.id, a.tasks[a.shown_rollout.1].id);
         assert!(rollout.trajectory.is_some_and(|t| !t.is_empty()));
+    }
+
+    #[test]
+    fn bench_workload_describes_the_timed_rollouts() {
+        let text = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/env1.toml"),
+        )
+        .unwrap();
+        let scenes = vec![crate::Scene::from_toml_str("env1", &text).unwrap()];
+        let learn = crate::LearnConfig {
+            iterations: 1,
+            population: 4,
+            elites: 2,
+            eval_seeds: 2,
+            final_seeds: 2,
+            ..Default::default()
+        };
+        let d = BlockInsertion::with_config(scenes, Default::default(), Default::default(), learn)
+            .unwrap();
+        let b = bench(&d, 6, 2, 5).unwrap();
+        let w = &b.workload;
+        assert_eq!(w.rollouts.len(), 6);
+        assert_eq!(
+            (w.tasks.len(), w.skills.len()),
+            (2, 3),
+            "two learned skills and naive"
+        );
+        assert_eq!(w.skills[2], naive_skill());
+        // The same rollouts, replayed from the workload alone, end the same way.
+        let mut steps = 0u64;
+        for r in &w.rollouts {
+            let t = &w.tasks[r.task];
+            let task = d.task_from_id(&t.id).unwrap();
+            assert_eq!(t.boxes, crate::static_boxes(d.scene_of(&task), t.slot));
+            let again = crate::rollout(
+                d.scene_of(&task),
+                t.slot,
+                &w.skills[r.skill],
+                r.estimate_error,
+                &w.sim,
+                false,
+            );
+            assert_eq!((again.steps, again.outcome), (r.steps, r.outcome));
+            steps += u64::from(r.steps);
+        }
+        assert_eq!(steps, b.steps);
+        let inserted = w
+            .rollouts
+            .iter()
+            .filter(|r| r.outcome == crate::Outcome::Inserted);
+        assert_eq!(inserted.count(), b.successes);
     }
 }

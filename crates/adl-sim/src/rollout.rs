@@ -191,6 +191,17 @@ fn build_static(world: &mut PhysicsWorld, scene: &Scene, sx: f64, sz: f64, frict
     }
 }
 
+/// Principal rotational inertia of the end-effector body about its centre, kg m^2, along
+/// `x, y, z` (the block is long along `y`): the block's own plus the hand's
+/// ([`SimConfig::hand_inertia`]).
+pub fn block_inertia(cfg: &SimConfig) -> [f64; 3] {
+    let hand = cfg.hand_inertia.max(0.0);
+    let i_side =
+        cfg.mass * (4.0 * BLOCK_HALF * BLOCK_HALF + BLOCK_LENGTH * BLOCK_LENGTH) / 12.0 + hand;
+    let i_axis = cfg.mass * (8.0 * BLOCK_HALF * BLOCK_HALF) / 12.0 + hand;
+    [i_side, i_axis, i_side]
+}
+
 /// Execute `skill` on the slot centred at `slot` (metres, `(x, z)`) of `scene`, starting above
 /// the estimated slot position `slot + estimate_error`. Pure and deterministic: the same inputs
 /// give a bit-identical result. Records the trajectory when `record`.
@@ -331,13 +342,7 @@ pub fn rollout_recorded<R: Recorder>(
     if cfg.lock_rotations {
         rb = rb.lock_rotations();
     }
-    // Principal inertia of the block about its centre (x, y, z; the block is long along y) plus
-    // the hand's.
-    let hand = cfg.hand_inertia.max(0.0);
-    let i_side =
-        cfg.mass * (4.0 * BLOCK_HALF * BLOCK_HALF + BLOCK_LENGTH * BLOCK_LENGTH) / 12.0 + hand;
-    let i_axis = cfg.mass * (8.0 * BLOCK_HALF * BLOCK_HALF) / 12.0 + hand;
-    let inertia = [i_side, i_axis, i_side];
+    let inertia = block_inertia(cfg);
     let block = ColliderBuilder::cuboid(BLOCK_HALF as f32, half_len as f32, BLOCK_HALF as f32)
         .mass_properties(MassProperties::new(
             Vector::ZERO,
