@@ -378,9 +378,9 @@ def main(argv=None):
         for key in ("rollouts", "successes", "steps"):
             print(f"{key:24}{o[key]:>16}{m[key]:>16}")
         print(f"{'steps_per_second':24}{o['steps_per_second']:>16.0f}{m['steps_per_second']:>16.0f}")
-        print(f"{'  rounds':24}{' '.join(f'{x:.0f}' for x in o['steps_per_second_rounds']):>16}"
-              f"{' '.join(f'{x:.0f}' for x in m['steps_per_second_rounds']):>16}")
         print(f"{'ratio adl / MuJoCo':24}{summary['ratio']:>16.2f}")
+        print(f"rounds, adl:    {' '.join(f'{x:.0f}' for x in o['steps_per_second_rounds'])}")
+        print(f"rounds, MuJoCo: {' '.join(f'{x:.0f}' for x in m['steps_per_second_rounds'])}")
     else:
         for key in ("rollouts", "successes", "steps"):
             print(f"{key:24}{'':>16}{m[key]:>16}")
