@@ -74,7 +74,7 @@ fn replanning(name: &str, update: UpdatePrior) -> Option<(&'static str, Option<U
 pub struct EvaluationConfig {
     /// Numbers of pre-trained skills to compare (default 0, 2, 4, 6, 8, 10).
     pub pretrained_levels: Vec<usize>,
-    /// Random task sequences per level (default 14).
+    /// Random task sequences per level (default 28).
     pub sequences: usize,
     /// Tasks per sequence (default 20, as in the paper).
     pub n_tasks: usize,
@@ -123,7 +123,7 @@ impl Default for EvaluationConfig {
     fn default() -> Self {
         Self {
             pretrained_levels: vec![0, 2, 4, 6, 8, 10],
-            sequences: 14,
+            sequences: 28,
             n_tasks: 20,
             costs: Costs {
                 rob: 10.0,

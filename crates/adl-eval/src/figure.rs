@@ -210,6 +210,7 @@ mod tests {
         EvaluationReport {
             config: EvaluationConfig {
                 pretrained_levels: vec![0, 2],
+                sequences: 14,
                 policies: ["adl", "cba:0.2"].map(String::from).to_vec(),
                 ..EvaluationConfig::default()
             },
