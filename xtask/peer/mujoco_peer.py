@@ -17,7 +17,7 @@ time limit). What is the same and what differs:
   has gravity scale 0 and no other dynamic body), friction coefficient (0.3 on every geom;
   rapier averages the pair's coefficients, MuJoCo takes the larger: both 0.3).
 - Differs: the contact model. MuJoCo's soft contacts (default solref/solimp, margin 0, the
-  default Newton solver and pyramidal friction cone, `condim` 3) against rapier's PGS with 4
+  default Newton solver and pyramidal friction cone, `condim` 3) against rapier's PGS with 2
   iterations, 0.2 mm speculative margin and twist friction. So the same skill does not end
   the same way in both; the rollouts run the same control loop and stop by the same rules, and
   the script prints MuJoCo's success count and steps next to ours.

@@ -55,8 +55,13 @@ pub struct SimConfig {
     pub hand_inertia: f64,
     /// rapier `length_unit` (default 0.01).
     pub length_unit: f64,
-    /// rapier solver iterations (default 4).
+    /// rapier solver iterations per step (default 2; rapier's own default is 4). Two are within
+    /// the noise of four on every `sim-report` statistic and about 30 % faster (adl-sim README,
+    /// "Solver settings").
     pub solver_iterations: usize,
+    /// rapier internal stabilization (position-correction) iterations per solver iteration
+    /// (default 0; rapier's own default is 1). Checked together with `solver_iterations`.
+    pub stabilization_iterations: usize,
     /// Record the trajectory every this many steps when recording (default 5).
     pub record_every: u32,
     /// Jam detection: speed threshold, m/s (default 0.002).
@@ -82,7 +87,8 @@ impl Default for SimConfig {
             lock_rotations: false,
             hand_inertia: 1e-3,
             length_unit: 0.01,
-            solver_iterations: 4,
+            solver_iterations: 2,
+            stabilization_iterations: 0,
             record_every: 5,
             jam_speed: 0.002,
             jam_time: 0.06,
@@ -331,6 +337,8 @@ pub fn rollout_recorded<R: Recorder>(
     world.integration_parameters.dt = cfg.dt as f32;
     world.integration_parameters.length_unit = cfg.length_unit as f32;
     world.integration_parameters.num_solver_iterations = cfg.solver_iterations.max(1);
+    world.integration_parameters.num_internal_stabilization_iterations =
+        cfg.stabilization_iterations;
     build_static(&mut world, scene, sx, sz, cfg.friction as f32);
 
     let half_len = BLOCK_LENGTH / 2.0;
