@@ -17,7 +17,7 @@
 //! # The parameters
 //! `skill_sd` is measured on training data: the spread of the model's per-skill offsets over
 //! the skills of its validation split (`adl_precond::metrics::skill_offset_sd`, recorded in a
-//! model's `metrics.json`; 0.26 for the committed block-insertion model, 0.89 for Lego).
+//! model's `metrics.json`; 0.35 for the committed block-insertion model, 0.89 for Lego).
 //! `world_sd` cannot be: the training data come from one world, the simulator, so nothing in
 //! them measures how far another world may be. It is set by the usual argument for a weakly
 //! informative prior on a logistic model's intercept: one logit ([`WORLD_SD`]), every skill's

@@ -159,7 +159,9 @@ impl LineChart {
             .x_label_formatter(&|v| tick_text(*v))
             .y_label_formatter(&|v| tick_text(*v))
             .draw()?;
-        for (k, series) in self.series.iter().enumerate() {
+        // The first series on top: where policies make the same plans their lines coincide,
+        // and the first (ADL in the figure) must be the one that shows.
+        for (k, series) in self.series.iter().enumerate().rev() {
             let color = series_color(k);
             chart.draw_series(LineSeries::new(
                 series.points.iter().map(|p| (p.x, p.y)),

@@ -75,7 +75,13 @@ fn statistics(d: &BlockInsertion, seed: u64) -> [f64; 5] {
     }
     let pct = |k: usize| 100.0 * k as f64 / cross as f64;
     let mean = 100.0 * rates.iter().sum::<f64>() / rates.len() as f64;
-    [100.0 * own / TASKS as f64, pct(high), pct(zero), pct(graded), mean]
+    [
+        100.0 * own / TASKS as f64,
+        pct(high),
+        pct(zero),
+        pct(graded),
+        mean,
+    ]
 }
 
 fn main() -> Result<(), String> {
@@ -123,7 +129,11 @@ fn main() -> Result<(), String> {
         .collect();
     let sd: Vec<f64> = (0..5)
         .map(|c| {
-            let v = reference.iter().map(|s| (s[c] - mean[c]).powi(2)).sum::<f64>() / (n - 1.0);
+            let v = reference
+                .iter()
+                .map(|s| (s[c] - mean[c]).powi(2))
+                .sum::<f64>()
+                / (n - 1.0);
             v.sqrt()
         })
         .collect();
@@ -155,7 +165,11 @@ fn main() -> Result<(), String> {
         let cells: Vec<String> = (0..5)
             .map(|c| format!("{:>6.2} ({:+.1})", s[c], (s[c] - mean[c]) / sd[c].max(1e-9)))
             .collect();
-        println!("{:<28} {} {secs:>8.1}", format!("variant {v}"), cells.join(" "));
+        println!(
+            "{:<28} {} {secs:>8.1}",
+            format!("variant {v}"),
+            cells.join(" ")
+        );
     }
     Ok(())
 }

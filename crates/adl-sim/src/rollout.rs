@@ -337,8 +337,9 @@ pub fn rollout_recorded<R: Recorder>(
     world.integration_parameters.dt = cfg.dt as f32;
     world.integration_parameters.length_unit = cfg.length_unit as f32;
     world.integration_parameters.num_solver_iterations = cfg.solver_iterations.max(1);
-    world.integration_parameters.num_internal_stabilization_iterations =
-        cfg.stabilization_iterations;
+    world
+        .integration_parameters
+        .num_internal_stabilization_iterations = cfg.stabilization_iterations;
     build_static(&mut world, scene, sx, sz, cfg.friction as f32);
 
     let half_len = BLOCK_LENGTH / 2.0;
