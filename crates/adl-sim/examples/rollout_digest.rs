@@ -11,7 +11,9 @@
 //! and prints steps per second (wall time).
 
 use adl_domain::{Domain, derive_seed};
-use adl_sim::{BlockInsertion, Scene, demonstration, naive_skill};
+use adl_sim::{BlockInsertion, demonstration, naive_skill};
+
+mod common;
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().collect();
@@ -25,18 +27,7 @@ fn main() -> Result<(), String> {
             s.parse().map_err(|_| format!("not a count: {s}"))
         })
     };
-    let mut paths: Vec<_> = std::fs::read_dir("scenes")
-        .map_err(|e| format!("cannot read scenes/ (run from the workspace root): {e}"))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    paths.sort();
-    let mut scenes = Vec::new();
-    for p in paths {
-        let name = p.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
-        let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-        scenes.push(Scene::from_toml_str(name, &text).map_err(|e| e.to_string())?);
-    }
+    let scenes = common::workspace_scenes()?;
     let d = BlockInsertion::new(scenes).map_err(|e| e.to_string())?;
     let tasks: Vec<_> = (0..24)
         .map(|k| d.sample_task(derive_seed(5, &[k])))

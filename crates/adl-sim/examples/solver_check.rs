@@ -14,28 +14,13 @@
 //!   reference mean in reference standard deviations.
 
 use adl_domain::{Domain, derive_seed};
-use adl_sim::{BlockInsertion, Scene, SimConfig};
+use adl_sim::{BlockInsertion, SimConfig};
 use rayon::prelude::*;
+
+mod common;
 
 const TASKS: usize = 40;
 const TRIALS: usize = 20;
-
-fn scenes() -> Result<Vec<Scene>, String> {
-    let mut paths: Vec<_> = std::fs::read_dir("scenes")
-        .map_err(|e| format!("cannot read scenes/ (run from the workspace root): {e}"))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    paths.sort();
-    paths
-        .iter()
-        .map(|p| {
-            let name = p.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            Scene::from_toml_str(name, &text).map_err(|e| e.to_string())
-        })
-        .collect()
-}
 
 /// own, >= 0.8, <= 0.1, graded, mean: percent.
 fn statistics(d: &BlockInsertion, seed: u64) -> [f64; 5] {
@@ -90,8 +75,9 @@ fn main() -> Result<(), String> {
         Some(r) => (r.max(2), &args[1..]),
         None => (5, &args[..]),
     };
+    let scenes = common::workspace_scenes()?;
     let base = BlockInsertion::with_config(
-        scenes()?,
+        scenes.clone(),
         SimConfig {
             solver_iterations: 4,
             stabilization_iterations: 1,
@@ -157,8 +143,13 @@ fn main() -> Result<(), String> {
             dt: parts[2].parse().map_err(|_| bad())?,
             ..SimConfig::default()
         };
-        let d = BlockInsertion::with_config(scenes()?, sim, Default::default(), Default::default())
-            .map_err(|e| e.to_string())?;
+        let d = BlockInsertion::with_config(
+            scenes.clone(),
+            sim,
+            Default::default(),
+            Default::default(),
+        )
+        .map_err(|e| e.to_string())?;
         let t0 = std::time::Instant::now();
         let s = statistics(&d, 1);
         let secs = t0.elapsed().as_secs_f64();
