@@ -21,6 +21,11 @@
 //! evaluated in parallel with rayon and collected in index order, so the result does not depend
 //! on the thread count. Finally the refined skill and the demonstration are compared on
 //! `final_seeds` fresh noise draws and the better one (demonstration on ties) is returned.
+//!
+//! The demonstration is run on the final draws first: if it succeeds on every one, no refined
+//! skill can score higher there, so [`learn`] returns it without running CEM, the same skill
+//! CEM would have ended with, at 16 rollouts instead of 248 (most demonstrations; the learn
+//! counts are in the adl-sim README). [`learn_traced`] always runs CEM, to show it.
 
 use adl_domain::derive_seed;
 use rand::{Rng, SeedableRng};
@@ -245,12 +250,19 @@ fn mean_score(
     sigma: f64,
     sim: &SimConfig,
 ) -> (f64, f64) {
+    // The rollouts in parallel, summed in draw order: the same sums whatever the thread count.
+    let runs: Vec<(f64, bool)> = seeds
+        .par_iter()
+        .map(|&s| {
+            let r = rollout(scene, slot, skill, execution_noise(s, sigma), sim, false);
+            (score(&r, sim), r.success)
+        })
+        .collect();
     let mut total = 0.0;
     let mut succ = 0.0;
-    for &s in seeds {
-        let r = rollout(scene, slot, skill, execution_noise(s, sigma), sim, false);
-        total += score(&r, sim);
-        succ += f64::from(u8::from(r.success));
+    for (score, success) in runs {
+        total += score;
+        succ += f64::from(u8::from(success));
     }
     let n = seeds.len().max(1) as f64;
     (total / n, succ / n)
@@ -344,6 +356,16 @@ fn learn_inner(
     if cfg.iterations == 0 {
         return demo;
     }
+    let seeds: Vec<u64> = (0..cfg.final_seeds.max(1))
+        .map(|k| derive_seed(seed, &[3, k as u64]))
+        .collect();
+    let demo_final = mean_score(scene, slot, &demo, &seeds, sigma, sim);
+    // The refined skill replaces the demonstration only if it scores strictly higher on these
+    // draws. A demonstration that succeeds on all of them has the highest mean score there is
+    // (1), so CEM cannot change the result and `learn` skips it; tracing runs it, to show it.
+    if demo_final.1 == 1.0 && trace.is_none() {
+        return demo;
+    }
     let mut mean = to_params(&demo);
     let mut std: Vec<f64> = (0..mean.len())
         .map(|d| match param_kind(d) {
@@ -402,17 +424,14 @@ fn learn_inner(
         }
     }
     let refined = from_params(&demo, &best.map(|b| b.1).unwrap_or(mean));
-    let seeds: Vec<u64> = (0..cfg.final_seeds.max(1))
-        .map(|k| derive_seed(seed, &[3, k as u64]))
-        .collect();
-    let pair = [&demo, &refined];
-    let res: Vec<(f64, f64)> = pair
-        .par_iter()
-        .map(|s| mean_score(scene, slot, s, &seeds, sigma, sim))
-        .collect();
+    let refined_final = mean_score(scene, slot, &refined, &seeds, sigma, sim);
     if let Some(t) = trace {
         t.refined = refined.clone();
-        t.final_comparison = Some([res[0], res[1]]);
+        t.final_comparison = Some([demo_final, refined_final]);
     }
-    if res[1].0 > res[0].0 { refined } else { demo }
+    if refined_final.0 > demo_final.0 {
+        refined
+    } else {
+        demo
+    }
 }

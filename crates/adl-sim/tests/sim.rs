@@ -311,3 +311,34 @@ fn the_learner_trace_is_what_learn_did() {
     assert!(plain.iterations.is_empty() && plain.final_comparison.is_none());
     assert_eq!(plain.skill, plain.demonstration);
 }
+
+/// `learn` returns a demonstration that succeeds on every final draw without running CEM;
+/// `learn_traced` always runs it. Both must give the same skill, on tasks of both kinds (at the
+/// domain's slot noise every demonstration here is perfect; at three times it, some are not).
+#[test]
+fn skipping_cem_after_a_perfect_demonstration_changes_no_skill() {
+    let d = domain();
+    let s = &d.scenes()[0];
+    let (mut perfect, mut refined_runs, mut refined_won) = (0, 0, 0);
+    for sigma in [d.task.noise_sigma, 3.0 * d.task.noise_sigma] {
+        for k in 0..8u64 {
+            let task = d.sample_task(derive_seed(3, &[k]));
+            let trace = learn_traced(s, task.slot, "x", k, sigma, &d.sim, &d.learn);
+            let skill = learn(s, task.slot, "x", k, sigma, &d.sim, &d.learn);
+            assert_eq!(trace.skill, skill, "task {} sigma {sigma}", task.id);
+            let [(_, demo_rate), _] = trace.final_comparison.unwrap();
+            if demo_rate == 1.0 {
+                perfect += 1;
+                assert_eq!(skill, trace.demonstration);
+            } else {
+                refined_runs += 1;
+                refined_won += usize::from(skill == trace.refined);
+            }
+        }
+    }
+    // Both paths taken, and at least once CEM's skill is the one returned.
+    assert!(
+        perfect > 0 && refined_runs > 0 && refined_won > 0,
+        "{perfect} perfect, {refined_runs} not, CEM's skill returned {refined_won} times"
+    );
+}

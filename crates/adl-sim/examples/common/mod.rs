@@ -1,8 +1,15 @@
 //! What the adl-sim examples share: the committed block-insertion scenes, read from `scenes/`.
 //! (The commands load scenes with `adl_commands::scenes::load_scenes`; adl-sim itself does no
-//! file IO and may not depend on adl-commands, so the examples keep this small reader.)
+//! file IO and may not depend on adl-commands, so the examples keep this small reader), and
+//! `sim-report`'s statistics with a noise reference, for the examples that check a change of the
+//! simulator or the learner against it.
 
-use adl_sim::Scene;
+// Each example uses part of this module.
+#![allow(dead_code)]
+
+use adl_domain::{Domain, derive_seed};
+use adl_sim::{BlockInsertion, Scene};
+use rayon::prelude::*;
 
 /// Every `scenes/*.toml` of the working directory (the workspace root), sorted by file name,
 /// each named after its file stem.
@@ -21,4 +28,122 @@ pub fn workspace_scenes() -> Result<Vec<Scene>, String> {
             Scene::from_toml_str(name, &text).map_err(|e| e.to_string())
         })
         .collect()
+}
+
+/// `sim-report`'s tasks (always seed 1) and trials.
+pub const TASKS: usize = 40;
+pub const TRIALS: usize = 20;
+
+/// own, >= 0.8, <= 0.1, graded, mean: percent; and the wall time of the 40 learns, seconds.
+pub fn statistics(d: &BlockInsertion, seed: u64) -> ([f64; 5], f64) {
+    let tasks: Vec<_> = (0..TASKS)
+        .map(|k| d.sample_task(derive_seed(1, &[0, k as u64])))
+        .collect();
+    let t0 = std::time::Instant::now();
+    let skills: Vec<_> = tasks
+        .par_iter()
+        .enumerate()
+        .map(|(k, t)| d.learn_skill(t, derive_seed(seed, &[1, k as u64])))
+        .collect();
+    let learn_secs = t0.elapsed().as_secs_f64();
+    let pairs: Vec<(usize, usize)> = (0..TASKS)
+        .flat_map(|i| (0..TASKS).map(move |j| (i, j)))
+        .collect();
+    let rates: Vec<f64> = pairs
+        .par_iter()
+        .map(|&(i, j)| {
+            let ok = (0..TRIALS)
+                .filter(|&k| {
+                    let s = derive_seed(seed, &[2, i as u64, j as u64, k as u64]);
+                    d.execute(&skills[i], &tasks[j], s)
+                })
+                .count();
+            ok as f64 / TRIALS as f64
+        })
+        .collect();
+    let (mut own, mut high, mut zero, mut graded, mut cross) = (0.0, 0, 0, 0, 0);
+    for (&(i, j), &r) in pairs.iter().zip(&rates) {
+        if i == j {
+            own += r;
+        } else {
+            cross += 1;
+            high += usize::from(r >= 0.8);
+            zero += usize::from(r <= 0.1);
+            graded += usize::from(r > 0.2 && r < 0.8);
+        }
+    }
+    let pct = |k: usize| 100.0 * k as f64 / cross as f64;
+    let mean = 100.0 * rates.iter().sum::<f64>() / rates.len() as f64;
+    (
+        [
+            100.0 * own / TASKS as f64,
+            pct(high),
+            pct(zero),
+            pct(graded),
+            mean,
+        ],
+        learn_secs,
+    )
+}
+
+/// The statistics' names, in [`statistics`]'s order.
+pub const NAMES: [&str; 5] = ["own", ">=0.8", "<=0.1", "graded", "mean"];
+
+/// Print the table's header.
+pub fn print_header() {
+    println!(
+        "{:<32} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>8}",
+        "run (percent)", NAMES[0], NAMES[1], NAMES[2], NAMES[3], NAMES[4], "seconds", "learns"
+    );
+}
+
+/// The noise reference: [`statistics`] of `d` under learn-and-trial seeds `1..=refs` (seed 1 is
+/// `sim-report --seed 1` itself), one row each, then their mean and sample standard deviation.
+pub fn reference(d: &BlockInsertion, label: &str, refs: u64) -> ([f64; 5], [f64; 5]) {
+    let mut rows = Vec::new();
+    for seed in 1..=refs {
+        let t0 = std::time::Instant::now();
+        let (s, learn_secs) = statistics(d, seed);
+        let cells: Vec<String> = s.iter().map(|v| format!("{v:>7.2}")).collect();
+        println!(
+            "{:<32} {} {:>8.1} {learn_secs:>8.1}",
+            format!("reference {label} seed {seed}"),
+            cells.join(" "),
+            t0.elapsed().as_secs_f64()
+        );
+        rows.push(s);
+    }
+    let n = rows.len() as f64;
+    let mut mean = [0.0; 5];
+    let mut sd = [0.0; 5];
+    for c in 0..5 {
+        mean[c] = rows.iter().map(|s| s[c]).sum::<f64>() / n;
+        let v = rows.iter().map(|s| (s[c] - mean[c]).powi(2)).sum::<f64>() / (n - 1.0);
+        sd[c] = v.sqrt();
+    }
+    println!(
+        "{:<32} {}",
+        "reference mean +- sd",
+        (0..5)
+            .map(|c| format!("{:>5.2}+-{:<4.2}", mean[c], sd[c]))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    (mean, sd)
+}
+
+/// [`statistics`] of a variant `d` with seed 1, printed with each statistic's distance from the
+/// reference mean in reference standard deviations.
+pub fn variant(d: &BlockInsertion, label: &str, (mean, sd): &([f64; 5], [f64; 5])) {
+    let t0 = std::time::Instant::now();
+    let (s, learn_secs) = statistics(d, 1);
+    let secs = t0.elapsed().as_secs_f64();
+    let cells: Vec<String> = (0..5)
+        .map(|c| format!("{:>6.2} ({:+.1})", s[c], (s[c] - mean[c]) / sd[c].max(1e-9)))
+        .collect();
+    println!(
+        "{:<32} {} {secs:>8.1} {learn_secs:>8.1}",
+        format!("variant {label}"),
+        cells.join(" ")
+    );
 }
