@@ -26,7 +26,7 @@ pub struct FigureFlags {
     #[arg(long, value_delimiter = ',', help = format!("Numbers of pre-trained skills to compare, comma-separated {}", per_domain(|d| d.figure.levels.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(","))))]
     pretrained: Option<Vec<usize>>,
     /// Random task sequences averaged per point
-    #[arg(long, help = format!("Random task sequences averaged per point (block insertion's 28 keep the whole command, the oracle included, within about 10 minutes on 2 cores) {}", per_domain(|d| d.figure.sequences.to_string())))]
+    #[arg(long, help = format!("Random task sequences averaged per point (block insertion's 60 keep the whole command, the oracle included, within 10 minutes on 2 cores) {}", per_domain(|d| d.figure.sequences.to_string())))]
     sequences: Option<usize>,
     /// Tasks per sequence
     #[arg(long, help = format!("Tasks per sequence {}", per_domain(|d| d.figure.tasks.to_string())))]

@@ -411,7 +411,7 @@ pub static BLOCK_INSERTION: Defaults = Defaults {
     figure: FigureDefaults {
         chart: ChartKind::Lines,
         levels: &[0, 2, 4, 6, 8, 10],
-        sequences: 38,
+        sequences: 60,
         tasks: 20,
         quick: (&[0, 3], 2, 6, 4),
     },

@@ -123,7 +123,7 @@ impl Default for EvaluationConfig {
     fn default() -> Self {
         Self {
             pretrained_levels: vec![0, 2, 4, 6, 8, 10],
-            sequences: 38,
+            sequences: 60,
             n_tasks: 20,
             costs: Costs {
                 rob: 10.0,

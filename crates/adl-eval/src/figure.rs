@@ -87,12 +87,21 @@ pub fn bar_chart(points: &[Point], n_tasks: usize, title: String) -> BarChart {
 }
 
 /// The chart of a report: its compared policies (the CBA grid's extra thresholds left out) as
-/// lines, or as bars at its first pretraining level titled with `domain_title`.
+/// lines, or as bars at its first pretraining level titled with `domain_title`. A report of a
+/// shifted world says so in the title (the lines have a title only then).
 pub fn report_chart(report: &EvaluationReport, kind: ChartKind, domain_title: &str) -> Chart {
     let shown = shown_points(report);
     let c = &report.config;
+    let shifted = c
+        .shift
+        .as_ref()
+        .map(|s| format!("executed in a shifted world: {s}"));
     match kind {
-        ChartKind::Lines => Chart::Lines(line_chart(&shown, c.n_tasks, None)),
+        ChartKind::Lines => Chart::Lines(line_chart(
+            &shown,
+            c.n_tasks,
+            shifted.map(|s| format!("{domain_title}, {s}")),
+        )),
         ChartKind::Bars => {
             let level = c.pretrained_levels.first().copied().unwrap_or(0);
             let bars: Vec<Point> = shown
@@ -100,10 +109,13 @@ pub fn report_chart(report: &EvaluationReport, kind: ChartKind, domain_title: &s
                 .filter(|p| p.pretrained == level)
                 .collect();
             let k = &c.costs;
-            let title = format!(
+            let mut title = format!(
                 "{domain_title}: {} sets of {} tasks, {level} pre-trained, rob/hum/fail/demo {}/{}/{}/{}",
                 c.sequences, c.n_tasks, k.rob, k.hum, k.fail, k.demo
             );
+            if let Some(s) = shifted {
+                title = format!("{title}, {s}");
+            }
             Chart::Bars(bar_chart(&bars, c.n_tasks, title))
         }
     }
@@ -259,6 +271,29 @@ mod tests {
         assert_eq!(
             p.panels[0].title.as_deref(),
             Some("rob 10, hum 100, fail 100, demo 200")
+        );
+        assert_eq!(lines.title, None, "the nominal world's lines have no title");
+    }
+
+    #[test]
+    fn a_shifted_world_is_named_in_the_chart_title() {
+        let mut r = report();
+        r.config.shift = Some("friction=0.6".into());
+        let Chart::Lines(lines) = report_chart(&r, ChartKind::Lines, "Block insertion") else {
+            panic!("lines")
+        };
+        assert_eq!(
+            lines.title.as_deref(),
+            Some("Block insertion, executed in a shifted world: friction=0.6")
+        );
+        let Chart::Bars(bars) = report_chart(&r, ChartKind::Bars, "Lego") else {
+            panic!("bars")
+        };
+        assert!(
+            bars.title
+                .ends_with(", executed in a shifted world: friction=0.6"),
+            "{}",
+            bars.title
         );
     }
 
