@@ -17,11 +17,7 @@ use adl_sim::{BlockInsertion, LearnConfig};
 mod common;
 
 fn main() -> Result<(), String> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (refs, variants) = match args.first().and_then(|a| a.parse::<u64>().ok()) {
-        Some(r) => (r.max(2), &args[1..]),
-        None => (5, &args[..]),
-    };
+    let (refs, variants) = common::reference_args();
     let scenes = common::workspace_scenes()?;
     let domain = |learn: LearnConfig| {
         BlockInsertion::with_config(

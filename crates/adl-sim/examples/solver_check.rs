@@ -18,11 +18,7 @@ use adl_sim::{BlockInsertion, SimConfig};
 mod common;
 
 fn main() -> Result<(), String> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let (refs, variants) = match args.first().and_then(|a| a.parse::<u64>().ok()) {
-        Some(r) => (r.max(2), &args[1..]),
-        None => (5, &args[..]),
-    };
+    let (refs, variants) = common::reference_args();
     let scenes = common::workspace_scenes()?;
     let base = BlockInsertion::with_config(
         scenes.clone(),
@@ -36,20 +32,26 @@ fn main() -> Result<(), String> {
         Default::default(),
     )
     .map_err(|e| e.to_string())?;
+    // Parse every variant before the long reference runs.
+    let sims: Vec<SimConfig> = variants
+        .iter()
+        .map(|v| {
+            let bad = || format!("not IT,STAB,DT: {v}");
+            let parts: Vec<&str> = v.split(',').collect();
+            if parts.len() != 3 {
+                return Err(bad());
+            }
+            Ok(SimConfig {
+                solver_iterations: parts[0].parse().map_err(|_| bad())?,
+                stabilization_iterations: parts[1].parse().map_err(|_| bad())?,
+                dt: parts[2].parse().map_err(|_| bad())?,
+                ..SimConfig::default()
+            })
+        })
+        .collect::<Result<_, String>>()?;
     common::print_header();
     let reference = common::reference(&base, "4,1,0.002", refs);
-    for v in variants {
-        let parts: Vec<&str> = v.split(',').collect();
-        let bad = || format!("not IT,STAB,DT: {v}");
-        if parts.len() != 3 {
-            return Err(bad());
-        }
-        let sim = SimConfig {
-            solver_iterations: parts[0].parse().map_err(|_| bad())?,
-            stabilization_iterations: parts[1].parse().map_err(|_| bad())?,
-            dt: parts[2].parse().map_err(|_| bad())?,
-            ..SimConfig::default()
-        };
+    for (v, sim) in variants.iter().zip(sims) {
         let d = BlockInsertion::with_config(
             scenes.clone(),
             sim,

@@ -89,6 +89,16 @@ pub fn statistics(d: &BlockInsertion, seed: u64) -> ([f64; 5], f64) {
 /// The statistics' names, in [`statistics`]'s order.
 pub const NAMES: [&str; 5] = ["own", ">=0.8", "<=0.1", "graded", "mean"];
 
+/// The command line `[REFS] [VARIANT ...]`: the number of reference seeds (default 5, at
+/// least 2) and the variants.
+pub fn reference_args() -> (u64, Vec<String>) {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().and_then(|a| a.parse::<u64>().ok()) {
+        Some(r) => (r.max(2), args[1..].to_vec()),
+        None => (5, args),
+    }
+}
+
 /// Print the table's header.
 pub fn print_header() {
     println!(
