@@ -24,8 +24,9 @@
 //!
 //! The demonstration is run on the final draws first: if it succeeds on every one, no refined
 //! skill can score higher there, so [`learn`] returns it without running CEM, the same skill
-//! CEM would have ended with, at 16 rollouts instead of 248 (most demonstrations; the learn
-//! counts are in the adl-sim README). [`learn_traced`] always runs CEM, to show it.
+//! CEM would have ended with, at `final_seeds` rollouts instead of all of CEM's (with the
+//! defaults 16 instead of 248; most demonstrations, counts in the adl-sim README).
+//! [`learn_traced`] always runs CEM, to show it.
 
 use adl_domain::derive_seed;
 use rand::{Rng, SeedableRng};
@@ -356,10 +357,10 @@ fn learn_inner(
     if cfg.iterations == 0 {
         return demo;
     }
-    let seeds: Vec<u64> = (0..cfg.final_seeds.max(1))
+    let final_seeds: Vec<u64> = (0..cfg.final_seeds.max(1))
         .map(|k| derive_seed(seed, &[3, k as u64]))
         .collect();
-    let demo_final = mean_score(scene, slot, &demo, &seeds, sigma, sim);
+    let demo_final = mean_score(scene, slot, &demo, &final_seeds, sigma, sim);
     // The refined skill replaces the demonstration only if it scores strictly higher on these
     // draws. A demonstration that succeeds on all of them has the highest mean score there is
     // (1), so CEM cannot change the result and `learn` skips it; tracing runs it, to show it.
@@ -424,7 +425,7 @@ fn learn_inner(
         }
     }
     let refined = from_params(&demo, &best.map(|b| b.1).unwrap_or(mean));
-    let refined_final = mean_score(scene, slot, &refined, &seeds, sigma, sim);
+    let refined_final = mean_score(scene, slot, &refined, &final_seeds, sigma, sim);
     if let Some(t) = trace {
         t.refined = refined.clone();
         t.final_comparison = Some([demo_final, refined_final]);

@@ -30,8 +30,9 @@ pub fn workspace_scenes() -> Result<Vec<Scene>, String> {
         .collect()
 }
 
-/// `sim-report`'s tasks (always seed 1) and trials.
+/// `sim-report`'s tasks (always sampled with seed 1).
 pub const TASKS: usize = 40;
+/// `sim-report`'s trials per (skill, task) pair.
 pub const TRIALS: usize = 20;
 
 /// own, >= 0.8, <= 0.1, graded, mean: percent; and the wall time of the 40 learns, seconds.
@@ -127,7 +128,7 @@ pub fn reference(d: &BlockInsertion, label: &str, refs: u64) -> ([f64; 5], [f64;
     let mut mean = [0.0; 5];
     let mut sd = [0.0; 5];
     for c in 0..5 {
-        mean[c] = rows.iter().map(|s| s[c]).sum::<f64>() / n;
+        mean[c] = adl_stats::mean(&rows.iter().map(|s| s[c]).collect::<Vec<_>>());
         let v = rows.iter().map(|s| (s[c] - mean[c]).powi(2)).sum::<f64>() / (n - 1.0);
         sd[c] = v.sqrt();
     }
