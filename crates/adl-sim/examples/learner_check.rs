@@ -11,8 +11,12 @@
 //!   `eval_seeds=4,final_seeds=8`; the others keep their defaults) with seed 1. Its `z` column
 //!   is the distance from the reference mean in reference standard deviations; the `learns`
 //!   column is the wall time of its 40 learns.
+//!
+//! First it counts, for the defaults and seed 1, how many of the 40 demonstrations succeed on
+//! every final draw (`learn` then skips CEM) and how often CEM's skill is the one returned
+//! (`learn_traced`, which always runs CEM).
 
-use adl_sim::{BlockInsertion, LearnConfig};
+use adl_sim::{BlockInsertion, LearnConfig, learn_traced};
 
 mod common;
 
@@ -36,8 +40,29 @@ fn main() -> Result<(), String> {
                 .map_err(|e| format!("not KEY=VALUE,... of LearnConfig fields: {v}: {e}"))
         })
         .collect::<Result<_, _>>()?;
+    let defaults = domain(LearnConfig::default())?;
+    let (mut perfect, mut refined) = (0, 0);
+    for (k, t) in common::report_tasks(&defaults).iter().enumerate() {
+        let trace = learn_traced(
+            defaults.scene_of(t),
+            t.slot,
+            "x",
+            common::learn_seed(1, k),
+            defaults.task.noise_sigma,
+            &defaults.sim,
+            &defaults.learn,
+        );
+        let [(_, demo_rate), _] = trace.final_comparison.unwrap_or_default();
+        perfect += usize::from(demo_rate == 1.0);
+        refined += usize::from(trace.skill != trace.demonstration);
+    }
+    println!(
+        "defaults, seed 1: {perfect} of {} demonstrations succeed on every final draw (CEM \
+         skipped); CEM's skill returned for {refined}",
+        common::TASKS
+    );
     common::print_header();
-    let reference = common::reference(&domain(LearnConfig::default())?, "defaults", refs);
+    let reference = common::reference(&defaults, "defaults", refs);
     for (v, learn) in variants.iter().zip(learns) {
         common::variant(&domain(learn)?, v, &reference);
     }

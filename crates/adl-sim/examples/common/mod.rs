@@ -8,7 +8,7 @@
 #![allow(dead_code)]
 
 use adl_domain::{Domain, derive_seed};
-use adl_sim::{BlockInsertion, Scene};
+use adl_sim::{BlockInsertion, Scene, Task};
 use rayon::prelude::*;
 
 /// Every `scenes/*.toml` of the working directory (the workspace root), sorted by file name,
@@ -35,16 +35,26 @@ pub const TASKS: usize = 40;
 /// `sim-report`'s trials per (skill, task) pair.
 pub const TRIALS: usize = 20;
 
+/// `sim-report`'s [`TASKS`] tasks.
+pub fn report_tasks(d: &BlockInsertion) -> Vec<Task> {
+    (0..TASKS)
+        .map(|k| d.sample_task(derive_seed(1, &[0, k as u64])))
+        .collect()
+}
+
+/// The learn seed of task `k` under learn-and-trial seed `seed`.
+pub fn learn_seed(seed: u64, k: usize) -> u64 {
+    derive_seed(seed, &[1, k as u64])
+}
+
 /// own, >= 0.8, <= 0.1, graded, mean: percent; and the wall time of the 40 learns, seconds.
 pub fn statistics(d: &BlockInsertion, seed: u64) -> ([f64; 5], f64) {
-    let tasks: Vec<_> = (0..TASKS)
-        .map(|k| d.sample_task(derive_seed(1, &[0, k as u64])))
-        .collect();
+    let tasks = report_tasks(d);
     let t0 = std::time::Instant::now();
     let skills: Vec<_> = tasks
         .par_iter()
         .enumerate()
-        .map(|(k, t)| d.learn_skill(t, derive_seed(seed, &[1, k as u64])))
+        .map(|(k, t)| d.learn_skill(t, learn_seed(seed, k)))
         .collect();
     let learn_secs = t0.elapsed().as_secs_f64();
     let pairs: Vec<(usize, usize)> = (0..TASKS)
