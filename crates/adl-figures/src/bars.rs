@@ -6,7 +6,9 @@ use plotters::prelude::*;
 use plotters_backend::text_anchor::{HPos, Pos, VPos};
 use serde::{Deserialize, Serialize};
 
-use crate::{Axis, Drawn, HEADROOM, font, series_color, size, text, tick_text, ticks_from_zero};
+use crate::{
+    Axis, Drawn, HEADROOM, font, series_color, size, text, tick_text, ticks_from_zero, title_size,
+};
 
 /// One bar.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -78,7 +80,10 @@ impl BarChart {
             None => area.split_vertically(area.dim_in_pixel().1),
         };
         let mut chart = ChartBuilder::on(&body)
-            .caption(&self.title, font(size::TITLE))
+            .caption(
+                &self.title,
+                font(title_size(&self.title, body.dim_in_pixel().0)),
+            )
             .margin(10)
             .x_label_area_size(56)
             .y_label_area_size(64)

@@ -92,6 +92,19 @@ pub(crate) mod size {
     pub const TITLE: f64 = 16.0;
 }
 
+/// The font size of a chart title drawn across `width` pixels: [`size::TITLE`], or smaller for
+/// a title too long for it (never below 9 px), so a long title is never clipped at the picture's
+/// edges.
+pub(crate) fn title_size(title: &str, width: u32) -> f64 {
+    let room = f64::from(width) - 20.0;
+    let wide = text::text_width(title, size::TITLE);
+    if wide <= room {
+        size::TITLE
+    } else {
+        (size::TITLE * room / wide).max(9.0)
+    }
+}
+
 pub(crate) fn font(size: f64) -> TextStyle<'static> {
     (text::FAMILY, size).into_font().color(&BLACK)
 }

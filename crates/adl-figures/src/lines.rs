@@ -5,7 +5,9 @@ use plotters::prelude::*;
 use plotters_backend::text_anchor::{HPos, Pos, VPos};
 use serde::{Deserialize, Serialize};
 
-use crate::{Axis, Drawn, HEADROOM, font, series_color, size, text, tick_text, ticks_from_zero};
+use crate::{
+    Axis, Drawn, HEADROOM, font, series_color, size, text, tick_text, ticks_from_zero, title_size,
+};
 
 /// One point of a series: the mean `y` at `x` and its interval `[low, high]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -141,7 +143,7 @@ impl LineChart {
             .x_label_area_size(50)
             .y_label_area_size(64);
         if let Some(title) = &self.title {
-            builder.caption(title, font(size::TITLE));
+            builder.caption(title, font(title_size(title, plot_area.dim_in_pixel().0)));
         }
         let mut chart = builder.build_cartesian_2d(
             Axis::new(x0 - pad, x1 + pad, xs.clone()),

@@ -152,3 +152,15 @@ fn every_chart_draws_in_both_formats() {
         assert_eq!((w as u32, h as u32), chart.size());
     }
 }
+
+#[test]
+fn a_title_too_long_for_its_chart_is_drawn_smaller_to_fit() {
+    let short = "Lego: 10 sets of 10 tasks, 0 pre-trained";
+    assert_eq!(title_size(short, 760), size::TITLE);
+    let long = "Lego: 2 sets of 10 tasks, 0 pre-trained, rob/hum/fail/demo 10/100/100/200, \
+                executed in a shifted world: noise=0.004";
+    assert!(text::text_width(long, size::TITLE) > 740.0);
+    let s = title_size(long, 760);
+    assert!(s < size::TITLE && s >= 9.0, "{s}");
+    assert!(text::text_width(long, s) <= 740.0 + 1e-6);
+}
