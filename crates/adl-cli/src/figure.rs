@@ -3,17 +3,33 @@
 
 use std::path::PathBuf;
 
+use adl_commands::figure::config::{self, costs_flag};
 use adl_commands::figure::{FigureReport, FigureRequest, SlurmFigureRequest};
-use adl_commands::gen_data::ShardSpec;
+use adl_commands::slurm::ShardSpec;
 use adl_eval::evaluation::{
-    EvaluationConfig, EvaluationReport, ORACLE, ORACLE_FULL, costs_title, display_name, paired,
+    EvaluationReport, ORACLE, ORACLE_FULL, costs_title, display_name, paired,
 };
 use adl_planner::Costs;
 use anyhow::Result;
 
-use crate::gen_data::{SlurmFlags, parse_shard, print_slurm};
+use crate::flags::{DomainArg, default_help, default_long_help, per_domain};
 use crate::progress::Phases;
-use crate::{DomainArg, per_domain};
+use crate::slurm::{SlurmFlags, parse_shard, print_slurm};
+
+/// The help texts of the flags whose defaults `adl_commands::figure::config` defines.
+mod help {
+    pub const COSTS: &str = "Costs rob,hum,fail,demo (the paper's figure uses 10,100,100,200)";
+    pub const POLICIES: &str = "Policies to compare, comma-separated (adl, ad, cba:THETA, alm, delegate, exact, and adl-oracle: ADL planned on success rates measured in the simulator; adl-free-order: ADL choosing the order of the tasks too; greedy and greedy-free-order: the facility-location greedy; lagrange and lagrange-free-order: local search with a Lagrangian bound)";
+    pub const ORACLE_ROLLOUTS: &str =
+        "Rollouts per (skill, task) pair that measure adl-oracle's success probabilities";
+    pub const ORACLE_SCREEN: &str = "Screening rollouts per pair for adl-oracle: a pair whose first N outcomes agree (all failures or all successes) keeps that rate, the others get all --oracle-rollouts; 0 turns the screen off (adl-oracle-full is the unscreened oracle, for checking the screen)";
+    pub const SEED: &str = "Base seed";
+}
+
+/// The default policies as the help shows a list (space-separated, as clap shows one).
+fn policies() -> String {
+    config::POLICIES.join(" ")
+}
 
 /// The flags that define a figure run (shared by `figure` and `slurm figure`).
 #[derive(clap::Args)]
@@ -32,27 +48,44 @@ pub struct FigureFlags {
     #[arg(long, help = format!("Tasks per sequence {}", per_domain(|d| d.figure.tasks.to_string())))]
     tasks: Option<usize>,
     /// Costs rob,hum,fail,demo (the paper's figure uses 10,100,100,200)
-    #[arg(long, default_value = "10,100,100,200")]
-    costs: Costs,
+    #[arg(
+        long,
+        help = default_help(help::COSTS, costs_flag(&config::COSTS)),
+        long_help = default_long_help(help::COSTS, costs_flag(&config::COSTS))
+    )]
+    costs: Option<Costs>,
     /// Policies to compare, comma-separated (adl, ad, cba:THETA, alm, delegate, exact, and
     /// adl-oracle: ADL planned on success rates measured in the simulator; adl-free-order: ADL
     /// choosing the order of the tasks too; greedy and greedy-free-order: the facility-location
     /// greedy; lagrange and lagrange-free-order: local search with a Lagrangian bound)
-    #[arg(long, value_delimiter = ',', default_values_t = EvaluationConfig::default().policies)]
-    policies: Vec<String>,
+    #[arg(
+        long,
+        value_delimiter = ',',
+        help = default_help(help::POLICIES, policies()),
+        long_help = default_long_help(help::POLICIES, policies())
+    )]
+    policies: Option<Vec<String>>,
     /// Rollouts per (skill, task) pair that measure adl-oracle's success probabilities
-    #[arg(long, default_value_t = EvaluationConfig::default().oracle_rollouts)]
-    oracle_rollouts: usize,
+    #[arg(
+        long,
+        help = default_help(help::ORACLE_ROLLOUTS, config::ORACLE_ROLLOUTS),
+        long_help = default_long_help(help::ORACLE_ROLLOUTS, config::ORACLE_ROLLOUTS)
+    )]
+    oracle_rollouts: Option<usize>,
     /// Screening rollouts per pair for adl-oracle: a pair whose first N outcomes agree (all
     /// failures or all successes) keeps that rate, the others get all --oracle-rollouts; 0 turns
     /// the screen off (adl-oracle-full is the unscreened oracle, for checking the screen)
-    #[arg(long, default_value_t = EvaluationConfig::default().oracle_screen)]
-    oracle_screen: usize,
+    #[arg(
+        long,
+        help = default_help(help::ORACLE_SCREEN, config::ORACLE_SCREEN),
+        long_help = default_long_help(help::ORACLE_SCREEN, config::ORACLE_SCREEN)
+    )]
+    oracle_screen: Option<usize>,
     /// A small smoke run for tests; overrides --sequences, --tasks, --pretrained and
     /// --oracle-rollouts
     #[arg(long, help = format!("A small smoke run for tests; overrides --sequences, --tasks, --pretrained and --oracle-rollouts {}", per_domain(|d| {
-        let (levels, sequences, tasks, rollouts) = d.figure.quick;
-        format!("{sequences} sequences of {tasks} tasks, levels {levels:?}, {rollouts} oracle rollouts")
+        let q = &d.figure.quick;
+        format!("{} sequences of {} tasks, levels {:?}, {} oracle rollouts", q.sequences, q.tasks, q.levels, q.oracle_rollouts)
     })))]
     quick: bool,
     /// The paper's cost study instead of the figure: the same evaluation under c_demo in
@@ -66,8 +99,12 @@ pub struct FigureFlags {
     #[arg(long, value_delimiter = ',')]
     cba_grid: Vec<f64>,
     /// Base seed
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    #[arg(
+        long,
+        help = default_help(help::SEED, config::SEED),
+        long_help = default_long_help(help::SEED, config::SEED)
+    )]
+    seed: Option<u64>,
     /// Precondition model directory
     #[arg(long, help = format!("Precondition model directory {}", per_domain(|d| d.model.into())))]
     model: Option<PathBuf>,

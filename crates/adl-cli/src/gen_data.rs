@@ -3,14 +3,16 @@
 
 use std::path::PathBuf;
 
-use adl_commands::domains::RunSpec;
-use adl_commands::gen_data::{GenDataRequest, ShardSpec, SlurmOptions, SlurmReport, SlurmRequest};
-use adl_data::gen_data::Shard;
-use adl_data::slurm;
-use anyhow::{Context, Result};
+use adl_commands::gen_data::{GenDataRequest, RunSpec, SlurmRequest};
+use adl_commands::slurm::ShardSpec;
+use anyhow::Result;
 
+use crate::flags::{DomainArg, default_help, default_long_help, per_domain};
 use crate::progress::Phases;
-use crate::{DomainArg, per_domain};
+use crate::slurm::{SlurmFlags, parse_shard, print_slurm};
+
+/// `--seed`'s help (its default is gen-data's, `adl_commands::gen_data::SEED`).
+const SEED_HELP: &str = "Base seed: the same seed gives the same data set, byte for byte";
 
 /// The flags that define a gen-data run's data (shared by `gen-data` and `slurm gen-data`).
 #[derive(clap::Args)]
@@ -27,8 +29,12 @@ pub struct DataArgs {
     #[arg(long, help = format!("Executions of each skill on each test task, each with fresh execution noise {}", per_domain(|d| d.trials.to_string())))]
     trials: Option<u32>,
     /// Base seed: the same seed gives the same data set, byte for byte
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    #[arg(
+        long,
+        help = default_help(SEED_HELP, adl_commands::gen_data::SEED),
+        long_help = default_long_help(SEED_HELP, adl_commands::gen_data::SEED)
+    )]
+    seed: Option<u64>,
     /// Output directory (rerunning the same command into it resumes an interrupted run)
     #[arg(long, help = format!("Output directory (rerunning the same command into it resumes an interrupted run) {}", per_domain(|d| d.data.into())))]
     out: Option<PathBuf>,
@@ -52,15 +58,6 @@ impl DataArgs {
             threads,
             shard,
         }
-    }
-}
-
-/// `--shard`: a fixed part `I/K`, or `auto` (from the Slurm job array's environment).
-pub(crate) fn parse_shard(text: &str) -> Result<ShardSpec> {
-    if text.trim() == "auto" {
-        Ok(ShardSpec::FromSlurm)
-    } else {
-        Shard::parse(text).map(ShardSpec::Fixed)
     }
 }
 
@@ -120,18 +117,6 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// `adl slurm <job>`: scripts for a Slurm cluster.
-#[derive(clap::Subcommand)]
-pub enum SlurmCommand {
-    /// Write (and with --submit, submit) the sbatch scripts of a sharded gen-data run: an array
-    /// of K shard jobs and a merge job that runs once all of them succeeded
-    GenData(SlurmArgs),
-    /// Write (and with --submit, submit) the sbatch scripts of a sharded figure run: an array
-    /// of K jobs, each evaluating every K-th sequence, and a merge job that draws the figure
-    /// (the same files, byte for byte, as one machine's `figure`)
-    Figure(crate::figure::SlurmFigureArgs),
-}
-
 /// Flags of `adl slurm gen-data`.
 #[derive(clap::Args)]
 pub struct SlurmArgs {
@@ -141,74 +126,14 @@ pub struct SlurmArgs {
     data: DataArgs,
 }
 
-/// The flags every `adl slurm <job>` takes.
-#[derive(clap::Args)]
-pub struct SlurmFlags {
-    /// Number of shards K (array tasks)
-    #[arg(long)]
-    pub shards: usize,
-    /// CPUs per shard job (`#SBATCH --cpus-per-task`; each shard runs that many threads)
-    #[arg(long, default_value_t = 1)]
-    pub cpus: usize,
-    /// Wall-time limit of each job, in Slurm's format (e.g. 02:00:00) [default: the partition's]
-    #[arg(long)]
-    pub time: Option<String>,
-    /// Partition to run in [default: the cluster's default partition]
-    #[arg(long)]
-    pub partition: Option<String>,
-    /// Directory for the scripts, the job logs (`logs/`) and the shards (`shards/`)
-    #[arg(long, default_value = "out/slurm")]
-    pub script_dir: PathBuf,
-    /// Submit the scripts with `sbatch` and print the job ids
-    #[arg(long)]
-    pub submit: bool,
-}
-
-impl SlurmFlags {
-    /// The options of the library's Slurm requests; the jobs run this executable.
-    pub(crate) fn options(self) -> Result<SlurmOptions> {
-        Ok(SlurmOptions {
-            shards: self.shards,
-            cpus: self.cpus,
-            time: self.time,
-            partition: self.partition,
-            script_dir: self.script_dir,
-            adl: std::env::current_exe().context("cannot locate the adl executable")?,
-            submit: self.submit,
-        })
-    }
-}
-
-/// Run `adl slurm ...`.
-pub fn slurm(command: SlurmCommand) -> Result<()> {
-    let args = match command {
-        SlurmCommand::GenData(args) => args,
-        SlurmCommand::Figure(args) => return crate::figure::slurm(args),
-    };
+/// Run `adl slurm gen-data`.
+pub fn slurm(args: SlurmArgs) -> Result<()> {
     let request = SlurmRequest {
         data: args.data.request(None, ShardSpec::Whole),
         slurm: args.slurm.options()?,
     };
     print_slurm(&adl_commands::gen_data::slurm_gen_data(&request)?);
     Ok(())
-}
-
-/// What `adl slurm <job>` wrote and submitted.
-pub(crate) fn print_slurm(report: &SlurmReport) {
-    let job = &report.job;
-    println!(
-        "wrote {} ({}, {}, {}): {} shards into {}, merged into {}",
-        job.script_dir.display(),
-        job.job.array_script(),
-        job.job.merge_script(),
-        slurm::SUBMIT_SCRIPT,
-        job.shards,
-        job.script_dir.join("shards").display(),
-        job.out.display()
-    );
-    if let Some((array, merge)) = &report.submitted {
-        println!("submitted: array job {array}, merge job {merge}");
-    }
 }
 
 /// Run `adl merge`.

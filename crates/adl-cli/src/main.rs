@@ -11,42 +11,15 @@ use clap::error::ErrorKind;
 use clap::{Parser, Subcommand};
 
 mod figure;
+mod flags;
 mod gen_data;
 mod plan;
 mod progress;
 mod session;
 mod sim_report;
+mod slurm;
 mod train;
 mod view;
-
-/// `--domain`: one of the registry's domains (`adl_commands::domains`), the default first.
-#[derive(clap::Args, Clone, Debug)]
-pub(crate) struct DomainArg {
-    /// Task domain
-    #[arg(
-        id = "domain",
-        long = "domain",
-        default_value = adl_commands::domains::default_name(),
-        value_parser = clap::builder::PossibleValuesParser::new(adl_commands::domains::names()),
-        long_help = domain_help(),
-    )]
-    pub(crate) name: String,
-}
-
-/// The domains and what each is, for `--help`.
-fn domain_help() -> String {
-    let mut text = String::from("Task domain:");
-    for d in adl_commands::domains::all() {
-        let d = d.defaults();
-        text.push_str(&format!("\n  {}: {}", d.name, d.about));
-    }
-    text
-}
-
-/// `[default: <first domain's>; <other>: <its>]` for a flag whose default is the domain's.
-pub(crate) fn per_domain(value: impl Fn(&adl_commands::domains::Defaults) -> String) -> String {
-    adl_commands::domains::per_domain_default(value)
-}
 
 /// Act, Delegate or Learn: plan which tasks a robot should act on, delegate to a human, or learn
 /// from a demonstration.
@@ -76,7 +49,7 @@ enum Command {
     /// Scripts for a Slurm cluster (`slurm gen-data`, `slurm figure`: the command as a job array
     /// plus a merge job).
     #[command(subcommand)]
-    Slurm(gen_data::SlurmCommand),
+    Slurm(SlurmCommand),
     /// Train the precondition model on a gen-data output directory.
     Train(train::Args),
     /// Benchmark precondition model training time and inference throughput.
@@ -90,6 +63,18 @@ enum Command {
     /// Recordings for the rerun viewer, as JSON (`cargo xtask view` writes the `.rrd`).
     #[command(subcommand)]
     View(view::ViewCommand),
+}
+
+/// `adl slurm <job>`: scripts for a Slurm cluster.
+#[derive(Subcommand)]
+enum SlurmCommand {
+    /// Write (and with --submit, submit) the sbatch scripts of a sharded gen-data run: an array
+    /// of K shard jobs and a merge job that runs once all of them succeeded
+    GenData(gen_data::SlurmArgs),
+    /// Write (and with --submit, submit) the sbatch scripts of a sharded figure run: an array
+    /// of K jobs, each evaluating every K-th sequence, and a merge job that draws the figure
+    /// (the same files, byte for byte, as one machine's `figure`)
+    Figure(figure::SlurmFigureArgs),
 }
 
 fn main() -> ExitCode {
@@ -117,7 +102,8 @@ fn main() -> ExitCode {
         Command::GenData(args) => gen_data::run(args),
         Command::Merge(args) => gen_data::merge(args),
         Command::MergeFigure(args) => figure::merge(args),
-        Command::Slurm(command) => gen_data::slurm(command),
+        Command::Slurm(SlurmCommand::GenData(args)) => gen_data::slurm(args),
+        Command::Slurm(SlurmCommand::Figure(args)) => figure::slurm(args),
         Command::Train(args) => train::run(args),
         Command::BenchTrain(args) => train::bench(args),
         Command::Figure(args) => figure::run(args),

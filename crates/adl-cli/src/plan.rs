@@ -13,7 +13,7 @@ use adl_planner::bench::{BenchConfig, BenchPolicy, DESCRIPTION, Generator};
 use adl_planner::{Action, Costs, Order, Plan};
 use anyhow::Result;
 
-use crate::{DomainArg, per_domain};
+use crate::flags::{DomainArg, per_domain};
 
 /// Arguments of `adl plan`: one source of tasks (a problem file, or the domain's tasks, which
 /// the precondition model turns into a problem).

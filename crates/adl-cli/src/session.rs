@@ -9,7 +9,7 @@ use adl_commands::session::{SessionRequest, SessionSource};
 use adl_planner::Costs;
 use anyhow::{Context, Result};
 
-use crate::{DomainArg, per_domain};
+use crate::flags::{DomainArg, per_domain};
 
 /// Flags of `adl session`.
 #[derive(clap::Args)]

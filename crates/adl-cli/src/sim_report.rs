@@ -4,12 +4,11 @@
 
 use std::path::PathBuf;
 
-use adl_commands::domains::{BenchSimRequest, SimRequest};
-use adl_commands::sim_report::SimReportRequest;
+use adl_commands::sim_report::{BenchSimRequest, SimReportRequest, SimRequest};
 use anyhow::{Context, Result};
 
+use crate::flags::{DomainArg, per_domain};
 use crate::progress::Phases;
-use crate::{DomainArg, per_domain};
 
 /// Arguments of `adl sim-report`.
 #[derive(clap::Args)]

@@ -7,8 +7,8 @@ use adl_commands::train::{OwnData, TrainRequest};
 use adl_data::model::{self, SplitBy, TrainEvent, TrainOverrides};
 use anyhow::Result;
 
+use crate::flags::{DomainArg, per_domain};
 use crate::progress::Progress;
-use crate::{DomainArg, per_domain};
 
 /// Flags of `adl train`.
 #[derive(clap::Args)]

@@ -1,27 +1,41 @@
-//! The registry of domains: every domain the commands run, each with its defaults in one place.
+//! The registry of domains: every domain the commands run, as data plus a few small optional
+//! capabilities.
 //!
-//! A domain is a crate implementing [`adl_domain::Domain`] plus one entry here: a type
-//! implementing [`Registered`] (its [`Defaults`], how to build it from a directory of its files,
-//! and optionally how to split a list of its task ids), listed in [`all`]. The command line, the
+//! A domain is a crate implementing [`adl_domain::Domain`] plus one entry here: a unit type
+//! implementing [`Registered`] (its [`Defaults`], how to build the domain from its directory of
+//! files, how to split and describe its task ids, the shifts of its world it knows, the optional
+//! hooks it has), named once in the list of the `registry!` call below. The command line, the
 //! figure and the Python package find it by name; Algorithm 1, the model and the planner do not
 //! change for it.
+//!
+//! # One trait and one visitor
+//! [`Registered`] is typed (its domain is an associated type), so a command's body is plain
+//! generic code over `R: Registered`, written once in the command's own file. What the type
+//! system needs on top is one way from a name to that code: [`WithDomain`] is a command body
+//! as a value (`run<R: Registered>(self, entry: &R)`), and [`with`] runs it on the entry a name
+//! selects. `with`, [`each`] and [`all`] are generated from the one list of entries, so they cannot
+//! disagree. (An object-safe trait instead would need a method per command here, and the command
+//! bodies with it; a closure cannot be generic over `R`.)
+//!
+//! # Optional hooks
+//! A capability only some domains have (block insertion's simulator report and rollout
+//! benchmark) is a value of a type its command defines (`sim_hooks::SimReportHook<D>`); an
+//! entry lists the ones it has in [`Registered::hooks`], and the command finds its own by type
+//! ([`hook`]). The registry's signatures name no domain crate's type, so a new kind of hook adds
+//! nothing here.
 
+use std::any::Any;
 use std::path::Path;
 
-use adl_data::algorithm1::Params;
-use adl_data::gen_data::{self, GenDataOptions, GenDataOutcome, Shard};
 use adl_data::model::SplitBy;
-use adl_domain::{Domain, Progress};
-use adl_eval::evaluation::{self, EvaluationConfig, EvaluationReport};
+use adl_domain::Domain;
 use adl_eval::figure::ChartKind;
-use adl_eval::plan::{TaskPlans, learn_library, plan_tasks, read_library};
-use adl_planner::{Costs, Order, Policy, SolverOptions};
-use adl_sim::report::BenchResult;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use serde::Serialize;
 use serde_json::{Value, json};
 
 use crate::scenes::{load_parts, load_scenes};
+use crate::sim_hooks;
 
 /// A domain's defaults: where its files are, how Algorithm 1 samples it, how its model is
 /// validated and how its figure looks.
@@ -55,7 +69,8 @@ pub struct Defaults {
     pub figure: FigureDefaults,
 }
 
-/// A domain's figure: its settings, and those of `--quick`.
+/// A domain's figure: its settings, and those of `--quick`. (The settings every domain shares,
+/// costs, policies, the oracle's rollouts and the seed, are `figure::config`'s.)
 #[derive(Clone, Debug, Serialize)]
 pub struct FigureDefaults {
     /// How the points are drawn.
@@ -66,155 +81,38 @@ pub struct FigureDefaults {
     pub sequences: usize,
     /// Tasks per sequence.
     pub tasks: usize,
-    /// `--quick`: levels, sequences, tasks and oracle rollouts of a smoke run.
-    pub quick: (&'static [usize], usize, usize, usize),
+    /// `--quick`: a smoke run.
+    pub quick: QuickRun,
 }
 
-/// Everything a command can do with a domain, whatever its type (object safe; implemented for
-/// every [`Registered`] domain).
-pub trait DomainEntry: Sync {
-    /// The domain's defaults.
-    fn defaults(&self) -> &'static Defaults;
-    /// The feature names of the domain built from `scenes`.
-    fn feature_names(&self, scenes: &Path) -> Result<Vec<String>>;
-    /// Algorithm 1's parameters for the domain built from `scenes` (checked).
-    fn params(&self, scenes: &Path, spec: &RunSpec) -> Result<Params>;
-    /// Run (or resume) gen-data with `spec`'s parameters; `run` says where to, which shard and
-    /// with how many threads (its `params` are `spec`'s, resolved for the domain).
-    fn gen_data(
-        &self,
-        scenes: &Path,
-        spec: &RunSpec,
-        run: RunPlace,
-        on_progress: &Progress,
-    ) -> Result<(Params, GenDataOutcome)>;
-    /// Evaluate with the model in `model_dir` under each cost setting (sequences and skills
-    /// shared; [`evaluation::evaluate_costs`]), in the world `config.shift` names.
-    fn evaluate(
-        &self,
-        scenes: &Path,
-        model_dir: &Path,
-        config: &EvaluationConfig,
-        cost_settings: &[Costs],
-        on_progress: &Progress,
-    ) -> Result<Vec<EvaluationReport>>;
-    /// Plan the domain's tasks with the model ([`plan_tasks`]).
-    fn plan_tasks(&self, scenes: &Path, request: &TasksRequest) -> Result<TaskPlans>;
-    /// The simulator report of the domain (where it has one).
-    fn sim_report(
-        &self,
-        scenes: &Path,
-        request: &SimRequest,
-        on_progress: &Progress,
-    ) -> Result<crate::sim_report::SimReportOutput>;
-    /// The rollout benchmark of the domain (where it has one).
-    fn bench_sim(&self, scenes: &Path, request: &BenchSimRequest) -> Result<BenchResult>;
-}
-
-/// What `sim-report` asks of a domain.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct SimRequest {
-    /// Tasks sampled from D.
+/// The settings of `figure --quick` (a smoke run for tests), which override the request's.
+#[derive(Clone, Debug, Serialize)]
+pub struct QuickRun {
+    /// Numbers of pre-trained skills.
+    pub levels: &'static [usize],
+    /// Task sequences averaged per point.
+    pub sequences: usize,
+    /// Tasks per sequence.
     pub tasks: usize,
-    /// Rollouts per (skill, task) pair.
-    pub trials: usize,
-    /// Base seed.
-    pub seed: u64,
+    /// Rollouts per (skill, task) pair measuring the oracle's rates.
+    pub oracle_rollouts: usize,
 }
 
-/// What `bench-sim` asks of a domain.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct BenchSimRequest {
-    /// Rollouts to time.
-    pub rollouts: usize,
-    /// Learn calls to time.
-    pub learns: usize,
-    /// Base seed.
-    pub seed: u64,
-}
+/// An optional capability of a domain: a value of a type that the command using it defines
+/// (e.g. `sim_hooks::SimReportHook<D>`), found by that type ([`hook`]).
+pub type Hook = dyn Any + Send + Sync;
 
-/// Algorithm 1's parameters as the user gives them: m and n default to the domain's (the whole
-/// ground set when its defaults say so).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunSpec {
-    /// Test tasks m.
-    pub m: Option<usize>,
-    /// Training tasks n.
-    pub n: Option<usize>,
-    /// Executions per pair (default: the domain's).
-    pub trials: Option<u32>,
-    /// Base seed.
-    pub seed: u64,
-}
-
-impl RunSpec {
-    fn params<D: Domain>(&self, domain: &D, d: &Defaults) -> Result<Params> {
-        let ground = domain.ground_set().map(|g| g.len());
-        let default = |v: Option<usize>| v.or(ground).unwrap_or(1);
-        let params = Params {
-            m: self.m.unwrap_or_else(|| default(d.m)),
-            n: self.n.unwrap_or_else(|| default(d.n)),
-            trials: self.trials.unwrap_or(d.trials),
-            seed: self.seed,
-        };
-        gen_data::validate_params(&params)?;
-        Ok(params)
-    }
-}
-
-/// Where and how a gen-data run goes.
-#[derive(Clone, Copy, Debug)]
-pub struct RunPlace<'a> {
-    /// The output directory.
-    pub out: &'a Path,
-    /// The part of the outer loop.
-    pub shard: Shard,
-    /// Worker threads (`None`: one per core).
-    pub threads: Option<usize>,
-}
-
-/// What `plan` asks of a domain's tasks.
-#[derive(Clone, Debug)]
-pub struct TasksRequest {
-    /// Where the tasks come from.
-    pub tasks: TaskSource,
-    /// The tasks the library's skills were learned on, as ids (`--pretrained`).
-    pub pretrained: Option<String>,
-    /// A library file (`--library`).
-    pub library: Option<std::path::PathBuf>,
-    /// Learn the `pretrained` skills (seeded by `seed`) and save them here.
-    pub save_library: Option<std::path::PathBuf>,
-    /// Seed of `Sample` and of the skills `save_library` learns.
-    pub seed: u64,
-    /// The model directory.
-    pub model: std::path::PathBuf,
-    /// The default costs.
-    pub costs: Costs,
-    /// A policy, or `all` (the list depends on the number of tasks).
-    pub policy: String,
-    /// The task order.
-    pub order: Order,
-    /// The MIP's options.
-    pub options: SolverOptions,
-}
-
-/// The tasks of a plan of the domain's tasks.
-#[derive(Clone, Debug)]
-pub enum TaskSource {
-    /// Task ids in order, as one comma-separated list (`--tasks`).
-    Ids(String),
-    /// Task ids in order (a `--tasks-file`).
-    IdList(Vec<String>),
-    /// `n` tasks drawn from D with the request's seed (`--sample`).
-    Sample(usize),
-}
-
-/// A domain known to the registry: its type, its defaults and how to build it from files.
-pub trait Registered: Sync {
+/// A domain known to the registry: its type, its defaults, how to build it from files and the
+/// few things about it that only its entry knows.
+pub trait Registered: Sync + 'static {
     /// The domain.
-    type D: Domain;
+    type D: Domain + 'static;
     /// Its defaults.
-    fn defaults(&self) -> &'static Defaults;
+    const DEFAULTS: &'static Defaults;
+    /// Its defaults.
+    fn defaults(&self) -> &'static Defaults {
+        Self::DEFAULTS
+    }
     /// The domain built from its directory of files, with its configuration as data sets record
     /// it (the files' content included, so a data set says what produced it).
     fn load(&self, dir: &Path) -> Result<(Self::D, Value)>;
@@ -228,165 +126,36 @@ pub trait Registered: Sync {
     }
     /// What a task id of this domain looks like, for the error naming a bad one.
     fn id_form(&self, domain: &Self::D) -> String;
-    /// The world changed from the one that trained the model: `key` set to `value` (`--shift
-    /// key=value`; default: no shift is known).
-    fn shift(&self, _domain: &mut Self::D, key: &str, _value: f64) -> Result<()> {
-        bail!(
-            "the {} domain knows no shift {key:?}",
-            Registered::defaults(self).name
-        )
+    /// The world changed from the one that trained the model: each `key` set to its `value`
+    /// (the parsed pairs of an `adl_domain::Shift`; default: no shift is known).
+    fn shift(&self, _domain: &mut Self::D, pairs: &[(String, f64)]) -> Result<()> {
+        match pairs.first() {
+            Some((key, _)) => bail!(
+                "the {} domain knows no shift {key:?}",
+                Self::DEFAULTS.name
+            ),
+            None => Ok(()),
+        }
     }
-    /// The simulator report (default: none).
-    fn sim_report(
-        &self,
-        _domain: &Self::D,
-        _request: &SimRequest,
-        _on_progress: &Progress,
-    ) -> Result<crate::sim_report::SimReportOutput> {
-        bail!(
-            "the {} domain has no simulator report (sim-report and bench-sim run block-insertion)",
-            Registered::defaults(self).name
-        )
-    }
-    /// The rollout benchmark (default: none).
-    fn bench_sim(&self, _domain: &Self::D, _request: &BenchSimRequest) -> Result<BenchResult> {
-        bail!(
-            "the {} domain has no rollout benchmark (bench-sim runs block-insertion)",
-            Registered::defaults(self).name
-        )
+    /// The optional hooks the domain has (default: none).
+    fn hooks(&self) -> &'static [&'static Hook] {
+        &[]
     }
 }
 
-impl<R: Registered> DomainEntry for R {
-    fn defaults(&self) -> &'static Defaults {
-        Registered::defaults(self)
-    }
-
-    fn feature_names(&self, scenes: &Path) -> Result<Vec<String>> {
-        Ok(self.load(scenes)?.0.feature_names())
-    }
-
-    fn params(&self, scenes: &Path, spec: &RunSpec) -> Result<Params> {
-        spec.params(&self.load(scenes)?.0, Registered::defaults(self))
-    }
-
-    fn gen_data(
-        &self,
-        scenes: &Path,
-        spec: &RunSpec,
-        run: RunPlace,
-        on_progress: &Progress,
-    ) -> Result<(Params, GenDataOutcome)> {
-        let (domain, config) = self.load(scenes)?;
-        let options = GenDataOptions {
-            params: spec.params(&domain, Registered::defaults(self))?,
-            out: run.out.to_path_buf(),
-            shard: run.shard,
-            threads: run.threads,
-        };
-        let outcome = gen_data::gen_data(&domain, config, &options, on_progress)?;
-        Ok((options.params, outcome))
-    }
-
-    fn evaluate(
-        &self,
-        scenes: &Path,
-        model_dir: &Path,
-        config: &EvaluationConfig,
-        cost_settings: &[Costs],
-        on_progress: &Progress,
-    ) -> Result<Vec<EvaluationReport>> {
-        let (mut domain, _) = self.load(scenes)?;
-        if let Some(shift) = &config.shift {
-            for (key, value) in parse_shift(shift)? {
-                self.shift(&mut domain, &key, value)
-                    .with_context(|| format!("--shift {shift}"))?;
-            }
-        }
-        let model = adl_data::model::load_model(model_dir, &domain.feature_names())?;
-        evaluation::evaluate_costs(&domain, &model, config, cost_settings, on_progress)
-    }
-
-    fn plan_tasks(&self, scenes: &Path, request: &TasksRequest) -> Result<TaskPlans> {
-        let (domain, _) = self.load(scenes)?;
-        let ids: Vec<String> = match &request.tasks {
-            TaskSource::Ids(list) => self.split_ids(list),
-            TaskSource::IdList(ids) => ids.clone(),
-            TaskSource::Sample(n) => (0..*n)
-                .map(|k| {
-                    domain.task_id(
-                        &domain
-                            .sample_task(adl_domain::derive_seed(request.seed, &[0x5a, k as u64])),
-                    )
-                })
-                .collect(),
-        };
-        if ids.is_empty() {
-            bail!("no tasks to plan (--tasks, --tasks-file or --sample gave none)");
-        }
-        let tasks = self.tasks(&domain, &ids)?;
-        let library_ids: Vec<String> = match (&request.pretrained, &request.library) {
-            (Some(list), _) => self.split_ids(list),
-            (None, Some(file)) => read_library::<<R::D as Domain>::Skill>(file)?
-                .into_iter()
-                .map(|e| e.train_task)
-                .collect(),
-            (None, None) => Vec::new(),
-        };
-        let library = self
-            .tasks(&domain, &library_ids)
-            .context("in the library")?;
-        let model = adl_data::model::load_model(&request.model, &domain.feature_names())?;
-        if let Some(path) = &request.save_library {
-            let skills = learn_library(&domain, &library, request.seed);
-            adl_data::fsutil::write_json(path, &skills)?;
-        }
-        let policies = Policy::named(&request.policy, tasks.len(), request.order)?;
-        plan_tasks(
-            &domain,
-            &model,
-            &tasks,
-            &library,
-            &request.costs,
-            &policies,
-            &request.options,
-        )
-    }
-
-    fn sim_report(
-        &self,
-        scenes: &Path,
-        request: &SimRequest,
-        on_progress: &Progress,
-    ) -> Result<crate::sim_report::SimReportOutput> {
-        Registered::sim_report(self, &self.load(scenes)?.0, request, on_progress)
-    }
-
-    fn bench_sim(&self, scenes: &Path, request: &BenchSimRequest) -> Result<BenchResult> {
-        Registered::bench_sim(self, &self.load(scenes)?.0, request)
-    }
+/// The hook of type `H` that `entry` has, if it has one.
+pub fn hook<H: Any, R: Registered>(entry: &R) -> Option<&'static H> {
+    entry.hooks().iter().find_map(|h| h.downcast_ref::<H>())
 }
 
-trait Tasks: Registered {
-    /// The tasks named by `ids`, in order; an id that is not a task of the domain is a one-line
-    /// error naming it.
-    fn tasks(&self, domain: &Self::D, ids: &[String]) -> Result<Vec<<Self::D as Domain>::Task>> {
-        ids.iter()
-            .map(|id| {
-                let id = id.trim();
-                domain.task_from_id(id).with_context(|| {
-                    format!(
-                        "{id:?} is not a {} task: expected {}",
-                        domain.name(),
-                        self.id_form(domain)
-                    )
-                })
-            })
-            .collect()
-    }
+/// A command's body generic over the domain, run by [`with`] on the entry a name selects (or by
+/// [`each`] on every entry).
+pub trait WithDomain {
+    /// What the body gives.
+    type Out;
+    /// Run the body on `entry`.
+    fn run<R: Registered>(self, entry: &R) -> Result<Self::Out>;
 }
-
-impl<R: Registered> Tasks for R {}
 
 /// Block insertion in the rapier simulator, scenes in `scenes/`.
 pub struct BlockInsertionEntry;
@@ -413,16 +182,24 @@ pub static BLOCK_INSERTION: Defaults = Defaults {
         levels: &[0, 2, 4, 6, 8, 10],
         sequences: 60,
         tasks: 20,
-        quick: (&[0, 3], 2, 6, 4),
+        quick: QuickRun {
+            levels: &[0, 3],
+            sequences: 2,
+            tasks: 6,
+            oracle_rollouts: 4,
+        },
     },
 };
 
+/// Block insertion's optional hooks: the simulator report and the rollout benchmark.
+static BLOCK_INSERTION_HOOKS: [&Hook; 2] = [
+    &sim_hooks::BLOCK_INSERTION_REPORT,
+    &sim_hooks::BLOCK_INSERTION_BENCH,
+];
+
 impl Registered for BlockInsertionEntry {
     type D = adl_sim::BlockInsertion;
-
-    fn defaults(&self) -> &'static Defaults {
-        &BLOCK_INSERTION
-    }
+    const DEFAULTS: &'static Defaults = &BLOCK_INSERTION;
 
     fn load(&self, dir: &Path) -> Result<(adl_sim::BlockInsertion, Value)> {
         let scenes = load_scenes(dir)?;
@@ -463,35 +240,19 @@ impl Registered for BlockInsertionEntry {
 
     /// `noise`: the slot-estimate noise per horizontal axis, m (default 0.003); `friction`: the
     /// friction coefficient of every contact (default 0.3).
-    fn shift(&self, domain: &mut adl_sim::BlockInsertion, key: &str, value: f64) -> Result<()> {
-        match key {
-            "noise" => domain.task.noise_sigma = value,
-            "friction" => domain.sim.friction = value,
-            _ => bail!("unknown shift {key:?} (block-insertion knows noise and friction)"),
+    fn shift(&self, domain: &mut adl_sim::BlockInsertion, pairs: &[(String, f64)]) -> Result<()> {
+        for (key, value) in pairs {
+            match key.as_str() {
+                "noise" => domain.task.noise_sigma = *value,
+                "friction" => domain.sim.friction = *value,
+                _ => bail!("unknown shift {key:?} (block-insertion knows noise and friction)"),
+            }
         }
         Ok(())
     }
 
-    fn sim_report(
-        &self,
-        domain: &adl_sim::BlockInsertion,
-        request: &SimRequest,
-        on_progress: &Progress,
-    ) -> Result<crate::sim_report::SimReportOutput> {
-        crate::sim_report::block_insertion(domain, request, on_progress)
-    }
-
-    fn bench_sim(
-        &self,
-        domain: &adl_sim::BlockInsertion,
-        request: &BenchSimRequest,
-    ) -> Result<BenchResult> {
-        Ok(adl_sim::report::bench(
-            domain,
-            request.rollouts,
-            request.learns,
-            request.seed,
-        )?)
+    fn hooks(&self) -> &'static [&'static Hook] {
+        &BLOCK_INSERTION_HOOKS
     }
 }
 
@@ -518,16 +279,18 @@ pub static LEGO: Defaults = Defaults {
         levels: &[0],
         sequences: 10,
         tasks: 10,
-        quick: (&[0], 2, 5, 4),
+        quick: QuickRun {
+            levels: &[0],
+            sequences: 2,
+            tasks: 5,
+            oracle_rollouts: 4,
+        },
     },
 };
 
 impl Registered for LegoEntry {
     type D = adl_lego::Lego;
-
-    fn defaults(&self) -> &'static Defaults {
-        &LEGO
-    }
+    const DEFAULTS: &'static Defaults = &LEGO;
 
     fn load(&self, dir: &Path) -> Result<(adl_lego::Lego, Value)> {
         let parts = load_parts(dir)?;
@@ -541,10 +304,12 @@ impl Registered for LegoEntry {
     }
 
     /// `noise`: the tap position noise per axis, m (default 0.002).
-    fn shift(&self, domain: &mut adl_lego::Lego, key: &str, value: f64) -> Result<()> {
-        match key {
-            "noise" => domain.config.tap.tap_noise_m = value,
-            _ => bail!("unknown shift {key:?} (lego knows noise)"),
+    fn shift(&self, domain: &mut adl_lego::Lego, pairs: &[(String, f64)]) -> Result<()> {
+        for (key, value) in pairs {
+            match key.as_str() {
+                "noise" => domain.config.tap.tap_noise_m = *value,
+                _ => bail!("unknown shift {key:?} (lego knows noise)"),
+            }
         }
         Ok(())
     }
@@ -563,60 +328,70 @@ impl Registered for LegoEntry {
     }
 }
 
-/// A shift as the user writes it, `key=value[,key=value...]`, each value a finite number >= 0.
-pub fn parse_shift(text: &str) -> Result<Vec<(String, f64)>> {
-    text.split(',')
-        .map(|part| {
-            let (key, value) = part.split_once('=').with_context(|| {
-                format!("--shift: {part:?} is not key=value (e.g. noise=0.0045)")
-            })?;
-            let v: f64 = value
-                .trim()
-                .parse()
-                .ok()
-                .filter(|v: &f64| v.is_finite() && *v >= 0.0)
-                .with_context(|| format!("--shift: {value:?} is not a finite number >= 0"))?;
-            Ok((key.trim().to_string(), v))
-        })
-        .collect()
+/// The list of entries, the default first: [`all`], [`with`] and [`each`] are made from it.
+macro_rules! registry {
+    ($($entry:ident),+ $(,)?) => {
+        /// Every domain's defaults, the default first.
+        pub fn all() -> &'static [&'static Defaults] {
+            static ALL: &[&Defaults] = &[$(<$entry as Registered>::DEFAULTS),+];
+            ALL
+        }
+
+        /// Run `command` on the domain called `name`; an unknown name is an error listing the
+        /// known ones.
+        pub fn with<C: WithDomain>(name: &str, command: C) -> Result<C::Out> {
+            $(
+                if name == <$entry as Registered>::DEFAULTS.name {
+                    return command.run(&$entry);
+                }
+            )+
+            Err(unknown_domain(name))
+        }
+
+        /// Run `command` on every domain, the default first (the first error stops it).
+        pub fn each<C: WithDomain + Clone>(command: C) -> Result<Vec<C::Out>> {
+            Ok(vec![$(command.clone().run(&$entry)?),+])
+        }
+    };
 }
 
-/// Every domain, the default first.
-pub fn all() -> &'static [&'static dyn DomainEntry] {
-    &[&BlockInsertionEntry, &LegoEntry]
+registry![BlockInsertionEntry, LegoEntry];
+
+/// The error naming an unknown domain and the known ones.
+fn unknown_domain(name: &str) -> anyhow::Error {
+    anyhow!(
+        "unknown domain {name:?} (expected {})",
+        names().join(" or ")
+    )
 }
 
 /// The names of every domain, the default first.
 pub fn names() -> Vec<&'static str> {
-    all().iter().map(|d| d.defaults().name).collect()
+    all().iter().map(|d| d.name).collect()
 }
 
 /// The default domain's name.
 pub fn default_name() -> &'static str {
-    all()[0].defaults().name
+    all()[0].name
 }
 
-/// The domain called `name`; an unknown name is an error listing the known ones.
-pub fn get(name: &str) -> Result<&'static dyn DomainEntry> {
+/// The defaults of the domain called `name`; an unknown name is an error listing the known
+/// ones.
+pub fn get(name: &str) -> Result<&'static Defaults> {
     all()
         .iter()
         .copied()
-        .find(|d| d.defaults().name == name)
-        .with_context(|| {
-            format!(
-                "unknown domain {name:?} (expected {})",
-                names().join(" or ")
-            )
-        })
+        .find(|d| d.name == name)
+        .ok_or_else(|| unknown_domain(name))
 }
 
 /// `[default: <first>; <other>: <value>, ...]` of a default that differs between domains, for
 /// `--help` (values equal to the first domain's are left out).
 pub fn per_domain_default(value: impl Fn(&Defaults) -> String) -> String {
-    let first = value(all()[0].defaults());
+    let first = value(all()[0]);
     let others: Vec<String> = all()[1..]
         .iter()
-        .map(|d| (d.defaults().name, value(d.defaults())))
+        .map(|d| (d.name, value(d)))
         .filter(|(_, v)| *v != first)
         .map(|(n, v)| format!("{n}: {v}"))
         .collect();
@@ -631,16 +406,35 @@ pub fn per_domain_default(value: impl Fn(&Defaults) -> String) -> String {
 mod tests {
     use super::*;
 
+    /// The name and the feature names of the domain an entry builds from its committed files.
+    #[derive(Clone)]
+    struct Built;
+
+    impl WithDomain for Built {
+        type Out = (&'static str, String, usize);
+        fn run<R: Registered>(self, entry: &R) -> Result<Self::Out> {
+            let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+            let (domain, _) = entry.load(&root.join(entry.defaults().scenes))?;
+            Ok((
+                entry.defaults().name,
+                domain.name().to_string(),
+                domain.feature_names().len(),
+            ))
+        }
+    }
+
     #[test]
     fn every_domain_is_found_by_name_and_an_unknown_one_is_a_one_line_error() {
         for name in names() {
-            assert_eq!(get(name).unwrap().defaults().name, name);
+            assert_eq!(get(name).unwrap().name, name);
+            assert_eq!(with(name, Built).unwrap().0, name, "with() runs the named entry");
         }
         let e = format!("{:#}", get("chess").err().unwrap());
         assert_eq!(
             e,
             "unknown domain \"chess\" (expected block-insertion or lego)"
         );
+        assert_eq!(format!("{:#}", with("chess", Built).err().unwrap()), e);
         assert_eq!(default_name(), "block-insertion");
         assert_eq!(
             per_domain_default(|d| d.model.to_string()),
@@ -665,27 +459,42 @@ mod tests {
     }
 
     #[test]
-    fn the_committed_files_load_for_every_domain() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-        for d in all() {
-            let names = d.feature_names(&root.join(d.defaults().scenes)).unwrap();
-            assert!(!names.is_empty(), "{}", d.defaults().name);
+    fn the_committed_files_load_for_every_domain_and_name_it() {
+        let built = each(Built).unwrap();
+        assert_eq!(built.len(), all().len());
+        for (entry, domain, features) in built {
+            assert_eq!(entry, domain, "Domain::name is the registry's name");
+            assert!(features > 0, "{entry}");
         }
-        let spec = RunSpec {
-            m: None,
-            n: Some(7),
-            trials: Some(3),
-            seed: 1,
-        };
-        let lego = LegoEntry.params(&root.join("scenes/lego"), &spec).unwrap();
+    }
+
+    #[test]
+    fn a_shift_sets_what_it_names_and_an_unknown_key_is_an_error_naming_it() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let (mut bi, _) = BlockInsertionEntry.load(&root.join("scenes")).unwrap();
+        let shift: adl_domain::Shift = "noise=0.0045,friction=0.6".parse().unwrap();
+        BlockInsertionEntry.shift(&mut bi, shift.pairs()).unwrap();
+        assert_eq!((bi.task.noise_sigma, bi.sim.friction), (0.0045, 0.6));
+        let wind: adl_domain::Shift = "wind=1".parse().unwrap();
         assert_eq!(
-            (lego.m, lego.n, lego.trials),
-            (150, 7, 3),
-            "m: the whole ground set"
+            BlockInsertionEntry
+                .shift(&mut bi, wind.pairs())
+                .unwrap_err()
+                .to_string(),
+            "unknown shift \"wind\" (block-insertion knows noise and friction)"
         );
-        let bi = BlockInsertionEntry
-            .params(&root.join("scenes"), &spec)
-            .unwrap();
-        assert_eq!((bi.m, bi.n), (64, 7));
+        let (mut lego, _) = LegoEntry.load(&root.join("scenes/lego")).unwrap();
+        let noise: adl_domain::Shift = "noise=0.004".parse().unwrap();
+        LegoEntry.shift(&mut lego, noise.pairs()).unwrap();
+        assert_eq!(lego.config.tap.tap_noise_m, 0.004);
+    }
+
+    #[test]
+    fn only_block_insertion_has_the_simulator_hooks() {
+        use sim_hooks::{BenchSimHook, SimReportHook};
+        assert!(hook::<SimReportHook<adl_sim::BlockInsertion>, _>(&BlockInsertionEntry).is_some());
+        assert!(hook::<BenchSimHook<adl_sim::BlockInsertion>, _>(&BlockInsertionEntry).is_some());
+        assert!(hook::<SimReportHook<adl_lego::Lego>, _>(&LegoEntry).is_none());
+        assert!(hook::<BenchSimHook<adl_lego::Lego>, _>(&LegoEntry).is_none());
     }
 }

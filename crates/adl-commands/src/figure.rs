@@ -1,94 +1,31 @@
 //! `figure`: the paper's figure of a domain (plans from the model executed in the domain's
 //! simulator; lines against the number of pre-trained skills, or bars at one level), or with
-//! `cost_sweep` the paper's cost study as small multiples.
+//! `cost_sweep` the paper's cost study as small multiples; `merge-figure` (a sharded run's
+//! parts joined) and `slurm figure` (the shards as a Slurm job array plus a merge job).
+//!
+//! The request is resolved once into a [`FigureConfig`] ([`config`]); the evaluation's body,
+//! generic over the domain, is [`Evaluate`] here.
 
 use std::path::{Path, PathBuf};
 
+use adl_data::fsutil;
 use adl_data::gen_data::Shard;
-use adl_data::{fsutil, slurm};
-use adl_domain::Progress;
-use adl_eval::beliefs::UpdatePrior;
-use adl_eval::evaluation::{EvaluationConfig, EvaluationReport, cost_sweep, merge_shards};
-use adl_eval::figure::{ChartKind, write_cost_sweep, write_figure};
-use adl_planner::Costs;
+use adl_data::slurm::Job;
+use adl_domain::{Domain, Progress};
+use adl_eval::evaluation::{self, EvaluationReport, merge_shards};
+use adl_eval::figure::{write_cost_sweep, write_figure};
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 
-use crate::domains;
-use crate::gen_data::{ShardSpec, SlurmOptions, SlurmReport, absolute, sbatch_scripts};
-use crate::or_default;
+use crate::domains::{self, Registered, WithDomain};
+use crate::slurm::{SlurmOptions, SlurmReport, absolute, sbatch_scripts};
+
+pub mod config;
+
+pub use config::{FigureConfig, FigureRequest};
 
 /// The file a shard of a figure run writes into its directory (`merge-figure` reads it).
 pub const SHARD_FILE: &str = "figure-shard.json";
-
-/// `figure`'s arguments; `None` takes the domain's default.
-#[derive(Clone, Debug)]
-pub struct FigureRequest {
-    /// The domain's name.
-    pub domain: String,
-    /// Numbers of pre-trained skills.
-    pub pretrained: Option<Vec<usize>>,
-    /// Task sequences averaged per point.
-    pub sequences: Option<usize>,
-    /// Tasks per sequence.
-    pub tasks: Option<usize>,
-    /// Costs (ignored by the cost study, which sets its own).
-    pub costs: Costs,
-    /// Policies to compare.
-    pub policies: Vec<String>,
-    /// Rollouts per (skill, task) pair measuring the oracle's rates (at most, when screened).
-    pub oracle_rollouts: usize,
-    /// The oracle's screening rollouts per pair (0: no screen).
-    pub oracle_screen: usize,
-    /// A small smoke run: the domain's quick levels, sequences, tasks and oracle rollouts.
-    pub quick: bool,
-    /// The cost study instead of the figure.
-    pub cost_sweep: bool,
-    /// CBA thresholds to grid-search.
-    pub cba_grid: Vec<f64>,
-    /// Base seed.
-    pub seed: u64,
-    /// The model directory.
-    pub model: Option<PathBuf>,
-    /// The domain's files.
-    pub scenes: Option<PathBuf>,
-    /// The output directory.
-    pub out: Option<PathBuf>,
-    /// The world differing from the one that trained the model (`key=value,...`: block
-    /// insertion `noise` in m, `friction`; Lego `noise` in m).
-    pub shift: Option<String>,
-    /// Worker threads (`None`: one per core); the results do not depend on it.
-    pub threads: Option<usize>,
-    /// The part of the sequences to evaluate: a shard writes [`SHARD_FILE`] for
-    /// [`merge_figure`] instead of the figure's files.
-    pub shard: ShardSpec,
-}
-
-impl Default for FigureRequest {
-    fn default() -> Self {
-        let e = EvaluationConfig::default();
-        FigureRequest {
-            domain: domains::default_name().to_string(),
-            pretrained: None,
-            sequences: None,
-            tasks: None,
-            costs: e.costs,
-            policies: e.policies,
-            oracle_rollouts: e.oracle_rollouts,
-            oracle_screen: e.oracle_screen,
-            quick: false,
-            cost_sweep: false,
-            cba_grid: Vec::new(),
-            seed: e.seed,
-            model: None,
-            scenes: None,
-            out: None,
-            shift: None,
-            threads: None,
-            shard: ShardSpec::Whole,
-        }
-    }
-}
 
 /// What a shard of a figure run writes: its reports and what the merge needs to draw them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -122,38 +59,28 @@ pub struct FigureReport {
 /// Run `figure`: evaluate, then write the figure's (or the cost study's) files into the output
 /// directory; `on_progress` hears of every learned skill, measured pair and executed plan.
 pub fn figure(request: &FigureRequest, on_progress: &Progress) -> Result<FigureReport> {
-    let resolved = resolve(request)?;
+    let config = request.resolve()?;
     // One writer per output directory (a second figure into it is refused, naming the first),
     // held until the files are written.
-    let _lock = adl_data::lock::DirLock::acquire(&resolved.out)?;
-    let entry = domains::get(&request.domain)?;
-    let shard = match request.shard {
-        ShardSpec::Whole => None,
-        ShardSpec::Fixed(s) => Some(s),
-        ShardSpec::FromSlurm => Some(slurm::shard_from_env(|k| std::env::var(k).ok())?),
-    };
-    let config = EvaluationConfig {
-        shard,
-        ..resolved.config.clone()
-    };
+    let _lock = adl_data::lock::DirLock::acquire(&config.out)?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(request.threads.unwrap_or(0))
+        .num_threads(config.threads.unwrap_or(0))
         .build()
         .context("cannot start the worker threads")?;
     let reports = pool.install(|| {
-        entry.evaluate(
-            &resolved.scenes,
-            &resolved.model,
-            &config,
-            &resolved.settings,
-            on_progress,
+        domains::with(
+            config.domain.name,
+            Evaluate {
+                config: &config,
+                on_progress,
+            },
         )
     })?;
-    let out = resolved.out;
-    if let Some(shard) = shard {
+    let out = config.out;
+    if let Some(shard) = config.evaluation.shard {
         let part = FigureShard {
-            domain: entry.defaults().name.to_string(),
-            cost_sweep: request.cost_sweep,
+            domain: config.domain.name.to_string(),
+            cost_sweep: config.cost_sweep,
             shard,
             reports,
         };
@@ -163,90 +90,51 @@ pub fn figure(request: &FigureRequest, on_progress: &Progress) -> Result<FigureR
         return Ok(FigureReport {
             out,
             reports: part.reports,
-            cost_sweep: request.cost_sweep,
+            cost_sweep: config.cost_sweep,
             files: vec![SHARD_FILE.to_string()],
             shard: Some(shard),
         });
     }
-    let files = write_outputs(&request.domain, &out, &reports, request.cost_sweep)?;
+    let files = write_outputs(config.domain.name, &out, &reports, config.cost_sweep)?;
     Ok(FigureReport {
         out,
         reports,
-        cost_sweep: request.cost_sweep,
+        cost_sweep: config.cost_sweep,
         files,
         shard: None,
     })
 }
 
-/// A request with the domain's defaults filled in.
-struct Resolved {
-    config: EvaluationConfig,
-    settings: Vec<Costs>,
-    model: PathBuf,
-    scenes: PathBuf,
-    out: PathBuf,
+/// The figure's evaluation: build the domain (shifted, when the config says so), load the
+/// model, evaluate under each cost setting ([`evaluation::evaluate_costs`]: sequences and
+/// skills shared).
+pub struct Evaluate<'a> {
+    /// The run.
+    pub config: &'a FigureConfig,
+    /// Hears of every learned skill, measured pair and executed plan.
+    pub on_progress: &'a Progress<'a>,
 }
 
-fn resolve(request: &FigureRequest) -> Result<Resolved> {
-    let entry = domains::get(&request.domain)?;
-    let d = entry.defaults();
-    let f = &d.figure;
-    let (levels, sequences, tasks, oracle_rollouts) = if request.quick {
-        let (levels, sequences, tasks, rollouts) = f.quick;
-        (levels.to_vec(), sequences, tasks, rollouts)
-    } else {
-        (
-            request
-                .pretrained
-                .clone()
-                .unwrap_or_else(|| f.levels.to_vec()),
-            request.sequences.unwrap_or(f.sequences),
-            request.tasks.unwrap_or(f.tasks),
-            request.oracle_rollouts,
+impl WithDomain for Evaluate<'_> {
+    type Out = Vec<EvaluationReport>;
+
+    fn run<R: Registered>(self, entry: &R) -> Result<Vec<EvaluationReport>> {
+        let c = self.config;
+        let (mut domain, _) = entry.load(&c.scenes)?;
+        if let Some(shift) = &c.evaluation.shift {
+            entry
+                .shift(&mut domain, shift.pairs())
+                .with_context(|| format!("--shift {shift}"))?;
+        }
+        let model = adl_data::model::load_model(&c.model, &domain.feature_names())?;
+        evaluation::evaluate_costs(
+            &domain,
+            &model,
+            &c.evaluation,
+            &c.cost_settings,
+            self.on_progress,
         )
-    };
-    let model = or_default(&request.model, d.model);
-    let update = match adl_data::model::skill_offset_sd(&model)? {
-        Some(sd) => UpdatePrior::from_skill_sd(sd),
-        None => UpdatePrior::DEFAULT,
-    };
-    let config = EvaluationConfig {
-        pretrained_levels: levels,
-        sequences,
-        n_tasks: tasks,
-        costs: request.costs,
-        policies: request.policies.clone(),
-        oracle_rollouts,
-        oracle_screen: request.oracle_screen,
-        cba_grid: request.cba_grid.clone(),
-        seed: request.seed,
-        update,
-        shift: request.shift.clone(),
-        shard: None,
-    };
-    if let Some(shift) = &request.shift {
-        domains::parse_shift(shift)?;
     }
-    if request.cost_sweep && f.chart != ChartKind::Lines {
-        bail!(
-            "--cost-sweep draws lines against the number of pre-trained skills; the {} figure is a bar plot at one level",
-            d.name
-        );
-    }
-    let scenes = or_default(&request.scenes, d.scenes);
-    let out = or_default(&request.out, d.figure_out);
-    let settings = if request.cost_sweep {
-        cost_sweep()
-    } else {
-        vec![config.costs]
-    };
-    Ok(Resolved {
-        config,
-        settings,
-        model,
-        scenes,
-        out,
-    })
 }
 
 /// Write a whole run's files (the figure, or the cost study) into `out`; the names written.
@@ -256,7 +144,7 @@ fn write_outputs(
     reports: &[EvaluationReport],
     cost_sweep: bool,
 ) -> Result<Vec<String>> {
-    let d = domains::get(domain)?.defaults();
+    let d = domains::get(domain)?;
     let files: Vec<&str> = if cost_sweep {
         write_cost_sweep(out, reports)?;
         vec!["costs.svg", "costs.png", "costs.csv", "costs.json"]
@@ -345,8 +233,8 @@ pub struct SlurmFigureRequest {
 /// setting resolved here, so each shard runs the same evaluation) and, with `submit`, submit
 /// them.
 pub fn slurm_figure(request: &SlurmFigureRequest) -> Result<SlurmReport> {
-    let r = resolve(&request.figure)?;
-    let c = &r.config;
+    let r = request.figure.resolve()?;
+    let c = &r.evaluation;
     ensure!(
         request.slurm.shards >= 1 && request.slurm.shards <= c.sequences,
         "--shards {} must be between 1 and the figure's {} sequences",
@@ -354,19 +242,15 @@ pub fn slurm_figure(request: &SlurmFigureRequest) -> Result<SlurmReport> {
         c.sequences
     );
     let join = |v: Vec<String>| v.join(",");
-    let k = &c.costs;
     let mut flags: Vec<(&str, String)> = vec![
-        ("--domain", request.figure.domain.clone()),
+        ("--domain", r.domain.name.to_string()),
         (
             "--pretrained",
             join(c.pretrained_levels.iter().map(|l| l.to_string()).collect()),
         ),
         ("--sequences", c.sequences.to_string()),
         ("--tasks", c.n_tasks.to_string()),
-        (
-            "--costs",
-            format!("{},{},{},{}", k.rob, k.hum, k.fail, k.demo),
-        ),
+        ("--costs", config::costs_flag(&c.costs)),
         ("--policies", join(c.policies.clone())),
         ("--oracle-rollouts", c.oracle_rollouts.to_string()),
         ("--oracle-screen", c.oracle_screen.to_string()),
@@ -381,16 +265,15 @@ pub fn slurm_figure(request: &SlurmFigureRequest) -> Result<SlurmReport> {
         ));
     }
     if let Some(shift) = &c.shift {
-        flags.push(("--shift", shift.clone()));
+        flags.push(("--shift", shift.to_string()));
     }
     let mut words: Vec<String> = flags
         .into_iter()
         .flat_map(|(k, v)| [k.to_string(), v])
         .collect();
-    if request.figure.cost_sweep {
+    if r.cost_sweep {
         words.push("--cost-sweep".into());
     }
-    let job = request.slurm.job(slurm::Job::Figure, &r.out, words)?;
-    let submitted = sbatch_scripts(&job, request.slurm.submit)?;
-    Ok(SlurmReport { job, submitted })
+    let job = request.slurm.job(Job::Figure, &r.out, words)?;
+    sbatch_scripts(job, request.slurm.submit)
 }

@@ -5,23 +5,47 @@ use std::path::{Path, PathBuf};
 
 use adl_data::algorithm1::Params;
 use adl_data::dataset::Manifest;
-use adl_data::gen_data::{GenDataOutcome, Shard};
-use adl_data::{fsutil, slurm};
-use adl_domain::Progress;
-use anyhow::{Context, Result, bail};
+use adl_data::gen_data::{self, GenDataOptions, GenDataOutcome, Shard};
+use adl_data::slurm::Job;
+use adl_domain::{Domain, Progress};
+use anyhow::Result;
 
-use crate::domains::{self, RunPlace, RunSpec};
+use crate::domains::{self, Defaults, Registered, WithDomain};
 use crate::or_default;
+use crate::slurm::{ShardSpec, SlurmOptions, SlurmReport, absolute, sbatch_scripts};
 
-/// Which part of the outer loop a run does.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ShardSpec {
-    /// All of it.
-    Whole,
-    /// Part I of K.
-    Fixed(Shard),
-    /// The part of this Slurm job-array task (from its environment).
-    FromSlurm,
+/// gen-data's base seed when none is given.
+pub const SEED: u64 = 1;
+
+/// Algorithm 1's parameters as the user gives them: `None` takes the default (m and n the
+/// domain's, the whole ground set when its defaults say so; trials the domain's; seed
+/// [`SEED`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunSpec {
+    /// Test tasks m.
+    pub m: Option<usize>,
+    /// Training tasks n.
+    pub n: Option<usize>,
+    /// Executions per pair.
+    pub trials: Option<u32>,
+    /// Base seed.
+    pub seed: Option<u64>,
+}
+
+impl RunSpec {
+    /// The parameters for `domain`, whose defaults are `d` (checked).
+    fn params<D: Domain>(&self, domain: &D, d: &Defaults) -> Result<Params> {
+        let ground = domain.ground_set().map(|g| g.len());
+        let default = |v: Option<usize>| v.or(ground).unwrap_or(1);
+        let params = Params {
+            m: self.m.unwrap_or_else(|| default(d.m)),
+            n: self.n.unwrap_or_else(|| default(d.n)),
+            trials: self.trials.unwrap_or(d.trials),
+            seed: self.seed.unwrap_or(SEED),
+        };
+        gen_data::validate_params(&params)?;
+        Ok(params)
+    }
 }
 
 /// `gen-data`'s arguments.
@@ -57,23 +81,23 @@ pub struct GenDataReport {
 /// Run `gen-data`; `on_progress` hears of every finished skill. The output directory is
 /// locked while it runs ([`adl_data::lock::DirLock`]): a second run into it is refused.
 pub fn gen_data(request: &GenDataRequest, on_progress: &Progress) -> Result<GenDataReport> {
-    let entry = domains::get(&request.domain)?;
-    let d = entry.defaults();
-    let shard = match request.shard {
-        ShardSpec::Whole => Shard::WHOLE,
-        ShardSpec::Fixed(s) => s,
-        ShardSpec::FromSlurm => slurm::shard_from_env(|k| std::env::var(k).ok())?,
-    };
+    let d = domains::get(&request.domain)?;
+    let shard = request.shard.resolve()?.unwrap_or(Shard::WHOLE);
     let out = or_default(&request.out, d.data);
     let scenes = or_default(&request.scenes, d.scenes);
     // One writer per data set directory (a second run is refused, naming the first).
     let _lock = adl_data::lock::DirLock::acquire(&out)?;
-    let run = RunPlace {
-        out: &out,
-        shard,
-        threads: request.threads,
-    };
-    let (params, outcome) = entry.gen_data(&scenes, &request.spec, run, on_progress)?;
+    let (params, outcome) = domains::with(
+        &request.domain,
+        Run {
+            scenes: &scenes,
+            spec: &request.spec,
+            out: &out,
+            shard,
+            threads: request.threads,
+            on_progress,
+        },
+    )?;
     Ok(GenDataReport {
         out,
         params,
@@ -82,58 +106,51 @@ pub fn gen_data(request: &GenDataRequest, on_progress: &Progress) -> Result<GenD
     })
 }
 
+/// gen-data's body: build the domain, resolve the parameters, run (or resume) Algorithm 1.
+struct Run<'a> {
+    scenes: &'a Path,
+    spec: &'a RunSpec,
+    out: &'a Path,
+    shard: Shard,
+    threads: Option<usize>,
+    on_progress: &'a Progress<'a>,
+}
+
+impl WithDomain for Run<'_> {
+    type Out = (Params, GenDataOutcome);
+
+    fn run<R: Registered>(self, entry: &R) -> Result<Self::Out> {
+        let (domain, config) = entry.load(self.scenes)?;
+        let options = GenDataOptions {
+            params: self.spec.params(&domain, entry.defaults())?,
+            out: self.out.to_path_buf(),
+            shard: self.shard,
+            threads: self.threads,
+        };
+        let outcome = gen_data::gen_data(&domain, config, &options, self.on_progress)?;
+        Ok((options.params, outcome))
+    }
+}
+
+/// Algorithm 1's parameters of `spec` for the domain built from `scenes` (checked).
+struct ResolveParams<'a> {
+    scenes: &'a Path,
+    spec: &'a RunSpec,
+}
+
+impl WithDomain for ResolveParams<'_> {
+    type Out = Params;
+
+    fn run<R: Registered>(self, entry: &R) -> Result<Params> {
+        self.spec
+            .params(&entry.load(self.scenes)?.0, entry.defaults())
+    }
+}
+
 /// Run `merge`: join the shard directories into the data set `out` (locked while it writes).
 pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<Manifest> {
     let _lock = adl_data::lock::DirLock::acquire(out)?;
     adl_data::gen_data::merge(out, shards)
-}
-
-/// How a sharded run goes onto Slurm (shared by `slurm gen-data` and `slurm figure`).
-#[derive(Clone, Debug)]
-pub struct SlurmOptions {
-    /// Number of shards K.
-    pub shards: usize,
-    /// CPUs per shard job.
-    pub cpus: usize,
-    /// Wall-time limit of each job (Slurm's format), if any.
-    pub time: Option<String>,
-    /// Partition, if any.
-    pub partition: Option<String>,
-    /// Where the scripts, logs and shards go.
-    pub script_dir: PathBuf,
-    /// The `adl` executable the jobs run.
-    pub adl: PathBuf,
-    /// Submit the scripts with `sbatch`.
-    pub submit: bool,
-}
-
-impl SlurmOptions {
-    /// The run to script: `job` with `flags` on every shard, merged into `out` (paths made
-    /// absolute: the jobs run on other machines that share the file system).
-    pub(crate) fn job(
-        &self,
-        job: slurm::Job,
-        out: &Path,
-        flags: Vec<String>,
-    ) -> Result<slurm::SlurmGenData> {
-        Ok(slurm::SlurmGenData {
-            job,
-            shards: self.shards,
-            cpus: self.cpus,
-            time: self.time.clone(),
-            partition: self.partition.clone(),
-            adl: self.adl.clone(),
-            workdir: std::env::current_dir().context("cannot read the working directory")?,
-            script_dir: absolute(&self.script_dir)?,
-            out: absolute(out)?,
-            gen_data_flags: flags,
-        })
-    }
-}
-
-/// `p` as an absolute path.
-pub(crate) fn absolute(p: &Path) -> Result<PathBuf> {
-    std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
 }
 
 /// `slurm gen-data`'s arguments.
@@ -145,22 +162,18 @@ pub struct SlurmRequest {
     pub slurm: SlurmOptions,
 }
 
-/// What `slurm gen-data` did.
-#[derive(Clone, Debug)]
-pub struct SlurmReport {
-    /// The run the scripts describe (absolute paths).
-    pub job: slurm::SlurmGenData,
-    /// With `submit`: the array's and the merge job's ids.
-    pub submitted: Option<(String, String)>,
-}
-
 /// Run `slurm gen-data`: write the scripts into `script_dir` and, with `submit`, submit them.
 pub fn slurm_gen_data(request: &SlurmRequest) -> Result<SlurmReport> {
-    let entry = domains::get(&request.data.domain)?;
-    let d = entry.defaults();
+    let d = domains::get(&request.data.domain)?;
     let scenes = or_default(&request.data.scenes, d.scenes);
     // Checks the files and resolves m and n, so every shard runs the same parameters.
-    let params = entry.params(&scenes, &request.data.spec)?;
+    let params = domains::with(
+        d.name,
+        ResolveParams {
+            scenes: &scenes,
+            spec: &request.data.spec,
+        },
+    )?;
     let flags = [
         ("--domain", d.name.to_string()),
         ("--m", params.m.to_string()),
@@ -173,60 +186,56 @@ pub fn slurm_gen_data(request: &SlurmRequest) -> Result<SlurmReport> {
     .flat_map(|(k, v)| [k.to_string(), v])
     .collect();
     let out = or_default(&request.data.out, d.data);
-    let job = request.slurm.job(slurm::Job::GenData, &out, flags)?;
-    let submitted = sbatch_scripts(&job, request.slurm.submit)?;
-    Ok(SlurmReport { job, submitted })
+    let job = request.slurm.job(Job::GenData, &out, flags)?;
+    sbatch_scripts(job, request.slurm.submit)
 }
 
-/// Write the scripts of a sharded Slurm run into its script directory and, with `submit`,
-/// submit the array and then the merge job that waits for it; their ids.
-pub(crate) fn sbatch_scripts(
-    job: &slurm::SlurmGenData,
-    submit: bool,
-) -> Result<Option<(String, String)>> {
-    let scripts = slurm::scripts(job)?;
-    std::fs::create_dir_all(job.script_dir.join("logs"))
-        .with_context(|| format!("cannot create {}", job.script_dir.display()))?;
-    let (array_script, merge_script) = (job.job.array_script(), job.job.merge_script());
-    for (name, text) in [
-        (array_script.as_str(), &scripts.array),
-        (merge_script.as_str(), &scripts.merge),
-        (slurm::SUBMIT_SCRIPT, &scripts.submit),
-    ] {
-        fsutil::write_atomic(&job.script_dir.join(name), text.as_bytes())?;
-    }
-    Ok(if submit {
-        let array = sbatch(&job.script_dir, &[&array_script])?;
-        let merge = sbatch(
-            &job.script_dir,
-            &[&format!("--dependency=afterok:{array}"), &merge_script],
-        )?;
-        Some((array, merge))
-    } else {
-        None
-    })
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-/// `sbatch --parsable ARGS` in `dir`; the job id it prints.
-fn sbatch(dir: &Path, args: &[&str]) -> Result<String> {
-    let out = std::process::Command::new("sbatch")
-        .arg("--parsable")
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .context("cannot run sbatch (is Slurm installed and on PATH?)")?;
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if !out.status.success() {
-        bail!(
-            "sbatch {} failed: {}",
-            args.join(" "),
-            stderr.lines().next().unwrap_or("no message")
+    #[test]
+    fn the_parameters_default_to_the_domains_and_the_whole_ground_set() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let spec = RunSpec {
+            m: None,
+            n: Some(7),
+            trials: Some(3),
+            seed: None,
+        };
+        let params = |domain: &str, scenes: &str| {
+            domains::with(
+                domain,
+                ResolveParams {
+                    scenes: &root.join(scenes),
+                    spec: &spec,
+                },
+            )
+            .unwrap()
+        };
+        let lego = params("lego", "scenes/lego");
+        assert_eq!(
+            (lego.m, lego.n, lego.trials, lego.seed),
+            (150, 7, 3, SEED),
+            "m: the whole ground set"
+        );
+        let bi = params("block-insertion", "scenes");
+        assert_eq!((bi.m, bi.n, bi.trials), (64, 7, 3));
+        let zero = RunSpec {
+            m: Some(0),
+            ..RunSpec::default()
+        };
+        let e = domains::with(
+            "block-insertion",
+            ResolveParams {
+                scenes: &root.join("scenes"),
+                spec: &zero,
+            },
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--m must be at least 1 (the number of test tasks)"
         );
     }
-    let text = String::from_utf8_lossy(&out.stdout);
-    let id = text.trim().split(';').next().unwrap_or("").to_string();
-    if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
-        bail!("sbatch printed no job id: {:?}", text.trim());
-    }
-    Ok(id)
 }

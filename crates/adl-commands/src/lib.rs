@@ -4,16 +4,23 @@
 //! here, call one function and print or convert its report; nothing they show is computed
 //! anywhere else, so both give the same answers by construction.
 //!
-//! - [`domains`]: the registry; each domain's defaults in one place;
+//! - [`domains`]: the registry; each domain's defaults, constructors and optional hooks in one
+//!   place, and the one way to run a command's generic body on the domain a name selects;
 //! - [`gen_data`]: `gen-data`, `merge`, `slurm gen-data`;
 //! - [`train`]: `train` (a gen-data data set, or a lab's own CSV);
-//! - [`figure`]: `figure` (the paper's figures and the cost study);
+//! - [`figure`]: `figure` (the paper's figures and the cost study; its settings resolved once
+//!   in [`figure::config`]), `merge-figure`, `slurm figure`;
 //! - [`plan`]: `plan` (a problem file, a domain's tasks, or feature vectors) and `bench-plan`;
 //! - [`session`]: `session` (a robot drives a planning session over JSON lines);
-//! - [`sim_report`]: `sim-report` and `bench-sim`;
-//! - [`view`]: `view rollout` and `view learn` (recordings for the rerun viewer).
+//! - [`sim_report`]: `sim-report` and `bench-sim`, through the hooks of [`sim_hooks`];
+//! - [`view`]: `view rollout`, `view learn`, `view lego` and `view figure` (recordings for the
+//!   rerun viewer);
+//! - [`slurm`]: shards and Slurm scripts, shared by `gen_data` and `figure`; [`scenes`]: loading
+//!   a directory of scene or part files.
 //!
-//! Long work reports progress through callbacks; nothing here prints.
+//! No two files import each other: the commands import the registry and the shared modules
+//! (`domains`, `slurm`, `sim_hooks`, `scenes`), never one another (but `session` uses `plan`'s
+//! solver options). Long work reports progress through callbacks; nothing here prints.
 
 pub mod domains;
 pub mod figure;
@@ -21,7 +28,9 @@ pub mod gen_data;
 pub mod plan;
 pub mod scenes;
 pub mod session;
+pub mod sim_hooks;
 pub mod sim_report;
+pub mod slurm;
 pub mod train;
 pub mod view;
 

@@ -4,12 +4,16 @@
 use std::path::PathBuf;
 
 use adl_data::fsutil;
-use adl_eval::plan::{feature_problem, is_feature_task_list, parse_task_list};
+use adl_domain::Domain;
+use adl_eval::plan::{
+    TaskPlans, feature_problem, is_feature_task_list, learn_library, parse_task_list, plan_tasks,
+    read_library,
+};
 use adl_planner::bench::{BenchConfig, BenchRow, MemoryProbe};
 use adl_planner::{Costs, Order, Plan, Policy, Problem, SolverOptions, plan_all};
 use anyhow::{Context, Result, bail};
 
-use crate::domains::{self, TaskSource, TasksRequest};
+use crate::domains::{self, Registered, WithDomain};
 use crate::or_default;
 
 /// Where `plan`'s tasks come from.
@@ -170,28 +174,31 @@ pub fn plan(request: &PlanRequest) -> Result<PlanReport> {
 
 type Planning = (Planned, Problem, Vec<Plan>, Option<(PathBuf, usize)>);
 
+/// The tasks of a plan of the domain's tasks.
+#[derive(Clone, Debug)]
+enum TaskSource {
+    /// Task ids in order, as one comma-separated list (`--tasks`).
+    Ids(String),
+    /// Task ids in order (a `--tasks-file`).
+    IdList(Vec<String>),
+    /// `n` tasks drawn from D with the request's seed (`--sample`).
+    Sample(usize),
+}
+
 /// A domain's tasks, the library and the model that turn them into a problem.
 fn domain_plans(
     request: &PlanRequest,
     tasks: TaskSource,
     options: &SolverOptions,
 ) -> Result<Planning> {
-    let entry = domains::get(&request.domain)?;
-    let d = entry.defaults();
-    let task_request = TasksRequest {
-        tasks,
-        pretrained: request.pretrained.clone(),
-        library: request.library.clone(),
-        save_library: request.save_library.clone(),
-        seed: request.seed,
-        model: or_default(&request.model, d.model),
-        costs: request.costs.unwrap_or(Costs::PAPER),
-        policy: request.policy.clone(),
-        order: request.order,
-        options: *options,
-    };
-    let scenes = or_default(&request.scenes, d.scenes);
-    let r = entry.plan_tasks(&scenes, &task_request)?;
+    let r = domains::with(
+        &request.domain,
+        DomainPlans {
+            request,
+            tasks,
+            options,
+        },
+    )?;
     let saved = request.save_library.clone().map(|p| (p, r.library.len()));
     Ok((
         Planned::DomainTasks { library: r.library },
@@ -199,6 +206,88 @@ fn domain_plans(
         r.plans,
         saved,
     ))
+}
+
+/// `domain_plans`' body: build the domain, read its tasks and the library's, load the model
+/// (learning and saving the library's skills when asked), plan ([`plan_tasks`]).
+struct DomainPlans<'a> {
+    request: &'a PlanRequest,
+    tasks: TaskSource,
+    options: &'a SolverOptions,
+}
+
+impl WithDomain for DomainPlans<'_> {
+    type Out = TaskPlans;
+
+    fn run<R: Registered>(self, entry: &R) -> Result<TaskPlans> {
+        let request = self.request;
+        let d = entry.defaults();
+        let (domain, _) = entry.load(&or_default(&request.scenes, d.scenes))?;
+        let ids: Vec<String> = match self.tasks {
+            TaskSource::Ids(list) => entry.split_ids(&list),
+            TaskSource::IdList(ids) => ids,
+            TaskSource::Sample(n) => (0..n)
+                .map(|k| {
+                    domain.task_id(
+                        &domain
+                            .sample_task(adl_domain::derive_seed(request.seed, &[0x5a, k as u64])),
+                    )
+                })
+                .collect(),
+        };
+        if ids.is_empty() {
+            bail!("no tasks to plan (--tasks, --tasks-file or --sample gave none)");
+        }
+        let tasks = tasks_of(entry, &domain, &ids)?;
+        let library_ids: Vec<String> = match (&request.pretrained, &request.library) {
+            (Some(list), _) => entry.split_ids(list),
+            (None, Some(file)) => read_library::<<R::D as Domain>::Skill>(file)?
+                .into_iter()
+                .map(|e| e.train_task)
+                .collect(),
+            (None, None) => Vec::new(),
+        };
+        let library = tasks_of(entry, &domain, &library_ids).context("in the library")?;
+        let model = adl_data::model::load_model(
+            &or_default(&request.model, d.model),
+            &domain.feature_names(),
+        )?;
+        if let Some(path) = &request.save_library {
+            let skills = learn_library(&domain, &library, request.seed);
+            adl_data::fsutil::write_json(path, &skills)?;
+        }
+        let policies = Policy::named(&request.policy, tasks.len(), request.order)?;
+        plan_tasks(
+            &domain,
+            &model,
+            &tasks,
+            &library,
+            &request.costs.unwrap_or(Costs::PAPER),
+            &policies,
+            self.options,
+        )
+    }
+}
+
+/// The tasks named by `ids`, in order; an id that is not a task of the domain is a one-line
+/// error naming it and saying what an id looks like.
+fn tasks_of<R: Registered>(
+    entry: &R,
+    domain: &R::D,
+    ids: &[String],
+) -> Result<Vec<<R::D as Domain>::Task>> {
+    ids.iter()
+        .map(|id| {
+            let id = id.trim();
+            domain.task_from_id(id).with_context(|| {
+                format!(
+                    "{id:?} is not a {} task: expected {}",
+                    domain.name(),
+                    entry.id_form(domain)
+                )
+            })
+        })
+        .collect()
 }
 
 /// Tasks given by feature vectors (a `--tasks-file`), the library's feature vectors
@@ -213,10 +302,10 @@ fn feature_plans(
     if request.pretrained.is_some() || request.save_library.is_some() {
         bail!(
             "--pretrained and --save-library name {} tasks; with tasks given by feature vectors, --library gives the library's feature vectors",
-            entry.defaults().name
+            entry.name
         );
     }
-    let model_dir = or_default(&request.model, entry.defaults().model);
+    let model_dir = or_default(&request.model, entry.model);
     let model = adl_data::model::load_model_unchecked(&model_dir)?;
     let names = model.info().feature_names.clone();
     let list =

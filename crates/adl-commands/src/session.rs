@@ -114,7 +114,7 @@ fn tables(request: &SessionRequest) -> Result<(Tables, UpdatePrior)> {
         SessionSource::Features { tasks, library } => {
             let model_dir = or_default(
                 &request.model,
-                domains::get(&request.domain)?.defaults().model,
+                domains::get(&request.domain)?.model,
             );
             let model = adl_data::model::load_model_unchecked(&model_dir)?;
             let names = model.info().feature_names.clone();

@@ -78,8 +78,7 @@ pub fn train(request: &TrainRequest, on_event: &mut dyn FnMut(TrainEvent)) -> Re
             group: data.schema.group,
         });
     }
-    let entry = domains::get(&request.domain)?;
-    let d = entry.defaults();
+    let d = domains::get(&request.domain)?;
     let data = or_default(&request.data, d.data);
     let out = or_default(&request.out, d.model);
     let _lock = adl_data::lock::DirLock::acquire(&out)?;

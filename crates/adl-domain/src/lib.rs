@@ -5,7 +5,9 @@
 //! domain (Lego stacking, a coverage simulation) implements the same trait and plugs into
 //! `adl-data`, `adl-eval` and `adl-commands` without any change to Algorithm 1, the precondition model or the planner.
 //!
-//! With the `toy` feature, [`toy::Toy`] is a cheap deterministic domain for tests.
+//! [`Shift`] is a world changed from the one that trained the model (`noise=0.0045`), parsed
+//! once from the user's text. With the `toy` feature, [`toy::Toy`] is a cheap deterministic
+//! domain for tests.
 //!
 //! Randomness is passed as explicit `u64` seeds rather than as a shared generator, so that every
 //! unit of work (learn one skill, run one trial) is reproducible on its own, whatever the thread
@@ -74,8 +76,11 @@ pub type Progress<'a> = dyn Fn(&str, u64, u64) + Sync + 'a;
 /// A progress callback that reports nothing.
 pub fn no_progress(_phase: &str, _done: u64, _total: u64) {}
 
+pub mod shift;
 #[cfg(feature = "toy")]
 pub mod toy;
+
+pub use shift::{Shift, ShiftError};
 
 /// Derive an independent 64-bit seed from a base seed and a path of indices
 /// (SplitMix64 finaliser applied along the path). Stable across platforms and releases:

@@ -108,7 +108,7 @@ pub struct EvaluationConfig {
     /// How the world of the evaluation differs from the one that trained the model (as the
     /// user named it: `noise=0.0045`), if it does.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shift: Option<String>,
+    pub shift: Option<adl_domain::Shift>,
     /// Evaluate only the sequences of this shard (sequence s when `s % count == index`); the
     /// shards' reports are joined by [`merge_shards`] into the whole run's, byte for byte.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -278,7 +278,7 @@ mod tests {
     #[test]
     fn a_shifted_world_is_named_in_the_chart_title() {
         let mut r = report();
-        r.config.shift = Some("friction=0.6".into());
+        r.config.shift = Some("friction=0.6".parse().unwrap());
         let Chart::Lines(lines) = report_chart(&r, ChartKind::Lines, "Block insertion") else {
             panic!("lines")
         };

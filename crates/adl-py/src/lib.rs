@@ -767,11 +767,7 @@ impl PySession {
 /// dicts, the default first.
 #[pyfunction]
 fn domains<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-    let all: Vec<&adl_commands::domains::Defaults> = adl_commands::domains::all()
-        .iter()
-        .map(|d| d.defaults())
-        .collect();
-    from_json(py, &all)
+    from_json(py, &adl_commands::domains::all())
 }
 
 /// The `adl` module.
