@@ -139,7 +139,7 @@ mod tests {
         let bad = serde_json::from_str::<Shift>(r#""friction""#).unwrap_err();
         assert_eq!(
             bad.to_string(),
-            r#""friction" is not key=value (e.g. noise=0.0045) at line 1 column 10"#
+            r#""friction" is not key=value (e.g. noise=0.0045)"#
         );
         assert!(serde_json::from_str::<Shift>("0.6").is_err(), "not a string");
     }
