@@ -130,10 +130,7 @@ pub trait Registered: Sync + 'static {
     /// (the parsed pairs of an `adl_domain::Shift`; default: no shift is known).
     fn shift(&self, _domain: &mut Self::D, pairs: &[(String, f64)]) -> Result<()> {
         match pairs.first() {
-            Some((key, _)) => bail!(
-                "the {} domain knows no shift {key:?}",
-                Self::DEFAULTS.name
-            ),
+            Some((key, _)) => bail!("the {} domain knows no shift {key:?}", Self::DEFAULTS.name),
             None => Ok(()),
         }
     }
@@ -427,7 +424,11 @@ mod tests {
     fn every_domain_is_found_by_name_and_an_unknown_one_is_a_one_line_error() {
         for name in names() {
             assert_eq!(get(name).unwrap().name, name);
-            assert_eq!(with(name, Built).unwrap().0, name, "with() runs the named entry");
+            assert_eq!(
+                with(name, Built).unwrap().0,
+                name,
+                "with() runs the named entry"
+            );
         }
         let e = format!("{:#}", get("chess").err().unwrap());
         assert_eq!(

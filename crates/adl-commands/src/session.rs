@@ -112,10 +112,7 @@ fn tables(request: &SessionRequest) -> Result<(Tables, UpdatePrior)> {
             Ok((Tables::from_problem(&problem), UpdatePrior::DEFAULT))
         }
         SessionSource::Features { tasks, library } => {
-            let model_dir = or_default(
-                &request.model,
-                domains::get(&request.domain)?.model,
-            );
+            let model_dir = or_default(&request.model, domains::get(&request.domain)?.model);
             let model = adl_data::model::load_model_unchecked(&model_dir)?;
             let names = model.info().feature_names.clone();
             let value: Value = fsutil::read_json(tasks)?;

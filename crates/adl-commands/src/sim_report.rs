@@ -12,7 +12,9 @@ use anyhow::{Context, Result, bail};
 
 use crate::domains::{self, Registered, WithDomain, hook};
 use crate::or_default;
-pub use crate::sim_hooks::{BenchSimHook, BenchSimRequest, SimReportHook, SimReportOutput, SimRequest};
+pub use crate::sim_hooks::{
+    BenchSimHook, BenchSimRequest, SimReportHook, SimReportOutput, SimRequest,
+};
 
 /// `sim-report`'s arguments.
 #[derive(Clone, Debug)]

@@ -55,7 +55,12 @@ pub struct SlurmOptions {
 impl SlurmOptions {
     /// The run to script: `job` with `flags` on every shard, merged into `out` (paths made
     /// absolute: the jobs run on other machines that share the file system).
-    pub fn job(&self, job: slurm::Job, out: &Path, flags: Vec<String>) -> Result<slurm::SlurmGenData> {
+    pub fn job(
+        &self,
+        job: slurm::Job,
+        out: &Path,
+        flags: Vec<String>,
+    ) -> Result<slurm::SlurmGenData> {
         Ok(slurm::SlurmGenData {
             job,
             shards: self.shards,

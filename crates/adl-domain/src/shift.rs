@@ -57,18 +57,14 @@ impl FromStr for Shift {
             .split(',')
             .map(|part| {
                 let (key, value) = part.split_once('=').ok_or_else(|| {
-                    ShiftError(format!(
-                        "{part:?} is not key=value (e.g. noise=0.0045)"
-                    ))
+                    ShiftError(format!("{part:?} is not key=value (e.g. noise=0.0045)"))
                 })?;
                 let v: f64 = value
                     .trim()
                     .parse()
                     .ok()
                     .filter(|v: &f64| v.is_finite() && *v >= 0.0)
-                    .ok_or_else(|| {
-                        ShiftError(format!("{value:?} is not a finite number >= 0"))
-                    })?;
+                    .ok_or_else(|| ShiftError(format!("{value:?} is not a finite number >= 0")))?;
                 Ok((key.trim().to_string(), v))
             })
             .collect::<Result<Vec<_>, ShiftError>>()?;
@@ -121,13 +117,22 @@ mod tests {
     #[test]
     fn a_bad_shift_is_a_one_line_error_quoting_the_bad_part() {
         let err = |t: &str| t.parse::<Shift>().unwrap_err().to_string();
-        assert_eq!(err("noise"), r#""noise" is not key=value (e.g. noise=0.0045)"#);
+        assert_eq!(
+            err("noise"),
+            r#""noise" is not key=value (e.g. noise=0.0045)"#
+        );
         assert_eq!(err(""), r#""" is not key=value (e.g. noise=0.0045)"#);
         assert_eq!(err("noise=-1"), r#""-1" is not a finite number >= 0"#);
         assert_eq!(err("noise=nan"), r#""nan" is not a finite number >= 0"#);
         assert_eq!(err("noise=inf"), r#""inf" is not a finite number >= 0"#);
-        assert_eq!(err("noise=1,x"), r#""x" is not key=value (e.g. noise=0.0045)"#);
-        assert_eq!(err("a\nb"), r#""a\nb" is not key=value (e.g. noise=0.0045)"#);
+        assert_eq!(
+            err("noise=1,x"),
+            r#""x" is not key=value (e.g. noise=0.0045)"#
+        );
+        assert_eq!(
+            err("a\nb"),
+            r#""a\nb" is not key=value (e.g. noise=0.0045)"#
+        );
     }
 
     #[test]
@@ -141,6 +146,9 @@ mod tests {
             bad.to_string(),
             r#""friction" is not key=value (e.g. noise=0.0045)"#
         );
-        assert!(serde_json::from_str::<Shift>("0.6").is_err(), "not a string");
+        assert!(
+            serde_json::from_str::<Shift>("0.6").is_err(),
+            "not a string"
+        );
     }
 }

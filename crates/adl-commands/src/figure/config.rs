@@ -170,9 +170,10 @@ impl FigureRequest {
             sequences,
             n_tasks: tasks,
             costs: self.costs.unwrap_or(COSTS),
-            policies: self.policies.clone().unwrap_or_else(|| {
-                POLICIES.iter().map(|p| p.to_string()).collect()
-            }),
+            policies: self
+                .policies
+                .clone()
+                .unwrap_or_else(|| POLICIES.iter().map(|p| p.to_string()).collect()),
             oracle_rollouts,
             oracle_screen: self.oracle_screen.unwrap_or(ORACLE_SCREEN),
             cba_grid: self.cba_grid.clone(),
@@ -258,7 +259,15 @@ mod tests {
         assert_eq!(costs_flag(&e.costs), "10,100,100,200");
         assert_eq!(
             e.policies,
-            ["adl", "ad", "cba:0.5", "cba:0.2", "alm", "adl-replan", "adl-oracle"]
+            [
+                "adl",
+                "ad",
+                "cba:0.5",
+                "cba:0.2",
+                "alm",
+                "adl-replan",
+                "adl-oracle"
+            ]
         );
         assert_eq!((e.oracle_rollouts, e.oracle_screen, e.seed), (20, 5, 1));
         assert_eq!((e.shift.as_ref(), e.shard), (None, None));
@@ -266,7 +275,10 @@ mod tests {
         assert_eq!(c.out, PathBuf::from("out/figure"));
         let lego = request("lego").resolve().unwrap();
         assert_eq!(lego.evaluation.pretrained_levels, [0]);
-        assert_eq!((lego.evaluation.sequences, lego.evaluation.n_tasks), (10, 10));
+        assert_eq!(
+            (lego.evaluation.sequences, lego.evaluation.n_tasks),
+            (10, 10)
+        );
     }
 
     #[test]
@@ -283,7 +295,12 @@ mod tests {
         .unwrap();
         let e = &quick.evaluation;
         assert_eq!(
-            (e.pretrained_levels.as_slice(), e.sequences, e.n_tasks, e.oracle_rollouts),
+            (
+                e.pretrained_levels.as_slice(),
+                e.sequences,
+                e.n_tasks,
+                e.oracle_rollouts
+            ),
             (&[0, 3][..], 2, 6, 4)
         );
         assert_eq!(e.seed, 4);
@@ -304,23 +321,38 @@ mod tests {
         let err = |r: FigureRequest| format!("{:#}", r.resolve().unwrap_err());
         let bi = || request("block-insertion");
         assert_eq!(
-            err(FigureRequest { sequences: Some(0), ..bi() }),
+            err(FigureRequest {
+                sequences: Some(0),
+                ..bi()
+            }),
             "--sequences must be at least 1"
         );
         assert_eq!(
-            err(FigureRequest { tasks: Some(0), ..bi() }),
+            err(FigureRequest {
+                tasks: Some(0),
+                ..bi()
+            }),
             "--tasks must be at least 1"
         );
         assert_eq!(
-            err(FigureRequest { pretrained: Some(vec![]), ..bi() }),
+            err(FigureRequest {
+                pretrained: Some(vec![]),
+                ..bi()
+            }),
             "--pretrained needs at least one level"
         );
         assert_eq!(
-            err(FigureRequest { cba_grid: vec![0.5, 1.5], ..bi() }),
+            err(FigureRequest {
+                cba_grid: vec![0.5, 1.5],
+                ..bi()
+            }),
             "--cba-grid: 1.5 is not a threshold in [0, 1]"
         );
         assert_eq!(
-            err(FigureRequest { oracle_rollouts: Some(0), ..bi() }),
+            err(FigureRequest {
+                oracle_rollouts: Some(0),
+                ..bi()
+            }),
             "--oracle-rollouts must be at least 1"
         );
         // Without an oracle among the policies, no rollouts are needed.
@@ -332,19 +364,31 @@ mod tests {
         .resolve()
         .unwrap();
         assert_eq!(
-            err(FigureRequest { shift: Some("noise".into()), ..bi() }),
+            err(FigureRequest {
+                shift: Some("noise".into()),
+                ..bi()
+            }),
             "--shift: \"noise\" is not key=value (e.g. noise=0.0045)"
         );
         assert_eq!(
-            err(FigureRequest { shift: Some("noise=-1".into()), ..bi() }),
+            err(FigureRequest {
+                shift: Some("noise=-1".into()),
+                ..bi()
+            }),
             "--shift: \"-1\" is not a finite number >= 0"
         );
         assert_eq!(
-            err(FigureRequest { cost_sweep: true, ..request("lego") }),
+            err(FigureRequest {
+                cost_sweep: true,
+                ..request("lego")
+            }),
             "--cost-sweep draws lines against the number of pre-trained skills; the lego figure is a bar plot at one level"
         );
         assert_eq!(
-            err(FigureRequest { domain: "chess".into(), ..bi() }),
+            err(FigureRequest {
+                domain: "chess".into(),
+                ..bi()
+            }),
             "unknown domain \"chess\" (expected block-insertion or lego)"
         );
     }
