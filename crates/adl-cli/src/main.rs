@@ -4,6 +4,11 @@
 //! code.
 //!
 //! Errors are printed on one line to stderr (`error: ...`) with a non-zero exit code.
+//!
+//! One file per command (or family of commands); what several share is in `flags` (`--domain`,
+//! help texts showing a default defined in `adl-commands`), `slurm` (the Slurm flags,
+//! `--shard`) and `progress` (the bars). No two files import each other: only this root names
+//! the commands' files.
 
 use std::process::ExitCode;
 
