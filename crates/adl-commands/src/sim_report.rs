@@ -119,7 +119,7 @@ impl WithDomain for Bench<'_> {
     }
 }
 
-/// Which of this module's hooks [`Has`] asks an entry for.
+/// One of this module's hooks, asked of every entry by [`having`].
 #[derive(Clone, Copy)]
 enum Has {
     Report,

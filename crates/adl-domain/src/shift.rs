@@ -90,7 +90,7 @@ impl Serialize for Shift {
 }
 
 impl<'de> Deserialize<'de> for Shift {
-    /// A string, parsed as [`Shift::from_str`] parses the user's text.
+    /// A string, parsed as the user's text is (`str::parse`).
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let text = String::deserialize(deserializer)?;
         text.parse().map_err(serde::de::Error::custom)
