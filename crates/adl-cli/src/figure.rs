@@ -16,7 +16,8 @@ use crate::flags::{DomainArg, default_help, default_long_help, per_domain};
 use crate::progress::Phases;
 use crate::slurm::{SlurmFlags, parse_shard, print_slurm};
 
-/// The help texts of the flags whose defaults `adl_commands::figure::config` defines.
+/// The help texts of the flags whose defaults `adl_commands::figure::config` defines (each
+/// flag's help is its text and that default, laid out as clap lays out its own).
 mod help {
     pub const COSTS: &str = "Costs rob,hum,fail,demo (the paper's figure uses 10,100,100,200)";
     pub const POLICIES: &str = "Policies to compare, comma-separated (adl, ad, cba:THETA, alm, delegate, exact, and adl-oracle: ADL planned on success rates measured in the simulator; adl-free-order: ADL choosing the order of the tasks too; greedy and greedy-free-order: the facility-location greedy; lagrange and lagrange-free-order: local search with a Lagrangian bound)";
@@ -47,17 +48,14 @@ pub struct FigureFlags {
     /// Tasks per sequence
     #[arg(long, help = format!("Tasks per sequence {}", per_domain(|d| d.figure.tasks.to_string())))]
     tasks: Option<usize>,
-    /// Costs rob,hum,fail,demo (the paper's figure uses 10,100,100,200)
+    /// Costs (the help text is [`help::COSTS`])
     #[arg(
         long,
         help = default_help(help::COSTS, costs_flag(&config::COSTS)),
         long_help = default_long_help(help::COSTS, costs_flag(&config::COSTS))
     )]
     costs: Option<Costs>,
-    /// Policies to compare, comma-separated (adl, ad, cba:THETA, alm, delegate, exact, and
-    /// adl-oracle: ADL planned on success rates measured in the simulator; adl-free-order: ADL
-    /// choosing the order of the tasks too; greedy and greedy-free-order: the facility-location
-    /// greedy; lagrange and lagrange-free-order: local search with a Lagrangian bound)
+    /// Policies to compare ([`help::POLICIES`])
     #[arg(
         long,
         value_delimiter = ',',
@@ -65,16 +63,14 @@ pub struct FigureFlags {
         long_help = default_long_help(help::POLICIES, policies())
     )]
     policies: Option<Vec<String>>,
-    /// Rollouts per (skill, task) pair that measure adl-oracle's success probabilities
+    /// The oracle's rollouts per pair ([`help::ORACLE_ROLLOUTS`])
     #[arg(
         long,
         help = default_help(help::ORACLE_ROLLOUTS, config::ORACLE_ROLLOUTS),
         long_help = default_long_help(help::ORACLE_ROLLOUTS, config::ORACLE_ROLLOUTS)
     )]
     oracle_rollouts: Option<usize>,
-    /// Screening rollouts per pair for adl-oracle: a pair whose first N outcomes agree (all
-    /// failures or all successes) keeps that rate, the others get all --oracle-rollouts; 0 turns
-    /// the screen off (adl-oracle-full is the unscreened oracle, for checking the screen)
+    /// The oracle's screening rollouts per pair ([`help::ORACLE_SCREEN`])
     #[arg(
         long,
         help = default_help(help::ORACLE_SCREEN, config::ORACLE_SCREEN),
@@ -98,7 +94,7 @@ pub struct FigureFlags {
     /// each on the same sequences, and the table names the best (written to cba-grid.csv)
     #[arg(long, value_delimiter = ',')]
     cba_grid: Vec<f64>,
-    /// Base seed
+    /// Base seed ([`help::SEED`])
     #[arg(
         long,
         help = default_help(help::SEED, config::SEED),
