@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use adl_commands::figure::{FigureReport, FigureRequest, SlurmFigureRequest};
 use adl_commands::gen_data::ShardSpec;
 use adl_eval::evaluation::{
-    EvaluationConfig, EvaluationReport, ORACLE, ORACLE_FULL, costs_title, display_name, paired,
+    EvaluationReport, ORACLE, ORACLE_FULL, costs_title, display_name, paired,
 };
 use adl_planner::Costs;
 use anyhow::Result;
@@ -38,15 +38,15 @@ pub struct FigureFlags {
     /// adl-oracle: ADL planned on success rates measured in the simulator; adl-free-order: ADL
     /// choosing the order of the tasks too; greedy and greedy-free-order: the facility-location
     /// greedy; lagrange and lagrange-free-order: local search with a Lagrangian bound)
-    #[arg(long, value_delimiter = ',', default_values_t = EvaluationConfig::default().policies)]
+    #[arg(long, value_delimiter = ',', default_values_t = FigureRequest::default().policies)]
     policies: Vec<String>,
     /// Rollouts per (skill, task) pair that measure adl-oracle's success probabilities
-    #[arg(long, default_value_t = EvaluationConfig::default().oracle_rollouts)]
+    #[arg(long, default_value_t = FigureRequest::default().oracle_rollouts)]
     oracle_rollouts: usize,
     /// Screening rollouts per pair for adl-oracle: a pair whose first N outcomes agree (all
     /// failures or all successes) keeps that rate, the others get all --oracle-rollouts; 0 turns
     /// the screen off (adl-oracle-full is the unscreened oracle, for checking the screen)
-    #[arg(long, default_value_t = EvaluationConfig::default().oracle_screen)]
+    #[arg(long, default_value_t = FigureRequest::default().oracle_screen)]
     oracle_screen: usize,
     /// A small smoke run for tests; overrides --sequences, --tasks, --pretrained and
     /// --oracle-rollouts

@@ -201,17 +201,19 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     let plans = &report.plans;
+    let library = report.library();
     if args.json {
+        let named: Vec<_> = plans.iter().map(|p| p.named(library)).collect();
         let text = if args.policy == "all" {
-            serde_json::to_string_pretty(plans)?
+            serde_json::to_string_pretty(&named)?
         } else {
-            serde_json::to_string_pretty(&plans[0])?
+            serde_json::to_string_pretty(&named[0])?
         };
         println!("{text}");
     } else if args.policy == "all" {
         print_comparison(plans);
     } else {
-        print_plan(&plans[0]);
+        print_plan(&plans[0], library);
     }
     Ok(())
 }
@@ -239,7 +241,13 @@ fn counts(plan: &Plan) -> [usize; 3] {
     ]
 }
 
-fn print_plan(plan: &Plan) {
+/// One plan as a table, its skills named with the library's names.
+fn print_plan(plan: &Plan, library: &[String]) {
+    let skills: Vec<Option<String>> = plan
+        .decisions
+        .iter()
+        .map(|d| plan.skill_name(d, library))
+        .collect();
     println!(
         "policy {}: expected cost {:.2}, status {}, bound {}, gap {}, {:.1} ms",
         plan.policy,
@@ -256,10 +264,9 @@ fn print_plan(plan: &Plan) {
         .max()
         .unwrap_or(4)
         .max(4);
-    let skill_width = plan
-        .decisions
+    let skill_width = skills
         .iter()
-        .filter_map(|d| d.skill.as_ref().map(String::len))
+        .filter_map(|s| s.as_ref().map(String::len))
         .max()
         .unwrap_or(0)
         .max(5);
@@ -268,22 +275,16 @@ fn print_plan(plan: &Plan) {
         "task", "action", "skill", "success", "expected cost"
     );
     // A free-order plan is listed in its order of execution.
-    let listed: Vec<&adl_planner::Decision> = match &plan.order {
-        Some(order) => order
-            .iter()
-            .filter_map(|id| plan.decisions.iter().find(|d| &d.task == id))
-            .collect(),
-        None => plan.decisions.iter().collect(),
-    };
     if plan.order.is_some() {
         println!("(free order: tasks listed in the order the plan runs them, learned ones first)");
     }
-    for d in listed {
+    for i in plan.execution_order() {
+        let d = &plan.decisions[i];
         println!(
             "{:<width$}  {:<8}  {:<skill_width$}  {:>7}  {:>13.2}",
             d.task,
             d.action.as_str(),
-            d.skill.as_deref().unwrap_or("-"),
+            skills[i].as_deref().unwrap_or("-"),
             d.success.map_or("-".to_string(), |p| format!("{p:.3}")),
             d.expected_cost
         );

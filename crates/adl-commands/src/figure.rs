@@ -66,20 +66,29 @@ pub struct FigureRequest {
 
 impl Default for FigureRequest {
     fn default() -> Self {
-        let e = EvaluationConfig::default();
         FigureRequest {
             domain: domains::default_name().to_string(),
             pretrained: None,
             sequences: None,
             tasks: None,
-            costs: e.costs,
-            policies: e.policies,
-            oracle_rollouts: e.oracle_rollouts,
-            oracle_screen: e.oracle_screen,
+            costs: Costs::PAPER,
+            policies: [
+                "adl",
+                "ad",
+                "cba:0.5",
+                "cba:0.2",
+                "alm",
+                "adl-replan",
+                "adl-oracle",
+            ]
+            .map(String::from)
+            .to_vec(),
+            oracle_rollouts: 20,
+            oracle_screen: 5,
             quick: false,
             cost_sweep: false,
             cba_grid: Vec::new(),
-            seed: e.seed,
+            seed: 1,
             model: None,
             scenes: None,
             out: None,

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use adl_data::fsutil;
-use adl_eval::plan::{feature_problem, is_feature_task_list, parse_task_list};
+use adl_eval::features::{FeatureError, FeatureInput, feature_tables, is_feature_task_list};
 use adl_planner::bench::{BenchConfig, BenchRow, MemoryProbe};
 use adl_planner::{Costs, Order, Plan, Policy, Problem, SolverOptions, plan_all};
 use anyhow::{Context, Result, bail};
@@ -115,17 +115,26 @@ pub fn solver_options(
 }
 
 /// Plan `problem` with `policy` (a name or `all`) in `order`: the plans `plan` prints and
-/// `adl.plan` returns. `pretrained_names` names the library skill of each task's `rho_pre`
-/// (empty: none).
+/// `adl.plan` returns.
 pub fn plan_problem(
     problem: &Problem,
-    pretrained_names: &[Option<String>],
     policy: &str,
     order: Order,
     options: &SolverOptions,
 ) -> Result<Vec<Plan>> {
     let policies = Policy::named(policy, problem.n(), order)?;
-    Ok(plan_all(problem, &policies, options, pretrained_names)?)
+    Ok(plan_all(problem, &policies, options)?)
+}
+
+impl PlanReport {
+    /// The names of the library's skills (the ids of the tasks they were learned on; none for
+    /// a problem file's library), for the plans' text ([`Plan::named`]).
+    pub fn library(&self) -> &[String] {
+        match &self.planned {
+            Planned::ProblemFile => &[],
+            Planned::FeatureVectors { library } | Planned::DomainTasks { library } => library,
+        }
+    }
 }
 
 /// Run `plan`.
@@ -137,7 +146,7 @@ pub fn plan(request: &PlanRequest) -> Result<PlanReport> {
             let text =
                 std::fs::read_to_string(path).with_context(|| format!("cannot read {name}"))?;
             let problem = Problem::from_json_str(&text).with_context(|| name.clone())?;
-            let plans = plan_problem(&problem, &[], &request.policy, request.order, &options)?;
+            let plans = plan_problem(&problem, &request.policy, request.order, &options)?;
             (Planned::ProblemFile, problem, plans, None)
         }
         PlanSource::TasksFile(file) => {
@@ -202,7 +211,8 @@ fn domain_plans(
 }
 
 /// Tasks given by feature vectors (a `--tasks-file`), the library's feature vectors
-/// (`--library`), the model (any feature names): the problem the model fills.
+/// (`--library`), the model (any feature names): the problem the model fills
+/// ([`feature_tables`], the one way of every feature-vector entry point).
 fn feature_plans(
     request: &PlanRequest,
     file: &std::path::Path,
@@ -218,36 +228,36 @@ fn feature_plans(
     }
     let model_dir = or_default(&request.model, entry.defaults().model);
     let model = adl_data::model::load_model_unchecked(&model_dir)?;
-    let names = model.info().feature_names.clone();
-    let list =
-        parse_task_list(value, &names, "tasks").with_context(|| file.display().to_string())?;
-    if list.tasks.is_empty() {
-        bail!("{}: no tasks to plan", file.display());
-    }
-    let library = match &request.library {
-        Some(path) => {
-            let v: serde_json::Value = fsutil::read_json(path)?;
-            let l = parse_task_list(&v, &names, "library")
-                .with_context(|| path.display().to_string())?;
-            if l.costs.is_some() {
-                bail!("{}: a library has no costs", path.display());
-            }
-            l.tasks
-        }
-        None => Vec::new(),
-    };
-    let costs = request.costs.or(list.costs).unwrap_or(Costs::PAPER);
-    let (problem, best) = feature_problem(&model, &list.tasks, &library, &costs)
-        .with_context(|| file.display().to_string())?;
-    let plans = plan_problem(&problem, &best, &request.policy, request.order, options)?;
+    let library = request
+        .library
+        .as_deref()
+        .map(fsutil::read_json::<serde_json::Value>)
+        .transpose()?;
+    let tables = feature_tables(&model, value, library.as_ref(), request.costs)
+        .map_err(|e| in_files(e, file, request.library.as_deref()))?;
+    let problem = tables.problem_of_all()?;
+    let plans = plan_problem(&problem, &request.policy, request.order, options)?;
     Ok((
         Planned::FeatureVectors {
-            library: library.into_iter().map(|t| t.id).collect(),
+            library: tables.library_names(),
         },
         problem,
         plans,
         None,
     ))
+}
+
+/// A [`FeatureError`] naming the file of the input it is about: `FILE: message`.
+pub fn in_files(
+    e: FeatureError,
+    tasks: &std::path::Path,
+    library: Option<&std::path::Path>,
+) -> anyhow::Error {
+    let file = match (e.input, library) {
+        (FeatureInput::Library, Some(library)) => library,
+        _ => tasks,
+    };
+    anyhow::anyhow!("{}: {}", file.display(), e.message)
 }
 
 /// Peak resident memory of this process from `/proc/self` (Linux).

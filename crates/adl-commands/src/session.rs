@@ -22,8 +22,9 @@ use std::path::{Path, PathBuf};
 
 use adl_data::fsutil;
 use adl_eval::beliefs::UpdatePrior;
-use adl_eval::plan::{feature_tables, parse_task_list};
-use adl_eval::session::{Session, Tables};
+use adl_eval::features::feature_tables;
+use adl_eval::session::Session;
+use adl_eval::tables::Tables;
 use adl_planner::{Costs, Problem};
 use anyhow::{Context, Result, bail};
 use serde_json::{Value, json};
@@ -117,25 +118,13 @@ fn tables(request: &SessionRequest) -> Result<(Tables, UpdatePrior)> {
                 domains::get(&request.domain)?.defaults().model,
             );
             let model = adl_data::model::load_model_unchecked(&model_dir)?;
-            let names = model.info().feature_names.clone();
             let value: Value = fsutil::read_json(tasks)?;
-            let list = parse_task_list(&value, &names, "tasks")
-                .with_context(|| tasks.display().to_string())?;
-            if list.tasks.is_empty() {
-                bail!("{}: no tasks", tasks.display());
-            }
-            let library = match library {
-                Some(path) => {
-                    let v: Value = fsutil::read_json(path)?;
-                    parse_task_list(&v, &names, "library")
-                        .with_context(|| path.display().to_string())?
-                        .tasks
-                }
-                None => Vec::new(),
-            };
-            let costs = request.costs.or(list.costs).unwrap_or(Costs::PAPER);
-            let tables = feature_tables(&model, &list.tasks, &library, &costs)
-                .with_context(|| tasks.display().to_string())?;
+            let library_value = library
+                .as_deref()
+                .map(fsutil::read_json::<Value>)
+                .transpose()?;
+            let tables = feature_tables(&model, &value, library_value.as_ref(), request.costs)
+                .map_err(|e| crate::plan::in_files(e, tasks, library.as_deref()))?;
             let prior = adl_data::model::skill_offset_sd(&model_dir)?
                 .map_or(UpdatePrior::DEFAULT, UpdatePrior::from_skill_sd);
             Ok((tables, prior))
@@ -179,7 +168,7 @@ fn step(session: &mut Session, line: &str) -> Result<(Value, bool)> {
                         "op": "next",
                         "task": d.task,
                         "action": d.action.as_str(),
-                        "skill": d.skill,
+                        "skill": d.skill.map(|s| session.tables.skill_name(s)),
                         "success": d.success,
                         "expected_cost": d.expected_cost,
                         "remaining": session.remaining().len(),

@@ -28,6 +28,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use adl_planner::SkillRef;
 use adl_precond::metrics::{logit, sigmoid};
 
 /// The prior of the update: standard deviations of the logit offsets.
@@ -63,8 +64,8 @@ impl UpdatePrior {
 /// One outcome: skill `skill` acted where the model predicted success `predicted`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
-    /// The skill (its index in the caller's numbering).
-    pub skill: usize,
+    /// The skill.
+    pub skill: SkillRef,
     /// The model's prediction for it on the task it acted on.
     pub predicted: f64,
     /// Whether it succeeded.
@@ -83,7 +84,7 @@ pub struct Beliefs {
     /// Its Laplace standard deviation.
     world_sd: f64,
     /// The skills' offsets at the mode, by skill (only skills seen acting).
-    skills: Vec<(usize, f64)>,
+    skills: Vec<(SkillRef, f64)>,
 }
 
 impl Beliefs {
@@ -116,7 +117,7 @@ impl Beliefs {
     }
 
     /// The estimated success of `skill` where the model predicts `predicted`.
-    pub fn estimate(&self, skill: usize, predicted: f64) -> f64 {
+    pub fn estimate(&self, skill: SkillRef, predicted: f64) -> f64 {
         let offset = self.world + self.skill_offset(skill);
         if offset == 0.0 {
             return predicted;
@@ -130,7 +131,7 @@ impl Beliefs {
     }
 
     /// The offset of `skill` at the posterior mode (0 for a skill never seen acting).
-    pub fn skill_offset(&self, skill: usize) -> f64 {
+    pub fn skill_offset(&self, skill: SkillRef) -> f64 {
         self.skills
             .iter()
             .find(|(s, _)| *s == skill)
@@ -142,7 +143,7 @@ impl Beliefs {
         let Some(prior) = self.prior else {
             return;
         };
-        let mut skills: Vec<usize> = self.outcomes.iter().map(|o| o.skill).collect();
+        let mut skills: Vec<SkillRef> = self.outcomes.iter().map(|o| o.skill).collect();
         skills.sort_unstable();
         skills.dedup();
         // Parameters: [g, e_0, e_1, ...]; a zero prior deviation pins its parameter at 0.
@@ -287,17 +288,21 @@ fn solve(a: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
 mod tests {
     use super::*;
 
+    const fn skill(j: usize) -> SkillRef {
+        SkillRef::Learned(j)
+    }
+
     #[test]
     fn without_outcomes_or_without_a_prior_the_estimates_are_the_models() {
         let b = Beliefs::new(Some(UpdatePrior::DEFAULT));
-        assert_eq!(b.estimate(3, 0.8137), 0.8137);
+        assert_eq!(b.estimate(skill(3), 0.8137), 0.8137);
         let mut off = Beliefs::new(None);
         off.observe(Outcome {
-            skill: 3,
+            skill: skill(3),
             predicted: 0.9,
             success: false,
         });
-        assert_eq!(off.estimate(3, 0.9), 0.9);
+        assert_eq!(off.estimate(skill(3), 0.9), 0.9);
     }
 
     #[test]
@@ -305,17 +310,17 @@ mod tests {
         let mut b = Beliefs::new(Some(UpdatePrior::from_skill_sd(1.0)));
         for _ in 0..3 {
             b.observe(Outcome {
-                skill: 0,
+                skill: skill(0),
                 predicted: 0.9,
                 success: false,
             });
         }
-        let (failing, other) = (b.estimate(0, 0.9), b.estimate(1, 0.9));
+        let (failing, other) = (b.estimate(skill(0), 0.9), b.estimate(skill(1), 0.9));
         assert!(failing < 0.5, "three failures at 0.9: {failing}");
         assert!(other < 0.9 && other > failing, "{other}");
         // The mode balances the likelihood against the prior: the gradient is zero there.
         let (g, _) = b.world_offset();
-        let e = b.skill_offset(0);
+        let e = b.skill_offset(skill(0));
         let q = sigmoid(logit(0.9) + g + e);
         assert!((3.0 * (0.0 - q) - g).abs() < 1e-8, "dg");
         assert!((3.0 * (0.0 - q) - e).abs() < 1e-8, "de");
@@ -326,12 +331,12 @@ mod tests {
         let mut b = Beliefs::new(Some(UpdatePrior::from_skill_sd(1.0)));
         for _ in 0..5 {
             b.observe(Outcome {
-                skill: 2,
+                skill: skill(2),
                 predicted: 0.97,
                 success: true,
             });
         }
-        let e = b.estimate(2, 0.97);
+        let e = b.estimate(skill(2), 0.97);
         assert!(e > 0.97 && e < 0.99, "{e}");
         // With the world's offset pinned, only the skill moves.
         let mut pinned = Beliefs::new(Some(UpdatePrior {
@@ -339,12 +344,12 @@ mod tests {
             world_sd: 0.0,
         }));
         pinned.observe(Outcome {
-            skill: 2,
+            skill: skill(2),
             predicted: 0.5,
             success: false,
         });
         assert_eq!(pinned.world_offset(), (0.0, 0.0));
-        assert_eq!(pinned.estimate(7, 0.5), 0.5);
-        assert!(pinned.estimate(2, 0.5) < 0.5);
+        assert_eq!(pinned.estimate(skill(7), 0.5), 0.5);
+        assert!(pinned.estimate(skill(2), 0.5) < 0.5);
     }
 }

@@ -224,7 +224,7 @@ mod tests {
                 pretrained_levels: vec![0, 2],
                 sequences: 14,
                 policies: ["adl", "cba:0.2"].map(String::from).to_vec(),
-                ..EvaluationConfig::default()
+                ..crate::testing::config()
             },
             points: vec![
                 point(0, "adl", 700.0),

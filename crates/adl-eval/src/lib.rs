@@ -1,7 +1,11 @@
 //! adl-eval: using a precondition model.
 //!
-//! - [`plan`]: the model fills the planning tables of a domain's tasks or of tasks given by
-//!   feature vectors, and the policies plan them;
+//! - [`tables`]: the success tables every plan is made from, skill by skill, and the problem
+//!   made from them (each task's best library skill recorded, so plans name skills as
+//!   [`adl_planner::SkillRef`]s);
+//! - [`plan`]: the model fills the tables of a domain's tasks, and the policies plan them;
+//! - [`features`]: tasks given by feature vectors (a lab's own): the task-list format and the one
+//!   way it becomes tables;
 //! - [`evaluation`]: plans built from the model executed in the domain (the paper's figures),
 //!   with paired 95 % intervals, the oracle planned on measured rates, the CBA grid and the
 //!   cost study; generic over [`adl_domain::Domain`];
@@ -15,6 +19,10 @@
 
 pub mod beliefs;
 pub mod evaluation;
+pub mod features;
 pub mod figure;
 pub mod plan;
 pub mod session;
+pub mod tables;
+#[cfg(test)]
+mod testing;

@@ -12,153 +12,17 @@
 //!
 //! A session is plain data (serde): saved after every step, it resumes where it was.
 
-use adl_planner::{
-    Action, CostOverrides, Costs, Order, PRETRAINED, Plan, Policy, Problem, SolverOptions, plan,
-};
+use adl_planner::{Action, Order, Plan, Policy, SkillRef, SolverOptions, plan};
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 
 use crate::beliefs::{Beliefs, Outcome, UpdatePrior};
+use crate::tables::Tables;
 
 /// Policy name of receding-horizon ADL in the given order.
 pub const REPLAN: &str = "adl-replan";
 /// Policy name of receding-horizon ADL in a free order.
 pub const REPLAN_FREE_ORDER: &str = "adl-replan-free-order";
-
-/// One task of a session's tables.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TableTask {
-    /// Unique id.
-    pub id: String,
-    /// Cost overrides of the task.
-    #[serde(default, skip_serializing_if = "CostOverrides::is_empty")]
-    pub costs: CostOverrides,
-}
-
-/// What a session plans from: the tasks and the model's predictions, skill by skill.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Tables {
-    /// Default costs.
-    pub costs: Costs,
-    /// The tasks, in the given order.
-    pub tasks: Vec<TableTask>,
-    /// Names of the robot's library skills (a problem file's library is one skill,
-    /// `pretrained`).
-    pub library: Vec<String>,
-    /// `pre[l][i]`: predicted success of library skill l on task i.
-    pub pre: Vec<Vec<f64>>,
-    /// `transfer[j][i]`: predicted success on task i of the skill a demonstration on task j
-    /// teaches (the diagonal unused).
-    pub transfer: Vec<Vec<f64>>,
-}
-
-impl Tables {
-    /// The tables of a problem: its library is one skill, `pretrained`, whose success on each
-    /// task is the task's `rho_pre`.
-    pub fn from_problem(problem: &Problem) -> Tables {
-        Tables {
-            costs: problem.costs,
-            tasks: problem
-                .tasks
-                .iter()
-                .map(|t| TableTask {
-                    id: t.id.clone(),
-                    costs: t.costs,
-                })
-                .collect(),
-            library: vec![PRETRAINED.to_string()],
-            pre: vec![problem.tasks.iter().map(|t| t.rho_pre).collect()],
-            // Dense here whichever way the problem file held it (`transfer_sparse`).
-            transfer: problem.dense_transfer(),
-        }
-    }
-
-    /// Number of tasks.
-    pub fn n(&self) -> usize {
-        self.tasks.len()
-    }
-
-    /// The problem of `tasks` (indices, in this order) for a robot whose success estimate of
-    /// skill s on task i is `estimate(s, i)`, where s < L is library skill s and L + j the skill
-    /// of task j, and whose library holds the skills `library`: `rho_pre` the best of them,
-    /// `T` from the skills of `tasks` themselves.
-    fn problem(
-        &self,
-        tasks: &[usize],
-        library: &[usize],
-        estimate: &dyn Fn(usize, usize) -> f64,
-    ) -> Result<Problem> {
-        let l = self.library.len();
-        let rho_pre = tasks
-            .iter()
-            .map(|&i| library.iter().map(|&s| estimate(s, i)).fold(0.0, f64::max))
-            .collect();
-        let transfer = tasks
-            .iter()
-            .map(|&j| {
-                tasks
-                    .iter()
-                    .map(|&i| if i == j { 0.0 } else { estimate(l + j, i) })
-                    .collect()
-            })
-            .collect();
-        let ids = tasks.iter().map(|&i| self.tasks[i].id.clone()).collect();
-        let overrides = tasks.iter().map(|&i| self.tasks[i].costs).collect();
-        Ok(Problem::from_tables(
-            self.costs,
-            rho_pre,
-            transfer,
-            Some(ids),
-            Some(overrides),
-        )?)
-    }
-
-    /// The model's prediction for skill `s` (library skill s < L, else the skill of task
-    /// s - L) on task `i`.
-    fn predicted(&self, s: usize, i: usize) -> f64 {
-        let l = self.library.len();
-        if s < l {
-            self.pre[s][i]
-        } else {
-            self.transfer[s - l][i]
-        }
-    }
-
-    fn check(&self) -> Result<()> {
-        let n = self.n();
-        ensure!(
-            self.pre.len() == self.library.len(),
-            "pre: {} rows for {} library skills",
-            self.pre.len(),
-            self.library.len()
-        );
-        for (l, row) in self.pre.iter().enumerate() {
-            ensure!(
-                row.len() == n,
-                "pre[{l}]: {} entries for {n} tasks",
-                row.len()
-            );
-        }
-        // The problem of every task with the whole library checks the rest (ids, costs, T).
-        let all: Vec<usize> = (0..n).collect();
-        let library: Vec<usize> = (0..self.library.len()).collect();
-        for (l, row) in self.pre.iter().enumerate() {
-            for (i, &p) in row.iter().enumerate() {
-                ensure!(
-                    (0.0..=1.0).contains(&p),
-                    "pre[{l}][{i}]: {p} is outside [0, 1]"
-                );
-            }
-        }
-        ensure!(
-            self.transfer.len() == n,
-            "transfer: has {} rows, expected {n} (one per task)",
-            self.transfer.len()
-        );
-        self.problem(&all, &library, &|s, i| self.predicted(s, i))?;
-        Ok(())
-    }
-}
 
 /// How a session plans.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -208,17 +72,15 @@ pub struct NextStep {
     pub task: String,
     /// What to do.
     pub action: Action,
-    /// For `act`: the skill (`pretrained:<library skill>`, `pretrained` for a problem file's
-    /// library, or the id of the task it was learned on); `None` when the library is empty.
-    pub skill: Option<String>,
+    /// For `act`: the skill (a library skill, or the one learned on an earlier task; as text,
+    /// [`Tables::skill_name`]); `None` when no skill of the library is predicted to succeed.
+    pub skill: Option<SkillRef>,
     /// For `act`: the skill's estimated success.
     pub success: Option<f64>,
     /// Expected cost of this task.
     pub expected_cost: f64,
     /// Expected cost of the rest of the plan, this task included.
     pub plan_cost: f64,
-    /// For `act`: the skill's index (library skill s, or L + the task it was learned on).
-    pub skill_index: Option<usize>,
 }
 
 /// A task done.
@@ -247,7 +109,8 @@ pub struct Session {
     pub beliefs: Beliefs,
     /// The decision handed out and not yet observed.
     pub pending: Option<NextStep>,
-    /// Open loop: the plan made at the start, in execution order.
+    /// Open loop: the plan made at the start (or given, [`Session::following`]), in execution
+    /// order.
     plan: Option<Vec<NextStep>>,
     /// Expected cost of the first plan.
     pub initial_expected_cost: Option<f64>,
@@ -276,14 +139,86 @@ impl Session {
         })
     }
 
+    /// A session that follows `plan` (any policy's, made for [`Tables::problem_of_all`] of
+    /// `tables`) to the end without changing it: how an open-loop plan is executed. Its
+    /// decisions are those of the plan, each act with the plan's skill and the tables'
+    /// success; a plan of other tasks, or one acting with a skill not learned before, is an
+    /// error.
+    pub fn following(tables: Tables, plan: &Plan) -> Result<Session> {
+        tables.check()?;
+        let n = tables.n();
+        ensure!(
+            plan.decisions.len() == n,
+            "plan {}: {} decisions for {n} tasks",
+            plan.policy,
+            plan.decisions.len()
+        );
+        for (i, d) in plan.decisions.iter().enumerate() {
+            ensure!(
+                d.task == tables.tasks[i].id,
+                "plan {}: decision {i} is for task {:?}, not {:?}",
+                plan.policy,
+                d.task,
+                tables.tasks[i].id
+            );
+        }
+        let order = plan.execution_order();
+        let mut seen = vec![false; n];
+        for &i in &order {
+            ensure!(
+                i < n && !std::mem::replace(&mut seen[i], true),
+                "plan {}: its order repeats or leaves out a task",
+                plan.policy
+            );
+            if let Some(SkillRef::Learned(j)) = plan.decisions[i].skill {
+                ensure!(
+                    j < n && seen[j] && j != i && plan.decisions[j].action == Action::Learn,
+                    "plan {}: task {:?} acts with the skill of task {j}, not learned before it",
+                    plan.policy,
+                    plan.decisions[i].task
+                );
+            }
+        }
+        ensure!(
+            order.len() == n,
+            "plan {}: its order lists {} of {n} tasks",
+            plan.policy,
+            order.len()
+        );
+        let config = SessionConfig {
+            order: if plan.order.is_some() {
+                Order::Free
+            } else {
+                Order::Given
+            },
+            replan: false,
+            update: None,
+            options: SolverOptions::default(),
+        };
+        let mut session = Session {
+            policy: plan.policy.clone(),
+            tables,
+            beliefs: Beliefs::new(None),
+            config,
+            steps: Vec::new(),
+            pending: None,
+            plan: None,
+            initial_expected_cost: Some(plan.expected_cost),
+        };
+        let all: Vec<usize> = (0..n).collect();
+        let library: Vec<SkillRef> = session.tables.library_skills().collect();
+        session.plan = Some(session.decisions(plan, &all, &library));
+        Ok(session)
+    }
+
     /// Whether every task is done.
     pub fn is_done(&self) -> bool {
         self.steps.len() == self.tables.n()
     }
 
-    /// What the tasks done so far cost.
+    /// What the tasks done so far cost (0 before the first).
     pub fn total_cost(&self) -> f64 {
-        self.steps.iter().map(|s| s.cost).sum()
+        self.steps.iter().fold(0.0, |total, s| total + s.cost)
     }
 
     /// The tasks not done yet, in the given order.
@@ -293,46 +228,31 @@ impl Session {
     }
 
     /// The skills of the library now: the library's own and those demonstrated so far.
-    fn library_now(&self) -> Vec<usize> {
-        let l = self.tables.library.len();
-        (0..l)
+    fn library_now(&self) -> Vec<SkillRef> {
+        self.tables
+            .library_skills()
             .chain(
                 self.steps
                     .iter()
                     .filter(|s| s.decision.action == Action::Learn)
-                    .map(|s| l + s.decision.index),
+                    .map(|s| SkillRef::Learned(s.decision.index)),
             )
             .collect()
     }
 
     /// The estimated success of skill `s` on task `i`.
-    pub fn estimate(&self, s: usize, i: usize) -> f64 {
+    pub fn estimate(&self, s: SkillRef, i: usize) -> f64 {
         self.beliefs.estimate(s, self.tables.predicted(s, i))
-    }
-
-    /// The skill's name in decisions.
-    fn skill_name(&self, s: usize) -> String {
-        let l = self.tables.library.len();
-        if s < l {
-            let name = &self.tables.library[s];
-            if name == PRETRAINED {
-                name.clone()
-            } else {
-                format!("{PRETRAINED}:{name}")
-            }
-        } else {
-            self.tables.tasks[s - l].id.clone()
-        }
     }
 
     /// The decision for task `i` with `action`, acting (when it does) with skill `skill` or
     /// else the library's best; `plan_cost` the expected cost of the plan it belongs to.
-    fn step(&self, i: usize, action: Action, skill: Option<usize>, plan_cost: f64) -> NextStep {
+    fn step(&self, i: usize, action: Action, skill: Option<SkillRef>, plan_cost: f64) -> NextStep {
         let c = self.tables.tasks[i].costs.apply(&self.tables.costs);
         let skill = match action {
             Action::Act => skill.or_else(|| {
                 // The library's best (the first attaining it), if any skill predicts success.
-                let mut best: Option<(usize, f64)> = None;
+                let mut best: Option<(SkillRef, f64)> = None;
                 for s in self.library_now() {
                     let p = self.estimate(s, i);
                     if p > best.map_or(0.0, |b| b.1) {
@@ -348,7 +268,7 @@ impl Session {
             index: i,
             task: self.tables.tasks[i].id.clone(),
             action,
-            skill: skill.map(|s| self.skill_name(s)),
+            skill,
             success,
             expected_cost: match action {
                 Action::Act => c.act(success.unwrap_or(0.0)),
@@ -356,15 +276,15 @@ impl Session {
                 Action::Delegate => c.hum,
             },
             plan_cost,
-            skill_index: skill,
         }
     }
 
-    /// Plan `tasks` with the library and estimates as they are now.
-    fn plan_now(&self, tasks: &[usize]) -> Result<Plan> {
+    /// Plan `tasks` with the library and estimates as they are now; the problem's library is
+    /// `library` ([`Session::library_now`]).
+    fn plan_now(&self, tasks: &[usize], library: &[SkillRef]) -> Result<Plan> {
         let problem = self
             .tables
-            .problem(tasks, &self.library_now(), &|s, i| self.estimate(s, i))?;
+            .problem(tasks, library, &|s, i| self.estimate(s, i))?;
         let policy = match self.config.order {
             Order::Given => Policy::Adl,
             Order::Free => Policy::AdlFreeOrder,
@@ -372,25 +292,20 @@ impl Session {
         Ok(plan(&problem, &policy, &self.config.options)?)
     }
 
-    /// The decisions of `plan` over `tasks`, in execution order.
-    fn decisions(&self, plan: &Plan, tasks: &[usize]) -> Vec<NextStep> {
-        let l = self.tables.library.len();
-        let index = |id: &str| plan.decisions.iter().position(|d| d.task == id);
-        let order: Vec<usize> = match &plan.order {
-            Some(ids) => ids.iter().filter_map(|id| index(id)).collect(),
-            None => (0..plan.decisions.len()).collect(),
-        };
-        order
+    /// The decisions of `plan`, made for the problem of `tasks` with the library `library`
+    /// ([`Tables::problem`]), in execution order: the plan's skills are the session's
+    /// (`Learned(j)`: the skill of `tasks[j]`; `Pretrained(Some(x))`: `library[x]`); an act
+    /// without a skill acts with the library's best.
+    fn decisions(&self, plan: &Plan, tasks: &[usize], library: &[SkillRef]) -> Vec<NextStep> {
+        plan.execution_order()
             .into_iter()
             .map(|k| {
                 let d = &plan.decisions[k];
-                // A skill named by a task of the plan is that task's; `pretrained` is the
-                // library's best.
-                let skill = d
-                    .skill
-                    .as_deref()
-                    .and_then(|s| plan.decisions.iter().position(|e| e.task == s))
-                    .map(|j| l + tasks[j]);
+                let skill = match d.skill {
+                    Some(SkillRef::Learned(j)) => Some(SkillRef::Learned(tasks[j])),
+                    Some(SkillRef::Pretrained(Some(x))) => library.get(x).copied(),
+                    Some(SkillRef::Pretrained(None)) | None => None,
+                };
                 self.step(tasks[k], d.action, skill, plan.expected_cost)
             })
             .collect()
@@ -408,22 +323,24 @@ impl Session {
             return Ok(None);
         }
         let next = if self.config.replan {
-            let plan = self.plan_now(&remaining)?;
+            let library = self.library_now();
+            let plan = self.plan_now(&remaining, &library)?;
             self.initial_expected_cost.get_or_insert(plan.expected_cost);
-            self.decisions(&plan, &remaining)
+            self.decisions(&plan, &remaining, &library)
                 .into_iter()
                 .next()
                 .context("a plan of the remaining tasks has a first decision")?
         } else {
             if self.plan.is_none() {
-                let plan = self.plan_now(&remaining)?;
+                let library = self.library_now();
+                let plan = self.plan_now(&remaining, &library)?;
                 self.initial_expected_cost = Some(plan.expected_cost);
-                self.plan = Some(self.decisions(&plan, &remaining));
+                self.plan = Some(self.decisions(&plan, &remaining, &library));
             }
             let planned = self.plan.as_ref().context("the plan was just made")?;
             let mut next = planned[self.steps.len()].clone();
             // The plan's skill, with the estimate of now (the model's, in open loop).
-            if let Some(s) = next.skill_index {
+            if let Some(s) = next.skill {
                 next = self.step(next.index, next.action, Some(s), next.plan_cost);
             }
             next
@@ -435,7 +352,7 @@ impl Session {
     /// Record the outcome of the decision handed out by [`Session::next`] for task `task`:
     /// `success` for an act (required), nothing for a learn (the demonstration was given) or a
     /// delegate. An outcome for another task, or without a decision waiting, is an error and
-    /// changes nothing.
+    /// changes nothing. Every decision's cost is charged here, and only here.
     pub fn observe(&mut self, task: &str, success: Option<bool>) -> Result<Step> {
         let Some(pending) = &self.pending else {
             bail!("no decision is waiting for an outcome (ask for the next decision first)");
@@ -461,7 +378,7 @@ impl Session {
             Action::Delegate => (c.hum, None),
         };
         let pending = self.pending.take().context("checked above")?;
-        if let (Some(s), Some(ok)) = (pending.skill_index, success) {
+        if let (Some(s), Some(ok)) = (pending.skill, success) {
             self.beliefs.observe(Outcome {
                 skill: s,
                 predicted: self.tables.predicted(s, pending.index),
@@ -477,6 +394,15 @@ impl Session {
         Ok(step)
     }
 
+    /// Whether `s` is a skill of these tables: a library skill it holds, or a task's.
+    fn is_skill(&self, s: SkillRef) -> bool {
+        match s {
+            SkillRef::Pretrained(Some(l)) => l < self.tables.library.len(),
+            SkillRef::Pretrained(None) => false,
+            SkillRef::Learned(j) => j < self.tables.n(),
+        }
+    }
+
     /// Check a session read back (from a state file): everything [`Session::next`] and
     /// [`Session::observe`] rely on, so that a file edited by hand or broken is refused with
     /// an error naming the field instead of failing later. The tables are checked as
@@ -487,7 +413,6 @@ impl Session {
     pub fn check(&self) -> Result<()> {
         self.tables.check().context("tables")?;
         let n = self.tables.n();
-        let l = self.tables.library.len();
         let decision = |d: &NextStep, at: &str| -> Result<()> {
             ensure!(
                 d.index < n,
@@ -501,8 +426,8 @@ impl Session {
                 d.index,
                 self.tables.tasks[d.index].id
             );
-            if let Some(s) = d.skill_index {
-                ensure!(s < l + n, "{at}.skill_index: {s} is not a skill");
+            if let Some(s) = d.skill {
+                ensure!(self.is_skill(s), "{at}.skill: {s:?} is not a skill");
             }
             for (field, v) in [
                 ("expected_cost", d.expected_cost),
@@ -518,6 +443,7 @@ impl Session {
             }
             Ok(())
         };
+        let learned_yet = |s: Option<SkillRef>, learned: &[bool]| !matches!(s, Some(SkillRef::Learned(j)) if !learned[j]);
         let mut done = vec![false; n];
         let mut learned = vec![false; n];
         for (k, step) in self.steps.iter().enumerate() {
@@ -530,12 +456,11 @@ impl Session {
                 step.decision.task
             );
             done[i] = true;
-            if let Some(s) = step.decision.skill_index {
-                ensure!(
-                    s < l || learned[s - l],
-                    "{at}.decision.skill_index: {s} names a skill not learned before it"
-                );
-            }
+            ensure!(
+                learned_yet(step.decision.skill, &learned),
+                "{at}.decision.skill: {:?} names a skill not learned before it",
+                step.decision.skill
+            );
             ensure!(
                 step.cost.is_finite() && step.cost >= 0.0,
                 "{at}.cost: {} is not a cost",
@@ -552,12 +477,11 @@ impl Session {
         if let Some(p) = &self.pending {
             decision(p, "pending")?;
             ensure!(!done[p.index], "pending: task {:?} is already done", p.task);
-            if let Some(s) = p.skill_index {
-                ensure!(
-                    s < l || learned[s - l],
-                    "pending.skill_index: {s} names a skill not learned yet"
-                );
-            }
+            ensure!(
+                learned_yet(p.skill, &learned),
+                "pending.skill: {:?} names a skill not learned yet",
+                p.skill
+            );
         }
         if let Some(plan) = &self.plan {
             ensure!(
@@ -605,8 +529,8 @@ impl Session {
         );
         for (k, o) in self.beliefs.outcomes.iter().enumerate() {
             ensure!(
-                o.skill < l + n,
-                "beliefs.outcomes[{k}].skill: {} is not a skill",
+                self.is_skill(o.skill),
+                "beliefs.outcomes[{k}].skill: {:?} is not a skill",
                 o.skill
             );
             ensure!(
@@ -626,15 +550,20 @@ impl Session {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tables::TableTask;
+    use adl_planner::{CostOverrides, Costs};
+
+    /// The library's first skill.
+    const LIB: SkillRef = SkillRef::Pretrained(Some(0));
 
     fn options() -> SolverOptions {
         SolverOptions::default()
     }
 
     /// Run a session to the end, outcomes from `world(skill, task)`.
-    fn run(session: &mut Session, world: &dyn Fn(usize, usize) -> bool) -> Vec<Step> {
+    fn run(session: &mut Session, world: &dyn Fn(SkillRef, usize) -> bool) -> Vec<Step> {
         while let Some(d) = session.next().unwrap() {
-            let ok = d.skill_index.map(|s| world(s, d.index));
+            let ok = d.skill.map(|s| world(s, d.index));
             let outcome = if d.action == Action::Act {
                 Some(ok.unwrap_or(false))
             } else {
@@ -653,15 +582,9 @@ mod tests {
             for (open, replan) in [("adl", REPLAN), ("adl-free-order", REPLAN_FREE_ORDER)] {
                 let mut a = Session::new(tables.clone(), open, None, options()).unwrap();
                 let mut b = Session::new(tables.clone(), replan, None, options()).unwrap();
-                let expected = |_: usize, _: usize| true;
+                let expected = |_: SkillRef, _: usize| true;
                 let (sa, sb) = (run(&mut a, &expected), run(&mut b, &expected));
-                let key = |s: &Step| {
-                    (
-                        s.decision.index,
-                        s.decision.action,
-                        s.decision.skill.clone(),
-                    )
-                };
+                let key = |s: &Step| (s.decision.index, s.decision.action, s.decision.skill);
                 assert_eq!(
                     sa.iter().map(key).collect::<Vec<_>>(),
                     sb.iter().map(key).collect::<Vec<_>>(),
@@ -695,7 +618,7 @@ mod tests {
                     costs: CostOverrides::default(),
                 })
                 .collect(),
-            library: vec!["lib".into()],
+            library: vec![Some("lib".into())],
             pre: vec![vec![0.9; n]],
             transfer: (0..n)
                 .map(|j| (0..n).map(|i| if i > j { 0.95 } else { 0.0 }).collect())
@@ -709,49 +632,86 @@ mod tests {
         let prior = Some(UpdatePrior::from_skill_sd(1.0));
         // The model is wrong about the library skill: it always fails.
         let mut s = Session::new(alike(), REPLAN, prior, options()).unwrap();
-        let steps = run(&mut s, &|skill, _| skill != 0);
+        let steps = run(&mut s, &|skill, _| skill != LIB);
         assert_eq!(
             steps[0].decision.action,
             Action::Act,
             "it trusts the model first"
         );
-        assert_eq!(steps[0].decision.skill.as_deref(), Some("pretrained:lib"));
+        assert_eq!(steps[0].decision.skill, Some(LIB));
+        assert_eq!(s.tables.skill_name(LIB), "pretrained:lib");
         assert_eq!(steps[0].success, Some(false));
         let after: Vec<&Step> = steps[1..].iter().collect();
         assert!(
-            after
-                .iter()
-                .all(|st| st.decision.skill.as_deref() != Some("pretrained:lib")),
+            after.iter().all(|st| st.decision.skill != Some(LIB)),
             "the failing skill is not used again: {:?}",
             after
                 .iter()
-                .map(|st| (st.decision.action, st.decision.skill.clone()))
+                .map(|st| (st.decision.action, st.decision.skill))
                 .collect::<Vec<_>>()
         );
         // Open loop keeps sending it.
         let mut open = Session::new(alike(), "adl", None, options()).unwrap();
-        let open_steps = run(&mut open, &|skill, _| skill != 0);
-        assert!(
-            open_steps
-                .iter()
-                .all(|st| st.decision.skill.as_deref() == Some("pretrained:lib"))
-        );
+        let open_steps = run(&mut open, &|skill, _| skill != LIB);
+        assert!(open_steps.iter().all(|st| st.decision.skill == Some(LIB)));
         assert!(s.total_cost() < open.total_cost());
         // Where the model is right, re-planning with updates does what the open-loop plan does.
         let mut right = Session::new(alike(), REPLAN, prior, options()).unwrap();
         let mut open = Session::new(alike(), "adl", None, options()).unwrap();
         let (a, b) = (run(&mut right, &|_, _| true), run(&mut open, &|_, _| true));
-        let key = |s: &Step| {
-            (
-                s.decision.index,
-                s.decision.action,
-                s.decision.skill.clone(),
-            )
-        };
+        let key = |s: &Step| (s.decision.index, s.decision.action, s.decision.skill);
         assert_eq!(
             a.iter().map(key).collect::<Vec<_>>(),
             b.iter().map(key).collect::<Vec<_>>()
         );
+    }
+
+    #[test]
+    fn a_session_following_a_plan_hands_out_its_decisions_in_its_order() {
+        let t = alike();
+        let problem = t.problem_of_all().unwrap();
+        for policy in [
+            Policy::ActDelegate,
+            Policy::Alm,
+            Policy::Cba { theta: 0.5 },
+            Policy::Adl,
+            Policy::AdlFreeOrder,
+            Policy::Delegate,
+        ] {
+            let p = plan(&problem, &policy, &options()).unwrap();
+            let mut s = Session::following(t.clone(), &p).unwrap();
+            s.check().unwrap();
+            assert_eq!(s.initial_expected_cost, Some(p.expected_cost));
+            let steps = run(&mut s, &|_, _| true);
+            let done: Vec<usize> = steps.iter().map(|st| st.decision.index).collect();
+            assert_eq!(done, p.execution_order(), "{policy}");
+            for st in &steps {
+                let d = &p.decisions[st.decision.index];
+                assert_eq!(
+                    (st.decision.action, st.decision.skill, st.decision.success),
+                    (
+                        d.action,
+                        d.skill.map(|_| st.decision.skill.unwrap()),
+                        d.success
+                    ),
+                    "{policy}"
+                );
+                assert_eq!(st.decision.expected_cost, d.expected_cost, "{policy}");
+                if let Some(SkillRef::Learned(j)) = d.skill {
+                    assert_eq!(st.decision.skill, Some(SkillRef::Learned(j)));
+                }
+            }
+            s.check().unwrap();
+        }
+        // A plan of other tasks is refused.
+        let other = plan(
+            &adl_planner::generate::random(6, 1, 3),
+            &Policy::Adl,
+            &options(),
+        )
+        .unwrap();
+        let e = Session::following(t, &other).unwrap_err().to_string();
+        assert!(e.contains("is for task"), "{e}");
     }
 
     #[test]
@@ -828,7 +788,7 @@ mod tests {
                     o.success = !o.success;
                 } else {
                     s.beliefs.outcomes.push(crate::beliefs::Outcome {
-                        skill: 0,
+                        skill: LIB,
                         predicted: 0.5,
                         success: true,
                     });

@@ -265,7 +265,7 @@ fn plan_small(problem: &Problem) {
     };
     for order in [Order::Given, Order::Free] {
         let policies = Policy::all(n, order);
-        let plans = adl_planner::plan_all(problem, &policies, &options, &[])
+        let plans = adl_planner::plan_all(problem, &policies, &options)
             .unwrap_or_else(|e| panic!("a valid problem of {n} tasks did not plan: {e}"));
         let best = plans
             .iter()
@@ -341,11 +341,12 @@ fn task_list(data: &[u8]) {
     let model = committed_model();
     let names = model.info().feature_names.clone();
     let parsed = adl_data::fsutil::read_json::<Value>(&file).and_then(|v| {
-        adl_eval::plan::parse_task_list(&v, &names, "tasks")
+        adl_eval::features::parse_task_list(&v, &names, "tasks")
+            .map(|list| (v, list))
             .map_err(|e| e.context(file.display().to_string()))
     });
     match parsed {
-        Ok(list) => {
+        Ok((value, list)) => {
             for t in &list.tasks {
                 assert_eq!(t.features.len(), names.len());
                 assert!(t.features.iter().all(|v| v.is_finite()), "{:?}", t.features);
@@ -353,20 +354,28 @@ fn task_list(data: &[u8]) {
             if list.tasks.len() > 40 {
                 return;
             }
-            let costs = list.costs.unwrap_or(adl_planner::Costs::PAPER);
-            let (lib, seq) = list.tasks.split_at(list.tasks.len() / 3);
-            match adl_eval::plan::feature_problem(model, seq, lib, &costs) {
-                Ok((problem, _)) => {
+            // The first third's features as the library, the whole list as the tasks: what
+            // plan and session make of them.
+            let library = Value::Array(
+                list.tasks[..list.tasks.len() / 3]
+                    .iter()
+                    .map(|t| serde_json::json!(t.features))
+                    .collect(),
+            );
+            match adl_eval::features::feature_tables(model, &value, Some(&library), None) {
+                Ok(tables) => {
+                    let problem = tables
+                        .problem_of_all()
+                        .expect("checked tables make a problem");
                     for i in 0..problem.n() {
                         assert!((0.0..=1.0).contains(&problem.rho_pre(i)));
                     }
                     plan_small(&problem);
                 }
                 Err(e) => {
-                    // Only what the planner refuses of a parsed list: duplicate or reserved ids,
-                    // costs out of range.
-                    let message = format!("{e:#}");
-                    assert!(!message.contains('\n'), "{message:?}");
+                    // Only what the planner refuses of a parsed list (duplicate or reserved
+                    // ids, costs out of range) or an empty one.
+                    assert!(!e.message.contains('\n'), "{:?}", e.message);
                 }
             }
         }
@@ -383,7 +392,7 @@ fn library(data: &[u8]) {
         adl_eval::plan::read_library::<adl_lego::Skill>(&file).map(|l| l.len()),
         adl_data::fsutil::read_json::<Value>(&file).and_then(|v| {
             let names = committed_model().info().feature_names.clone();
-            adl_eval::plan::parse_task_list(&v, &names, "library")
+            adl_eval::features::parse_task_list(&v, &names, "library")
                 .map(|l| l.tasks.len())
                 .map_err(|e| e.context(file.display().to_string()))
         }),

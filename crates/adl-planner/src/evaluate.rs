@@ -7,7 +7,8 @@
 //! * delegate: `c_hum(i)`;
 //! * act: `c_rob(i) + (1 - p_i) c_fail(i)` with
 //!   `p_i = max(rho_pre(i), max over learned j < i of T[j][i])`; the robot uses the skill that
-//!   attains `p_i` (the pretrained library on ties, then the earliest learned task).
+//!   attains `p_i` (the pretrained library on ties, then the earliest learned task), as a
+//!   [`SkillRef`].
 //!
 //! With a free order ([`evaluate_in_order`]) the tasks run in a chosen order and "learned j < i"
 //! reads "learned on a task executed before i": the skill learned on task j serves any task
@@ -16,7 +17,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::PlanError;
-use crate::problem::{PRETRAINED, Problem};
+use crate::problem::Problem;
+use crate::skill::SkillRef;
 
 /// What is done on one task.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -41,15 +43,16 @@ impl Action {
     }
 }
 
-/// The decision on one task and its expected cost.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The decision on one task and its expected cost (as text: [`crate::NamedPlan`]).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Decision {
     /// The task's id.
     pub task: String,
     /// The action taken.
     pub action: Action,
-    /// For `act`: the skill used, `"pretrained"` or the id of the learned task; otherwise `None`.
-    pub skill: Option<String>,
+    /// For `act`: the skill used (the pretrained library's, or the one learned on an earlier
+    /// task); otherwise `None`.
+    pub skill: Option<SkillRef>,
     /// For `act`: the success probability p_i of that skill, in [0, 1]; otherwise `None`.
     pub success: Option<f64>,
     /// Expected cost of this task, in the user's cost unit.
@@ -57,7 +60,7 @@ pub struct Decision {
 }
 
 /// An action sequence with its per-task decisions and total expected cost.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
     /// One decision per task, in task order.
     pub decisions: Vec<Decision>,
@@ -137,7 +140,7 @@ pub fn evaluate(problem: &Problem, actions: &[Action]) -> Result<Evaluation, Pla
             library.learn(problem, i);
         }
     }
-    let expected_cost = decisions.iter().map(|d| d.expected_cost).sum();
+    let expected_cost = total_cost(&decisions);
     Ok(Evaluation {
         decisions,
         expected_cost,
@@ -172,11 +175,19 @@ pub fn evaluate_in_order(
         }
     }
     let decisions: Vec<Decision> = decisions.into_iter().flatten().collect();
-    let expected_cost = decisions.iter().map(|d| d.expected_cost).sum();
+    let expected_cost = total_cost(&decisions);
     Ok(Evaluation {
         decisions,
         expected_cost,
     })
+}
+
+/// The sum of the decisions' expected costs: 0 (not -0, the empty sum of `f64`'s `Sum`) for no
+/// decisions.
+fn total_cost(decisions: &[Decision]) -> f64 {
+    decisions
+        .iter()
+        .fold(0.0, |total, d| total + d.expected_cost)
 }
 
 /// Check that `order` lists every task index `0..n` exactly once.
@@ -208,11 +219,11 @@ fn decide(problem: &Problem, library: &Library, i: usize, action: Action) -> Dec
             Action::Delegate => (None, None, c.hum),
             Action::Act => {
                 let (p, source) = library.best(i);
-                let name = match source {
-                    Source::Pretrained => PRETRAINED.to_string(),
-                    Source::Learned(j) => problem.tasks[j].id.clone(),
+                let skill = match source {
+                    Source::Pretrained => SkillRef::Pretrained(problem.tasks[i].pre_skill),
+                    Source::Learned(j) => SkillRef::Learned(j),
                 };
-                (Some(name), Some(p), c.act(p))
+                (Some(skill), Some(p), c.act(p))
             }
         };
         Decision {

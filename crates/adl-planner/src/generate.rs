@@ -167,6 +167,7 @@ pub fn korkel_ghosh(n: usize, seed: u64, class: KgClass) -> Problem {
                     demo: Some(f + own),
                     ..CostOverrides::default()
                 },
+                pre_skill: None,
             }
         })
         .collect();
@@ -204,6 +205,7 @@ fn benchmark_tasks(n: usize, rng: &mut ChaCha8Rng) -> Vec<Task> {
             id: format!("t{}", i + 1),
             rho_pre: 0.6 * rng.random::<f64>(),
             costs: CostOverrides::default(),
+            pre_skill: None,
         })
         .collect()
 }
@@ -251,6 +253,7 @@ pub fn varied(n: usize, seed: u64) -> Problem {
                 id: format!("task-{i}"),
                 rho_pre,
                 costs: o,
+                pre_skill: None,
             }
         })
         .collect();

@@ -5,8 +5,8 @@
 //!   transfer table T\[j\]\[i\] (probabilities in [0, 1]); serde, validated by
 //!   [`Problem::validate`] with errors naming the field.
 //! * [`plan_all`]: what the command line and the Python package plan: several policies
-//!   ([`Policy::named`]), the library skill of each pretrained act named, the greedy's bound
-//!   tightened by the MIP's.
+//!   ([`Policy::named`]), the heuristics' bounds tightened by the MIP's. A plan's acts name
+//!   their skill as a [`SkillRef`]; [`Plan::named`] writes a plan as text.
 //! * [`plan`]: runs a [`Policy`]: the ADL MIP (HiGHS, [`mip::solve_adl`]), the paper's baselines
 //!   ([`baselines`]), always-delegate, the facility-location greedy ([`greedy::greedy`]), the
 //!   Lagrangian bound with local search ([`lagrange::lagrange`]), or the exact reference search
@@ -36,13 +36,15 @@ mod local_search;
 pub mod mip;
 mod network;
 pub mod problem;
+pub mod skill;
 
 pub use evaluate::{Action, Decision, Evaluation, evaluate, evaluate_in_order, learned_first};
 pub use exact::{EXACT_MAX_TASKS, ExactResult, exact_search, exact_search_free, exhaustive_search};
 pub use greedy::{GreedyResult, greedy};
 pub use lagrange::{LagrangeResult, lagrange};
 pub use mip::{MipResult, solve_adl, solve_adl_ordered};
-pub use problem::{CostOverrides, Costs, PRETRAINED, Problem, SparseTransfer, Task};
+pub use problem::{CostOverrides, Costs, Problem, SparseTransfer, Task};
+pub use skill::{PRETRAINED, SkillRef};
 
 /// Errors of the planner; every message is one line naming the offending field or step.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -360,8 +362,9 @@ impl SolveStatus {
     }
 }
 
-/// A plan: one decision per task, the total expected cost, and how it was obtained.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// A plan: one decision per task, the total expected cost, and how it was obtained. As text
+/// (JSON, tables) through [`Plan::named`].
+#[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
     /// The policy's name (`adl`, `ad`, `cba:0.2`, `alm`, `delegate`, `greedy`, `exact`,
     /// `adl-free-order`, ...).
@@ -381,39 +384,119 @@ pub struct Plan {
     pub solve_ms: f64,
     /// One decision per task, in task order (a free-order plan executes them in `order`).
     pub decisions: Vec<Decision>,
-    /// Free-order plans only: the task ids in the order of execution (learned tasks first).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub order: Option<Vec<String>>,
+    /// Free-order plans only: the task indices (0-based) in the order of execution (learned
+    /// tasks first).
+    pub order: Option<Vec<usize>>,
 }
 
-/// Plan `problem` with each of `policies`, as the command line and the Python package do:
-///
-/// * a decision that acts with the pretrained library names the library skill that attains
-///   `rho_pre` when `pretrained_names[i]` gives one (`pretrained:<name>`; an empty slice names
-///   none);
-/// * a heuristic plan's bound (greedy, lagrange) is its own certified one; the other plans of
-///   the same order among `policies` bound the same optimum (the MIP's dual bound, the other
-///   heuristic's certified bound, the exact search's cost), so each heuristic reports the
-///   largest of them and the gap to it.
+impl Plan {
+    /// The task indices in the order of execution: a free-order plan's `order`, else the
+    /// given order.
+    pub fn execution_order(&self) -> Vec<usize> {
+        match &self.order {
+            Some(order) => order.clone(),
+            None => (0..self.decisions.len()).collect(),
+        }
+    }
+
+    /// The name of the skill decision `d` of this plan acts with ([`SkillRef::name`]): a
+    /// library skill by `library[l]` (the names of the library the problem's tables were made
+    /// from; empty for a problem file), a learned skill by its task's id.
+    pub fn skill_name(&self, d: &Decision, library: &[String]) -> Option<String> {
+        d.skill.map(|s| {
+            s.name(
+                |l| library.get(l).map(String::as_str),
+                |j| self.decisions[j].task.as_str(),
+            )
+        })
+    }
+
+    /// The plan as text shows it, its skills named with `library` ([`Plan::skill_name`]) and a
+    /// free order by task ids: what `adl plan --json` prints and `adl.Plan.to_dict` returns.
+    pub fn named<'a>(&'a self, library: &'a [String]) -> NamedPlan<'a> {
+        NamedPlan {
+            plan: self,
+            library,
+        }
+    }
+}
+
+/// A [`Plan`] with its skills and order by name, for text ([`Plan::named`]); serializes as
+/// `{"policy", "expected_cost", "status", "bound", "gap", "solve_ms", "decisions": [{"task",
+/// "action", "skill", "success", "expected_cost"}], "order"?}`.
+#[derive(Debug, Clone, Copy)]
+pub struct NamedPlan<'a> {
+    /// The plan.
+    pub plan: &'a Plan,
+    /// The names of the library's skills.
+    pub library: &'a [String],
+}
+
+impl Serialize for NamedPlan<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct Named<'a> {
+            task: &'a str,
+            action: Action,
+            skill: Option<String>,
+            success: Option<f64>,
+            expected_cost: f64,
+        }
+        #[derive(Serialize)]
+        struct Text<'a> {
+            policy: &'a str,
+            expected_cost: f64,
+            status: SolveStatus,
+            bound: Option<f64>,
+            gap: Option<f64>,
+            solve_ms: f64,
+            decisions: Vec<Named<'a>>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            order: Option<Vec<&'a str>>,
+        }
+        let p = self.plan;
+        Text {
+            policy: &p.policy,
+            expected_cost: p.expected_cost,
+            status: p.status,
+            bound: p.bound,
+            gap: p.gap,
+            solve_ms: p.solve_ms,
+            decisions: p
+                .decisions
+                .iter()
+                .map(|d| Named {
+                    task: &d.task,
+                    action: d.action,
+                    skill: p.skill_name(d, self.library),
+                    success: d.success,
+                    expected_cost: d.expected_cost,
+                })
+                .collect(),
+            order: p.order.as_ref().map(|order| {
+                order
+                    .iter()
+                    .map(|&i| p.decisions[i].task.as_str())
+                    .collect()
+            }),
+        }
+        .serialize(serializer)
+    }
+}
+
+/// Plan `problem` with each of `policies`, as the command line and the Python package do: a
+/// heuristic plan's bound (greedy, lagrange) is its own certified one; the other plans of the
+/// same order among `policies` bound the same optimum (the MIP's dual bound, the other
+/// heuristic's certified bound, the exact search's cost), so each heuristic reports the largest
+/// of them and the gap to it.
 pub fn plan_all(
     problem: &Problem,
     policies: &[Policy],
     options: &SolverOptions,
-    pretrained_names: &[Option<String>],
 ) -> Result<Vec<Plan>, PlanError> {
     let mut plans = policies
         .iter()
-        .map(|policy| {
-            let mut p = plan(problem, policy, options)?;
-            for (d, name) in p.decisions.iter_mut().zip(pretrained_names) {
-                if d.skill.as_deref() == Some(PRETRAINED)
-                    && let Some(name) = name
-                {
-                    d.skill = Some(format!("{PRETRAINED}:{name}"));
-                }
-            }
-            Ok(p)
-        })
+        .map(|policy| plan(problem, policy, options))
         .collect::<Result<Vec<Plan>, PlanError>>()?;
     tighten_heuristic_bounds(&mut plans);
     Ok(plans)
@@ -511,8 +594,7 @@ pub fn plan(
         Order::Free => {
             let learned: Vec<bool> = actions.iter().map(|&a| a == Action::Learn).collect();
             let run = learned_first(&learned);
-            let ids = run.iter().map(|&i| problem.tasks[i].id.clone()).collect();
-            (evaluate_in_order(problem, &run, &actions)?, Some(ids))
+            (evaluate_in_order(problem, &run, &actions)?, Some(run))
         }
     };
     Ok(Plan {
@@ -535,8 +617,8 @@ mod tests {
     fn plan_all_raises_the_greedys_bound_to_the_mips_and_names_pretrained_skills() {
         let problem = generate::random(12, 3, 4);
         let options = SolverOptions::default();
-        let alone = plan_all(&problem, &[Policy::Greedy], &options, &[]).unwrap();
-        let both = plan_all(&problem, &[Policy::Adl, Policy::Greedy], &options, &[]).unwrap();
+        let alone = plan_all(&problem, &[Policy::Greedy], &options).unwrap();
+        let both = plan_all(&problem, &[Policy::Adl, Policy::Greedy], &options).unwrap();
         let (mip, greedy) = (&both[0], &both[1]);
         assert_eq!(mip.status, SolveStatus::Optimal);
         assert!(
@@ -550,17 +632,67 @@ mod tests {
         assert_eq!(greedy.expected_cost, alone[0].expected_cost);
         let gap = (greedy.expected_cost - mip.bound.unwrap()) / greedy.expected_cost.max(1.0);
         assert_eq!(greedy.gap, Some(gap.max(0.0)));
-        // Pretrained acts name the library skill given for their task.
-        let names: Vec<Option<String>> = (0..12).map(|i| Some(format!("lib{i}"))).collect();
-        let named = plan_all(&problem, &[Policy::ActDelegate], &options, &names).unwrap();
-        for (i, d) in named[0].decisions.iter().enumerate() {
+        // Pretrained acts carry the library skill recorded for their task, and text names it.
+        let library: Vec<String> = (0..12).map(|i| format!("lib{i}")).collect();
+        let with_skills = problem
+            .clone()
+            .with_pre_skills((0..12).map(Some).collect())
+            .unwrap();
+        let named = plan_all(&with_skills, &[Policy::ActDelegate], &options).unwrap();
+        let plain = plan_all(&problem, &[Policy::ActDelegate], &options).unwrap();
+        let mut acts = 0;
+        for (i, (d, e)) in named[0]
+            .decisions
+            .iter()
+            .zip(&plain[0].decisions)
+            .enumerate()
+        {
             if d.action == Action::Act {
+                acts += 1;
+                assert_eq!(d.skill, Some(SkillRef::Pretrained(Some(i))));
                 assert_eq!(
-                    d.skill.as_deref(),
+                    named[0].skill_name(d, &library).as_deref(),
                     Some(format!("pretrained:lib{i}").as_str())
                 );
+                assert_eq!(e.skill, Some(SkillRef::Pretrained(None)));
+                assert_eq!(plain[0].skill_name(e, &[]).as_deref(), Some("pretrained"));
             }
         }
+        assert!(acts > 0, "AD acts on some task");
+    }
+
+    #[test]
+    fn a_named_plan_writes_skills_and_the_free_order_by_task_id() {
+        let problem = Problem::from_tables(
+            Costs::PAPER,
+            vec![0.0, 0.0, 0.0],
+            vec![
+                vec![0.0, 0.0, 0.0],
+                vec![0.0, 0.0, 0.0],
+                vec![0.95, 0.95, 0.0],
+            ],
+            Some(vec!["a".into(), "b".into(), "c".into()]),
+            None,
+        )
+        .unwrap();
+        let p = plan(&problem, &Policy::AdlFreeOrder, &SolverOptions::default()).unwrap();
+        assert_eq!(
+            p.order,
+            Some(vec![2, 0, 1]),
+            "learn c, then act with its skill"
+        );
+        assert_eq!(p.decisions[0].skill, Some(SkillRef::Learned(2)));
+        let v = serde_json::to_value(p.named(&[])).unwrap();
+        assert_eq!(v["order"], serde_json::json!(["c", "a", "b"]));
+        assert_eq!(v["decisions"][0]["skill"], "c");
+        assert_eq!(v["decisions"][2]["skill"], serde_json::Value::Null);
+        assert_eq!(v["decisions"][2]["action"], "learn");
+        let given = plan(&problem, &Policy::Adl, &SolverOptions::default()).unwrap();
+        let v = serde_json::to_value(given.named(&[])).unwrap();
+        assert!(
+            v.get("order").is_none(),
+            "a given-order plan writes no order"
+        );
     }
 
     #[test]

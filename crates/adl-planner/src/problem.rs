@@ -44,6 +44,7 @@ use serde::ser::{SerializeSeq, SerializeStruct};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::PlanError;
+use crate::skill::PRETRAINED;
 
 /// The four costs of one task, in the user's cost unit; all finite and non-negative.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -160,6 +161,12 @@ pub struct Task {
     /// Per-task cost overrides.
     #[serde(default, skip_serializing_if = "CostOverrides::is_empty")]
     pub costs: CostOverrides,
+    /// The library skill attaining `rho_pre` (its index in the library the tables were made
+    /// from), when the problem was made from a library's skills; `None` for a problem file
+    /// (whose library is known only by `rho_pre`) or when no library skill is predicted to
+    /// succeed. Not part of the problem file.
+    #[serde(skip)]
+    pub pre_skill: Option<usize>,
 }
 
 /// A planning problem: tasks in a fixed order, their costs and the probability tables.
@@ -321,9 +328,6 @@ impl Iterator for TransferRow<'_> {
     }
 }
 
-/// The name used for the pretrained library in decisions (`skill: "pretrained"`).
-pub const PRETRAINED: &str = "pretrained";
-
 fn check_cost(field: impl FnOnce() -> String, value: f64) -> Result<(), PlanError> {
     if !value.is_finite() {
         Err(PlanError::invalid(
@@ -393,13 +397,33 @@ impl Problem {
                 .into_iter()
                 .zip(rho_pre)
                 .zip(overrides)
-                .map(|((id, rho_pre), costs)| Task { id, rho_pre, costs })
+                .map(|((id, rho_pre), costs)| Task {
+                    id,
+                    rho_pre,
+                    costs,
+                    pre_skill: None,
+                })
                 .collect(),
             transfer,
             transfer_sparse: None,
         };
         problem.validate()?;
         Ok(problem)
+    }
+
+    /// The same problem with the library skill attaining each task's `rho_pre` recorded
+    /// ([`Task::pre_skill`]; one entry per task).
+    pub fn with_pre_skills(mut self, skills: Vec<Option<usize>>) -> Result<Problem, PlanError> {
+        if skills.len() != self.n() {
+            return Err(PlanError::invalid(
+                "pre_skills",
+                format!("{} entries for {} tasks", skills.len(), self.n()),
+            ));
+        }
+        for (t, s) in self.tasks.iter_mut().zip(skills) {
+            t.pre_skill = s;
+        }
+        Ok(self)
     }
 
     /// Parse a problem from JSON text (see the module documentation) and validate it.

@@ -14,7 +14,6 @@ fn all_plans(problem: &Problem) -> Vec<Plan> {
                 problem,
                 &Policy::all(problem.n(), order),
                 &SolverOptions::default(),
-                &[],
             )
             .unwrap(),
         );
@@ -30,16 +29,7 @@ fn problem(costs: Costs, rho_pre: Vec<f64>, transfer: Vec<Vec<f64>>) -> Problem 
 fn actions(plan: &Plan) -> Vec<Action> {
     match &plan.order {
         None => plan.decisions.iter().map(|d| d.action).collect(),
-        Some(order) => order
-            .iter()
-            .map(|id| {
-                plan.decisions
-                    .iter()
-                    .find(|d| &d.task == id)
-                    .expect("the order names a task of the plan")
-                    .action
-            })
-            .collect(),
+        Some(order) => order.iter().map(|&i| plan.decisions[i].action).collect(),
     }
 }
 
@@ -51,6 +41,10 @@ fn no_task_costs_nothing_under_every_policy() {
     .unwrap();
     for p in all_plans(&empty) {
         assert_eq!(p.expected_cost, 0.0, "{}", p.policy);
+        // Not -0 (the empty sum of f64's `Sum`), which JSON writes as `-0.0`.
+        assert!(p.expected_cost.is_sign_positive(), "{}", p.policy);
+        let text = serde_json::to_value(p.named(&[])).unwrap();
+        assert_eq!(text["expected_cost"].to_string(), "0.0", "{}", p.policy);
         assert!(p.decisions.is_empty(), "{}", p.policy);
         if p.policy.starts_with("adl") || p.policy.starts_with("exact") {
             assert_eq!(p.status, SolveStatus::Optimal, "{}", p.policy);
@@ -116,7 +110,7 @@ fn probabilities_of_exactly_one_and_zero() {
     let mut transfer = vec![vec![0.0; 4]; 4];
     transfer[0] = vec![0.0, 1.0, 1.0, 1.0];
     let p = problem(Costs::PAPER, vec![0.0; 4], transfer);
-    let adl = &plan_all(&p, &[Policy::Adl], &SolverOptions::default(), &[]).unwrap()[0];
+    let adl = &plan_all(&p, &[Policy::Adl], &SolverOptions::default()).unwrap()[0];
     assert_eq!(
         actions(adl),
         [Action::Learn, Action::Act, Action::Act, Action::Act]
@@ -124,7 +118,7 @@ fn probabilities_of_exactly_one_and_zero() {
     assert_eq!(adl.expected_cost, 230.0);
     // Probability 0 everywhere: acting always fails, so nothing is acted on and nothing learned.
     let p = problem(Costs::PAPER, vec![0.0; 3], vec![vec![0.0; 3]; 3]);
-    let adl = &plan_all(&p, &[Policy::Adl], &SolverOptions::default(), &[]).unwrap()[0];
+    let adl = &plan_all(&p, &[Policy::Adl], &SolverOptions::default()).unwrap()[0];
     assert_eq!(actions(adl), [Action::Delegate; 3]);
 }
 
@@ -167,7 +161,6 @@ fn costs_of_zero_and_of_a_trillion() {
         &p,
         &[Policy::Adl, Policy::Greedy],
         &SolverOptions::default(),
-        &[],
     )
     .unwrap();
     assert_eq!(plans[0].status, SolveStatus::Optimal);

@@ -180,7 +180,10 @@ fn free_order_plans_list_the_learned_tasks_first() {
             .filter(|d| d.action == Action::Learn)
             .map(|d| d.task.as_str())
             .collect();
-        let first: Vec<&str> = order[..learned.len()].iter().map(String::as_str).collect();
+        let first: Vec<&str> = order[..learned.len()]
+            .iter()
+            .map(|&i| p.decisions[i].task.as_str())
+            .collect();
         assert_eq!(first, learned, "{policy}");
         // Decisions stay in task order.
         let ids: Vec<&str> = p.decisions.iter().map(|d| d.task.as_str()).collect();

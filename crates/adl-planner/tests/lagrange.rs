@@ -131,7 +131,7 @@ fn the_policies_plan_in_their_order_with_their_bound_and_the_same_result_every_t
         assert_eq!(a.gap, Some(gap));
         // With both, the greedy reports the larger bound of its order, the Lagrangian's here.
         let greedy_policy = Policy::Greedy.in_order(order).unwrap();
-        let both = plan_all(&problem, &[greedy_policy, policy], &options, &[]).unwrap();
+        let both = plan_all(&problem, &[greedy_policy, policy], &options).unwrap();
         assert!(greedy(&problem, order).unwrap().lower_bound < r.lower_bound);
         assert_eq!(both[0].bound, Some(r.lower_bound));
         assert_eq!(both[1].bound, Some(r.lower_bound));

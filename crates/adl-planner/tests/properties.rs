@@ -92,12 +92,8 @@ fn evaluated(problem: &Problem, plan: &Plan) -> f64 {
     let actions: Vec<Action> = plan.decisions.iter().map(|d| d.action).collect();
     match &plan.order {
         None => evaluate(problem, &actions).unwrap().expected_cost,
-        Some(ids) => {
-            let run: Vec<usize> = ids
-                .iter()
-                .map(|id| problem.tasks.iter().position(|t| &t.id == id).unwrap())
-                .collect();
-            evaluate_in_order(problem, &run, &actions)
+        Some(run) => {
+            evaluate_in_order(problem, run, &actions)
                 .unwrap()
                 .expected_cost
         }
@@ -134,7 +130,7 @@ proptest! {
         let options = SolverOptions::default();
         let mut policies = Policy::all(problem.n(), Order::Free);
         policies.push(Policy::Cba { theta });
-        let plans = plan_all(&problem, &policies, &options, &[]).unwrap();
+        let plans = plan_all(&problem, &policies, &options).unwrap();
         let adl = cost_of(&plans, "adl").expected_cost;
         let free = cost_of(&plans, "adl-free-order").expected_cost;
         let exact = cost_of(&plans, "exact").expected_cost;
@@ -163,7 +159,7 @@ proptest! {
     #[test]
     fn a_plans_reported_cost_is_evaluate_of_its_decisions(problem in problem(8)) {
         let options = SolverOptions::default();
-        let plans = plan_all(&problem, &Policy::all(problem.n(), Order::Free), &options, &[])
+        let plans = plan_all(&problem, &Policy::all(problem.n(), Order::Free), &options)
             .unwrap();
         for p in &plans {
             prop_assert_eq!(p.decisions.len(), problem.n());
@@ -187,7 +183,7 @@ proptest! {
         let free_k = exact_search_free(&big).unwrap().expected_cost;
         prop_assert!(close(free_k, k * free), "free exact: {free_k}, k * {free} expected");
         let options = SolverOptions::default();
-        let mip = plan_all(&big, &[Policy::Adl, Policy::AdlFreeOrder], &options, &[]).unwrap();
+        let mip = plan_all(&big, &[Policy::Adl, Policy::AdlFreeOrder], &options).unwrap();
         prop_assert!(close(mip[0].expected_cost, exact_k), "MIP {} for k = {k}, exact {exact_k}", mip[0].expected_cost);
         prop_assert!(close(mip[1].expected_cost, free_k), "free MIP {} for k = {k}, exact {free_k}", mip[1].expected_cost);
     }

@@ -1,9 +1,10 @@
 //! Hand-made cases: each baseline follows its rule, costs are evaluated as documented, the
-//! problem is validated field by field, policies parse, and JSON round-trips.
+//! problem is validated field by field, policies parse, problems round-trip through JSON and plans
+//! write their skills by name.
 
 use adl_planner::{
-    Action, CostOverrides, Costs, Order, PRETRAINED, Plan, PlanError, Policy, Problem, SolveStatus,
-    SolverOptions, Task, evaluate, plan,
+    Action, CostOverrides, Costs, Order, PRETRAINED, Plan, PlanError, Policy, Problem, SkillRef,
+    SolveStatus, SolverOptions, Task, evaluate, plan,
 };
 
 fn problem(rho: &[f64], transfer: &[(usize, usize, f64)], costs: Costs) -> Problem {
@@ -21,6 +22,7 @@ fn problem(rho: &[f64], transfer: &[(usize, usize, f64)], costs: Costs) -> Probl
                 id: format!("t{}", i + 1),
                 rho_pre: r,
                 costs: CostOverrides::default(),
+                pre_skill: None,
             })
             .collect(),
         transfer: t,
@@ -44,7 +46,7 @@ fn ad_acts_when_act_cost_at_most_c_hum_and_never_learns() {
     let p = problem(&[0.2, 0.05, 0.1], &[(0, 1, 1.0), (0, 2, 1.0)], Costs::PAPER);
     let plan = run(&p, "ad");
     assert_eq!(actions(&plan), [Act, Delegate, Act]);
-    assert_eq!(plan.decisions[0].skill.as_deref(), Some(PRETRAINED));
+    assert_eq!(plan.decisions[0].skill, Some(SkillRef::Pretrained(None)));
     assert!((plan.expected_cost - (90.0 + 100.0 + 100.0)).abs() < 1e-9);
     assert_eq!(plan.status, SolveStatus::Rule);
     assert_eq!(plan.gap, None);
@@ -60,9 +62,9 @@ fn cba_acts_above_theta_else_learns() {
     let plan = run(&p, "cba:0.5");
     // t1: 0 -> learn; t2: 0.9 > 0.5 -> act with t1; t3: 0.5 not > 0.5 -> learn; t4: 0.6 -> act
     assert_eq!(actions(&plan), [Learn, Act, Learn, Act]);
-    assert_eq!(plan.decisions[1].skill.as_deref(), Some("t1"));
+    assert_eq!(plan.decisions[1].skill, Some(SkillRef::Learned(0)));
     assert_eq!(plan.decisions[1].success, Some(0.9));
-    assert_eq!(plan.decisions[3].skill.as_deref(), Some(PRETRAINED));
+    assert_eq!(plan.decisions[3].skill, Some(SkillRef::Pretrained(None)));
     let expected = 200.0 + (10.0 + 10.0) + 200.0 + (10.0 + 40.0);
     assert!((plan.expected_cost - expected).abs() < 1e-9);
 }
@@ -114,7 +116,7 @@ fn evaluate_uses_best_learned_skill_and_no_failure_cost_for_learn() {
     let e = evaluate(&p, &[Learn, Learn, Act]).unwrap();
     assert_eq!(e.decisions[0].expected_cost, 200.0);
     assert_eq!(e.decisions[0].skill, None);
-    assert_eq!(e.decisions[2].skill.as_deref(), Some("t2"));
+    assert_eq!(e.decisions[2].skill, Some(SkillRef::Learned(1)));
     assert!((e.decisions[2].expected_cost - 30.0).abs() < 1e-9);
     assert!((e.expected_cost - 430.0).abs() < 1e-9);
     // Entries with j >= i are ignored.
@@ -251,14 +253,14 @@ fn empty_problem_plans_to_nothing() {
 }
 
 #[test]
-fn json_round_trips() {
+fn problems_round_trip_and_plans_write_their_skills_by_name() {
     let mut p = problem(&[0.2, 0.0, 0.5], &[(0, 1, 0.7), (1, 2, 0.9)], Costs::PAPER);
     p.tasks[0].costs.hum = Some(80.0);
     let text = serde_json::to_string(&p).unwrap();
     assert_eq!(Problem::from_json_str(&text).unwrap(), p);
     for policy in Policy::all(3, Order::Free) {
         let plan = plan(&p, &policy, &SolverOptions::default()).unwrap();
-        let json = serde_json::to_value(&plan).unwrap();
+        let json = serde_json::to_value(plan.named(&[])).unwrap();
         for key in [
             "policy",
             "expected_cost",
@@ -273,7 +275,13 @@ fn json_round_trips() {
         for key in ["task", "action", "skill", "success", "expected_cost"] {
             assert!(d.get(key).is_some(), "decisions[0].{key} missing");
         }
-        let back: Plan = serde_json::from_value(json).unwrap();
-        assert_eq!(back, plan);
+        for (k, d) in plan.decisions.iter().enumerate() {
+            let want = match d.skill {
+                None => serde_json::Value::Null,
+                Some(SkillRef::Pretrained(_)) => PRETRAINED.into(),
+                Some(SkillRef::Learned(j)) => p.tasks[j].id.clone().into(),
+            };
+            assert_eq!(json["decisions"][k]["skill"], want, "{policy}");
+        }
     }
 }

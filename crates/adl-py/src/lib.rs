@@ -8,7 +8,6 @@
 
 use std::path::PathBuf;
 
-use adl_eval::plan::{FeatureTask, feature_problem, is_feature_task_list, parse_task_list};
 use adl_planner::{CostOverrides, Costs, Order, Plan, Problem};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -99,9 +98,10 @@ fn rows(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vec<
 /// `Problem(rho_pre=..., transfer=..., costs=..., ids=..., task_costs=...)` takes arrays.
 #[pyclass(module = "adl", name = "Problem", frozen)]
 struct PyProblem {
+    /// The problem; made by a predictor, it records each task's best library skill.
     problem: Problem,
-    /// Per task, the library task whose skill attains rho_pre (problems made by a predictor).
-    best: Vec<Option<String>>,
+    /// The names of the library's skills (problems made by a predictor; empty otherwise).
+    library: Vec<String>,
 }
 
 #[pymethods]
@@ -128,10 +128,9 @@ impl PyProblem {
                 Err(_) => serde_json::to_string(&to_json(py, data)?).map_err(err)?,
             };
             let problem = Problem::from_json_str(&text).map_err(err)?;
-            let n = problem.n();
             return Ok(Self {
                 problem,
-                best: vec![None; n],
+                library: Vec::new(),
             });
         }
         let transfer = match transfer {
@@ -158,10 +157,9 @@ impl PyProblem {
             None => None,
         };
         let problem = Problem::from_tables(costs, rho, transfer, ids, overrides).map_err(err)?;
-        let n = problem.n();
         Ok(Self {
             problem,
-            best: vec![None; n],
+            library: Vec::new(),
         })
     }
 
@@ -172,10 +170,9 @@ impl PyProblem {
             .map_err(|e| AdlError::new_err(format!("cannot read {}: {e}", path.display())))?;
         let problem = Problem::from_json_str(&text)
             .map_err(|e| AdlError::new_err(format!("{}: {e}", path.display())))?;
-        let n = problem.n();
         Ok(Self {
             problem,
-            best: vec![None; n],
+            library: Vec::new(),
         })
     }
 
@@ -268,6 +265,8 @@ impl PyDecision {
 #[pyclass(module = "adl", name = "Plan", frozen)]
 struct PyPlan {
     plan: Plan,
+    /// The names of the library's skills, for the plan's text.
+    library: std::sync::Arc<Vec<String>>,
 }
 
 #[pymethods]
@@ -305,7 +304,12 @@ impl PyPlan {
     /// Free-order plans: the task ids in the order of execution.
     #[getter]
     fn order(&self) -> Option<Vec<String>> {
-        self.plan.order.clone()
+        self.plan.order.as_ref().map(|order| {
+            order
+                .iter()
+                .map(|&i| self.plan.decisions[i].task.clone())
+                .collect()
+        })
     }
     /// The action of each task, in task order.
     #[getter]
@@ -325,7 +329,7 @@ impl PyPlan {
             .map(|d| PyDecision {
                 task: d.task.clone(),
                 action: d.action.as_str().to_string(),
-                skill: d.skill.clone(),
+                skill: self.plan.skill_name(d, &self.library),
                 success: d.success,
                 expected_cost: d.expected_cost,
             })
@@ -333,7 +337,7 @@ impl PyPlan {
     }
     /// The plan as `cargo xtask plan --json` prints it, as a dict.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        from_json(py, &self.plan)
+        from_json(py, &self.plan.named(&self.library))
     }
     fn __repr__(&self) -> String {
         format!(
@@ -364,9 +368,16 @@ fn plan<'py>(
         adl_commands::plan::solver_options(time_limit, gap, adl_planner::DEFAULT_MAX_ASSIGNMENTS)
             .map_err(err)?;
     let plans = py
-        .detach(|| adl_commands::plan::plan_problem(&p.problem, &p.best, policy, order, &options))
+        .detach(|| adl_commands::plan::plan_problem(&p.problem, policy, order, &options))
         .map_err(err)?;
-    let mut plans: Vec<PyPlan> = plans.into_iter().map(|plan| PyPlan { plan }).collect();
+    let library = std::sync::Arc::new(p.library.clone());
+    let mut plans: Vec<PyPlan> = plans
+        .into_iter()
+        .map(|plan| PyPlan {
+            plan,
+            library: library.clone(),
+        })
+        .collect();
     if policy == "all" {
         Ok(PyList::new(py, plans)?.into_any())
     } else {
@@ -386,30 +397,43 @@ struct PyPredictor {
     update: adl_eval::beliefs::UpdatePrior,
 }
 
+/// Tasks given as an array (n, k) (ids t1..tn) or in the task-list format (a list of dicts or
+/// lists, or a dict with "tasks" and "costs"), as the task-list JSON the command line reads.
+fn task_list(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<serde_json::Value> {
+    let is_array = obj.hasattr("__array__")? && !obj.is_instance_of::<PyList>();
+    if is_array {
+        serde_json::to_value(rows(py, obj, what)?).map_err(err)
+    } else {
+        to_json(py, obj)
+    }
+}
+
+/// Costs given as a dict, if given.
+fn costs_arg(py: Python<'_>, costs: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Costs>> {
+    costs
+        .map(|c| {
+            serde_json::from_value(to_json(py, c)?)
+                .map_err(|e| AdlError::new_err(format!("costs: {e}")))
+        })
+        .transpose()
+}
+
 impl PyPredictor {
-    /// Tasks given as an array (n, k) (ids t1..tn) or as the task-list format (a list of dicts
-    /// or lists, or a dict with "tasks" and "costs"), read by the command line's parser.
-    fn tasks(
+    /// The tables of feature-vector tasks: the command line's one way
+    /// ([`adl_eval::features::feature_tables`]).
+    fn tables(
         &self,
         py: Python<'_>,
-        obj: &Bound<'_, PyAny>,
-        what: &str,
-    ) -> PyResult<(Option<Costs>, Vec<FeatureTask>)> {
-        let names = &self.predictor.info().feature_names;
-        let is_array = obj.hasattr("__array__")? && !obj.is_instance_of::<PyList>();
-        let value = if is_array {
-            serde_json::to_value(rows(py, obj, what)?).map_err(err)?
-        } else {
-            to_json(py, obj)?
-        };
-        if !(is_feature_task_list(&value) || value.as_array().is_some_and(Vec::is_empty)) {
-            return Err(AdlError::new_err(format!(
-                "{what}: not a task list (an array (n, {}), a list of tasks, or a dict with \"tasks\")",
-                names.len()
-            )));
-        }
-        let list = parse_task_list(&value, names, what).map_err(err)?;
-        Ok((list.costs, list.tasks))
+        tasks: &Bound<'_, PyAny>,
+        library: Option<&Bound<'_, PyAny>>,
+        costs: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<adl_eval::tables::Tables> {
+        let tasks = task_list(py, tasks, "tasks")?;
+        let library = library.map(|l| task_list(py, l, "library")).transpose()?;
+        let costs = costs_arg(py, costs)?;
+        let predictor = &self.predictor;
+        py.detach(|| adl_eval::features::feature_tables(predictor, &tasks, library.as_ref(), costs))
+            .map_err(|e| AdlError::new_err(e.message))
     }
 }
 
@@ -541,30 +565,12 @@ impl PyPredictor {
         library: Option<&Bound<'_, PyAny>>,
         costs: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyProblem> {
-        let (file_costs, tasks) = self.tasks(py, tasks, "tasks")?;
-        if tasks.is_empty() {
-            return Err(AdlError::new_err("tasks: no tasks to plan"));
-        }
-        let library = match library {
-            Some(l) => {
-                let (c, l) = self.tasks(py, l, "library")?;
-                if c.is_some() {
-                    return Err(AdlError::new_err("library: a library has no costs"));
-                }
-                l
-            }
-            None => Vec::new(),
-        };
-        let costs: Costs = match costs {
-            Some(c) => serde_json::from_value(to_json(py, c)?)
-                .map_err(|e| AdlError::new_err(format!("costs: {e}")))?,
-            None => file_costs.unwrap_or(Costs::PAPER),
-        };
-        let predictor = &self.predictor;
-        let (problem, best) = py
-            .detach(|| feature_problem(predictor, &tasks, &library, &costs))
-            .map_err(err)?;
-        Ok(PyProblem { problem, best })
+        let tables = self.tables(py, tasks, library, costs)?;
+        let problem = tables.problem_of_all().map_err(err)?;
+        Ok(PyProblem {
+            problem,
+            library: tables.library_names(),
+        })
     }
 
     /// A planning session of `tasks` (in order) for a robot whose pretrained skills were
@@ -583,18 +589,7 @@ impl PyPredictor {
         time_limit: Option<f64>,
         gap: f64,
     ) -> PyResult<PySession> {
-        let (file_costs, tasks) = self.tasks(py, tasks, "tasks")?;
-        let library = match library {
-            Some(l) => self.tasks(py, l, "library")?.1,
-            None => Vec::new(),
-        };
-        let costs: Costs = match costs {
-            Some(c) => serde_json::from_value(to_json(py, c)?)
-                .map_err(|e| AdlError::new_err(format!("costs: {e}")))?,
-            None => file_costs.unwrap_or(Costs::PAPER),
-        };
-        let tables = adl_eval::plan::feature_tables(&self.predictor, &tasks, &library, &costs)
-            .map_err(err)?;
+        let tables = self.tables(py, tasks, library, costs)?;
         PySession::open(
             tables,
             policy,
@@ -672,7 +667,7 @@ struct PySession {
 
 impl PySession {
     fn open(
-        tables: adl_eval::session::Tables,
+        tables: adl_eval::tables::Tables,
         policy: &str,
         update: Option<adl_eval::beliefs::UpdatePrior>,
         time_limit: Option<f64>,
@@ -699,7 +694,7 @@ impl PySession {
         time_limit: Option<f64>,
         gap: f64,
     ) -> PyResult<Self> {
-        let tables = adl_eval::session::Tables::from_problem(&problem.get().problem);
+        let tables = adl_eval::tables::Tables::from_problem(&problem.get().problem);
         PySession::open(
             tables,
             policy,
@@ -720,7 +715,7 @@ impl PySession {
                 &serde_json::json!({
                     "task": d.task,
                     "action": d.action.as_str(),
-                    "skill": d.skill,
+                    "skill": d.skill.map(|s| self.session.tables.skill_name(s)),
                     "success": d.success,
                     "expected_cost": d.expected_cost,
                     "remaining": self.session.remaining().len(),

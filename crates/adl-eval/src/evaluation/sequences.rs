@@ -1,0 +1,56 @@
+//! The evaluation's sequences: each a pretraining pool and a task sequence drawn from the
+//! domain's D, every draw with its own seed, so a sequence depends on its index alone.
+
+use adl_data::algorithm1::TaskEntry;
+use adl_domain::{Domain, derive_seed};
+
+use super::config::EvaluationConfig;
+use super::stream;
+
+/// A sequence with its pretraining pool (level k pre-trains the first k) and, once learned,
+/// the pool's skills.
+pub(crate) struct Sequence<D: Domain> {
+    /// The pretraining pool's tasks.
+    pub pool: Vec<TaskEntry<D::Task>>,
+    /// The skills learned on the pool's tasks ([`super::skills::learn_pool`]; empty for a
+    /// sequence this run does not evaluate).
+    pub pool_skills: Vec<D::Skill>,
+    /// The sequence's tasks, in order.
+    pub tasks: Vec<TaskEntry<D::Task>>,
+}
+
+impl<D: Domain> Sequence<D> {
+    /// The pool's first `k` tasks (level k's library) and the sequence's tasks, each as (id,
+    /// features), for [`crate::plan::sequence_tables`].
+    pub fn library_and_tasks(
+        &self,
+        k: usize,
+    ) -> (Vec<(String, Vec<f64>)>, Vec<(String, Vec<f64>)>) {
+        let entry = |t: &TaskEntry<D::Task>| (t.id.clone(), t.features.clone());
+        (
+            self.pool[..k].iter().map(entry).collect(),
+            self.tasks.iter().map(entry).collect(),
+        )
+    }
+}
+
+/// Draw every sequence of `config` (all of them, also those another shard evaluates: each is
+/// cheap to draw, and its index alone fixes it).
+pub(crate) fn draw_sequences<D: Domain>(domain: &D, config: &EvaluationConfig) -> Vec<Sequence<D>> {
+    (0..config.sequences)
+        .map(|s| {
+            let sample = |stream: u64, i: usize| {
+                domain.sample_task(derive_seed(config.seed, &[stream, s as u64, i as u64]))
+            };
+            Sequence {
+                pool: (0..config.max_level())
+                    .map(|p| TaskEntry::new(domain, sample(stream::PRETRAIN_TASK, p)))
+                    .collect(),
+                pool_skills: Vec::new(),
+                tasks: (0..config.n_tasks)
+                    .map(|i| TaskEntry::new(domain, sample(stream::SEQUENCE_TASK, i)))
+                    .collect(),
+            }
+        })
+        .collect()
+}
