@@ -12,11 +12,7 @@ import pytest
 
 import adl
 from conftest import OWN, ROOT, adl_cli
-
-
-def outcome(task: str) -> bool:
-    """A fixed world: acts on tasks whose id ends in an odd digit fail."""
-    return not task[-1].isdigit() or int(task[-1]) % 2 == 0
+from test_session import outcome
 
 
 def drive_python(session: adl.Session) -> list:

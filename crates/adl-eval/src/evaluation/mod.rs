@@ -50,7 +50,9 @@ pub use names::{costs_title, display_name};
 pub use report::{
     CbaGrid, EvaluationReport, Execution, Point, ReplanGain, SequenceWork, paired, shown_points,
 };
-pub use trace::{EvaluationTrace, ExecutionTrace, SequenceTrace, TraceStep};
+pub use trace::{
+    EvaluationTrace, ExecutionTrace, ExecutionTraceOf, SequenceTrace, TraceStep, TraceStepOf,
+};
 
 use crate::tables::Tables;
 use config::Policies;

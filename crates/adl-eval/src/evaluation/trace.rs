@@ -12,8 +12,15 @@ use super::config::EvaluationConfig;
 use crate::plan::position_id;
 
 /// One task of an executed plan, as the viewer's timeline shows it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TraceStep {
+pub type TraceStep = TraceStepOf<SkillRef>;
+
+/// The tasks of one executed plan in the order they were done.
+pub type ExecutionTrace = ExecutionTraceOf<SkillRef>;
+
+/// One task of an executed plan with its skill as `S` (a [`SkillRef`] in memory, its name in
+/// `trace.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TraceStepOf<S> {
     /// The task's position in its sequence (0-based).
     pub index: usize,
     /// What the policy chose.
@@ -21,7 +28,7 @@ pub struct TraceStep {
     /// For `act`: the skill acted with (a pool skill of the level's library, or the skill of
     /// the sequence task it was learned on); `None` when no library skill was predicted to
     /// succeed.
-    pub skill: Option<SkillRef>,
+    pub skill: Option<S>,
     /// For `act`: the success the policy counted on (the model's prediction; the oracle's
     /// measured rate; a re-planning policy's estimate at that moment).
     pub predicted: Option<f64>,
@@ -36,16 +43,43 @@ pub struct TraceStep {
     pub total: f64,
 }
 
-/// The tasks of one executed plan in the order they were done.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ExecutionTrace {
+/// The tasks of one executed plan in the order they were done, skills as `S`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ExecutionTraceOf<S> {
     /// Number of pre-trained skills.
     pub pretrained: usize,
     /// Policy name.
     pub policy: String,
     /// Every task, in the order of execution; the last step's `total` is the execution's
     /// realised cost.
-    pub steps: Vec<TraceStep>,
+    pub steps: Vec<TraceStepOf<S>>,
+}
+
+impl<S> ExecutionTraceOf<S> {
+    /// The same trace with every skill `f(skill)`.
+    fn map_skills<T, E>(self, f: impl Fn(S) -> Result<T, E>) -> Result<ExecutionTraceOf<T>, E> {
+        let steps = self
+            .steps
+            .into_iter()
+            .map(|s| {
+                Ok(TraceStepOf {
+                    skill: s.skill.map(&f).transpose()?,
+                    index: s.index,
+                    action: s.action,
+                    predicted: s.predicted,
+                    measured: s.measured,
+                    success: s.success,
+                    cost: s.cost,
+                    total: s.total,
+                })
+            })
+            .collect::<Result<_, E>>()?;
+        Ok(ExecutionTraceOf {
+            pretrained: self.pretrained,
+            policy: self.policy,
+            steps,
+        })
+    }
 }
 
 /// One sequence of an evaluation as the viewer shows it: its tasks, the model's and the
@@ -124,27 +158,9 @@ pub struct EvaluationTrace {
 
 /// `trace.json`'s form of a sequence: skills by name.
 mod text {
-    use adl_planner::Action;
     use serde::{Deserialize, Serialize};
 
-    #[derive(Serialize, Deserialize)]
-    pub struct Step {
-        pub index: usize,
-        pub action: Action,
-        pub skill: Option<String>,
-        pub predicted: Option<f64>,
-        pub measured: Option<f64>,
-        pub success: Option<bool>,
-        pub cost: f64,
-        pub total: f64,
-    }
-
-    #[derive(Serialize, Deserialize)]
-    pub struct Execution {
-        pub pretrained: usize,
-        pub policy: String,
-        pub steps: Vec<Step>,
-    }
+    use super::ExecutionTraceOf;
 
     #[derive(Serialize, Deserialize)]
     pub struct Sequence {
@@ -155,33 +171,18 @@ mod text {
         pub model_transfer: Vec<Vec<f64>>,
         pub measured_pool: Option<Vec<Vec<f64>>>,
         pub measured_transfer: Option<Vec<Vec<f64>>>,
-        pub executions: Vec<Execution>,
+        pub executions: Vec<ExecutionTraceOf<String>>,
     }
 }
 
 impl From<SequenceTrace> for text::Sequence {
     fn from(t: SequenceTrace) -> text::Sequence {
+        let named = |s: SkillRef| Ok::<String, std::convert::Infallible>(t.skill_name(s));
         let executions = t
             .executions
             .iter()
-            .map(|e| text::Execution {
-                pretrained: e.pretrained,
-                policy: e.policy.clone(),
-                steps: e
-                    .steps
-                    .iter()
-                    .map(|s| text::Step {
-                        index: s.index,
-                        action: s.action,
-                        skill: s.skill.map(|k| t.skill_name(k)),
-                        predicted: s.predicted,
-                        measured: s.measured,
-                        success: s.success,
-                        cost: s.cost,
-                        total: s.total,
-                    })
-                    .collect(),
-            })
+            .cloned()
+            .map(|e| e.map_skills(named).unwrap_or_else(|never| match never {}))
             .collect();
         text::Sequence {
             sequence: t.sequence,
@@ -210,35 +211,16 @@ impl TryFrom<text::Sequence> for SequenceTrace {
             measured_transfer: t.measured_transfer,
             executions: Vec::new(),
         };
-        let mut executions = Vec::with_capacity(t.executions.len());
-        for e in t.executions {
-            let mut steps = Vec::with_capacity(e.steps.len());
-            for s in e.steps {
-                let skill = match &s.skill {
-                    Some(name) => Some(
-                        trace
-                            .skill_of(name)
-                            .map_err(|e| format!("sequence {}: {e:#}", trace.sequence))?,
-                    ),
-                    None => None,
-                };
-                steps.push(TraceStep {
-                    index: s.index,
-                    action: s.action,
-                    skill,
-                    predicted: s.predicted,
-                    measured: s.measured,
-                    success: s.success,
-                    cost: s.cost,
-                    total: s.total,
-                });
-            }
-            executions.push(ExecutionTrace {
-                pretrained: e.pretrained,
-                policy: e.policy,
-                steps,
-            });
-        }
+        let skill = |name: String| {
+            trace
+                .skill_of(&name)
+                .map_err(|e| format!("sequence {}: {e:#}", trace.sequence))
+        };
+        let executions = t
+            .executions
+            .into_iter()
+            .map(|e| e.map_skills(skill))
+            .collect::<Result<_, String>>()?;
         trace.executions = executions;
         Ok(trace)
     }
