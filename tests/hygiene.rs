@@ -148,12 +148,18 @@ fn architecture_map_lists_every_crates_internal_imports() {
 
 /// `crate|features` of every crate in the normal and build dependencies of `package` (with
 /// `features`, comma-separated, when not empty).
+///
+/// `--locked`, not `--offline`: `cargo tree` reads the manifest of every crate in the graph,
+/// and on a machine whose cargo cache has only seen the ordinary build, the crates only
+/// adl-py or the libFuzzer build use (numpy, arbitrary, ...) were never downloaded. Cargo
+/// downloads exactly the versions `Cargo.lock` names (and fails rather than change it); where
+/// they are all in the cache it makes no network request.
 fn features_of(package: &str, features: &str) -> std::collections::BTreeMap<String, String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
     let mut command = std::process::Command::new(cargo);
     command.args([
         "tree",
-        "--offline",
+        "--locked",
         "-p",
         package,
         "-e",
@@ -171,7 +177,7 @@ fn features_of(package: &str, features: &str) -> std::collections::BTreeMap<Stri
         .unwrap();
     assert!(
         out.status.success(),
-        "{}",
+        "cargo tree -p {package} failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8(out.stdout)
