@@ -263,29 +263,27 @@ fn parse(args: &[String]) -> Result<Option<Options>, String> {
     Ok(Some(options))
 }
 
-/// Build the instrumented fuzzing binary; returns its path.
+/// Build the instrumented fuzzing binary (cargo's progress shows when it compiles, see the
+/// `build` module); returns its path.
 fn build() -> Result<PathBuf, String> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
     let me = std::env::current_exe().map_err(|e| format!("cannot find xtask itself: {e}"))?;
     let start = Instant::now();
-    let status = Command::new(&cargo)
-        .args([
-            "build",
-            "--package",
-            "adl-fuzz",
-            "--features",
-            "libfuzzer",
-            "--bin",
-            "adl-fuzz",
-        ])
-        .env("RUSTC_WORKSPACE_WRAPPER", &me)
-        .env(WRAPPER_ENV, "1")
-        .current_dir(workspace_root())
-        .status()
-        .map_err(|e| format!("cannot run {cargo}: {e}"))?;
-    if !status.success() {
-        return Err(format!("building the fuzz targets failed ({status})"));
-    }
+    crate::build::run(
+        Command::new(crate::build::cargo_program())
+            .args([
+                "build",
+                "--package",
+                "adl-fuzz",
+                "--features",
+                "libfuzzer",
+                "--bin",
+                "adl-fuzz",
+            ])
+            .env("RUSTC_WORKSPACE_WRAPPER", &me)
+            .env(WRAPPER_ENV, "1"),
+        "building the fuzz targets",
+        false,
+    )?;
     eprintln!("xtask: fuzz build: {:.1} s", start.elapsed().as_secs_f64());
     Ok(target_dir().join("debug").join("adl-fuzz"))
 }

@@ -14,7 +14,10 @@
 //!
 //! Every command other than `test`, `test-python`, `test-view`, `view`, `bench python` and
 //! `bench sim --mujoco` is forwarded to the `adl` binary (`crates/adl-cli`), built in the
-//! workspace's single, optimised profile.
+//! workspace's single, optimised profile. Every build step shows cargo's progress when cargo
+//! compiles anything, with a note when a first build starts (15-25 minutes on 2 cores), and
+//! nothing when there is nothing to build (the `build` module); all of it on stderr,
+//! so that stdout is the forwarded command's alone (`plan --json`, `session`).
 //!
 //! `test-python` (also the last step of `test`) builds the Python package `adl`
 //! (`crates/adl-py`) into a virtual environment under the target directory (`py-venv`, with the
@@ -153,7 +156,8 @@ fn main() -> ExitCode {
         "test" => ensure_prerequisites()
             .and_then(|()| ensure(&TEST))
             .and_then(|()| ensure(&FUZZ))
-            .and_then(|()| cargo(&["test", "--workspace", "--exclude", "adl-py"], &args[1..]))
+            .and_then(|()| build::test_targets(&WORKSPACE_TESTS, &args[1..]))
+            .and_then(|()| cargo(&[&["test"][..], &WORKSPACE_TESTS].concat(), &args[1..]))
             .and_then(|()| fuzz::ci())
             .and_then(|()| python::test(&[]))
             .and_then(|()| view::test()),
@@ -194,6 +198,9 @@ fn main() -> ExitCode {
     }
 }
 
+/// What `cargo xtask test` tests with `cargo test` (the Python bindings are maturin's).
+const WORKSPACE_TESTS: [&str; 3] = ["--workspace", "--exclude", "adl-py"];
+
 /// `cargo xtask crash [--kills N]`: the crash tests (`tests/e2e_crash.rs`) with N kills per
 /// command (default 50).
 fn crash(args: &[String]) -> Result<(), String> {
@@ -202,7 +209,8 @@ fn crash(args: &[String]) -> Result<(), String> {
         [flag, n] if flag == "--kills" && n.parse::<usize>().is_ok() => n.clone(),
         _ => return Err("usage: cargo xtask crash [--kills N]".into()),
     };
-    let cargo_bin = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    build::test_targets(&["--package", "adl-e2e", "--test", "e2e_crash"], &[])?;
+    let cargo_bin = build::cargo_program();
     let status = Command::new(&cargo_bin)
         .args([
             "test",
@@ -226,29 +234,32 @@ fn crash(args: &[String]) -> Result<(), String> {
     }
 }
 
-/// Run `cargo run -p adl-cli -- <command> <rest>` in the workspace root.
+/// Build `adl` if anything changed (see the `build` module), then run `adl <command> <rest>`
+/// in the workspace root, as `cargo run` would (which would only check the build again).
 fn adl(command: &str, rest: &[String]) -> Result<(), String> {
-    let mut args = vec![
-        "run",
-        "--quiet",
-        "--package",
-        "adl-cli",
-        "--bin",
-        "adl",
-        "--",
-        command,
-    ];
-    args.extend(rest.iter().map(String::as_str));
-    cargo(&args, &[])
+    let bin = build::adl()?;
+    let status = Command::new(&bin)
+        .arg(command)
+        .args(rest)
+        .current_dir(workspace_root())
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", bin.display()))?;
+    if status.success() {
+        Ok(())
+    } else {
+        // adl already printed its error; only pass the failure on.
+        Err(format!("`adl {command}` failed ({status})"))
+    }
 }
 
+mod build;
 mod fuzz;
 mod peer;
 mod python;
 mod view;
 
 fn cargo(args: &[&str], extra: &[String]) -> Result<(), String> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string());
+    let cargo = build::cargo_program();
     let status = Command::new(&cargo)
         .args(args)
         .args(extra)

@@ -12,7 +12,7 @@ use std::path::Path;
 use std::process::Command;
 
 use crate::python::{self, target_dir};
-use crate::{cargo, workspace_root};
+use crate::{build, workspace_root};
 
 const REQUIREMENTS: &str = "xtask/peer/requirements.txt";
 const SCRIPT: &str = "xtask/peer/mujoco_peer.py";
@@ -42,17 +42,14 @@ pub fn bench(args: &[String]) -> Result<(), String> {
         "the MuJoCo peer needs CPython >= 3.11",
         "pip install the MuJoCo peer's pinned packages",
     )?;
-    cargo(
-        &["build", "--quiet", "--package", "adl-cli", "--bin", "adl"],
-        &[],
-    )?;
+    let adl = build::adl()?;
     let dir = target_dir().join("mujoco-peer");
     std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let mut command = Command::new(&python);
     command
         .arg(workspace_root().join(Path::new(SCRIPT)))
         .arg("--adl")
-        .arg(target_dir().join("debug").join("adl"))
+        .arg(&adl)
         .arg("--workload")
         .arg(dir.join("workload.json"))
         .args(["--repeat", &repeat]);

@@ -4,15 +4,16 @@
 //! Steps, each timed on stderr: create `<target>/py-venv` with `python3` (or `$ADL_PYTHON`) if
 //! it is missing; install the pinned tools of `crates/adl-py/requirements-test.txt` when they
 //! changed (a copy of the file in the venv says what is installed); build the `adl` binary (the
-//! tests compare the package with it); `pip install --no-build-isolation ./crates/adl-py`
-//! (maturin, the workspace's dev profile and target directory, so only the bindings compile);
-//! then pytest, or the benchmark script.
+//! tests compare the package with it; cargo's progress shows when it compiles, see the `build`
+//! module); `pip install --no-build-isolation ./crates/adl-py` (maturin, the workspace's dev
+//! profile and target directory, so only the bindings compile; pip shows nothing of it, so a
+//! line says it started); then pytest, or the benchmark script.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use crate::{cargo, workspace_root};
+use crate::{build, workspace_root};
 
 const REQUIREMENTS: &str = "crates/adl-py/requirements-test.txt";
 
@@ -82,8 +83,8 @@ pub fn venv(name: &str, requirements: &str, needs: &str, what: &str) -> Result<P
 }
 
 /// Create the venv, install the pinned tools, build the CLI and install the package; returns
-/// the venv's python.
-fn prepare() -> Result<PathBuf, String> {
+/// the venv's python and the `adl` binary.
+fn prepare() -> Result<(PathBuf, PathBuf), String> {
     let root = workspace_root();
     let python = venv(
         "py-venv",
@@ -92,13 +93,14 @@ fn prepare() -> Result<PathBuf, String> {
         "pip install the pinned tools",
     )?;
     let start = Instant::now();
-    cargo(
-        &["build", "--quiet", "--package", "adl-cli", "--bin", "adl"],
-        &[],
-    )?;
+    let adl = build::adl()?;
     eprintln!(
         "xtask: cargo build adl: {:.1} s",
         start.elapsed().as_secs_f64()
+    );
+    eprintln!(
+        "xtask: pip install ./crates/adl-py: maturin builds the bindings \
+         (pyo3, numpy and adl-py; the rest is shared with the adl binary)"
     );
     run(
         "pip install ./crates/adl-py",
@@ -119,7 +121,7 @@ fn prepare() -> Result<PathBuf, String> {
                 path_with(python.parent().expect("the venv's bin directory")),
             ),
     )?;
-    Ok(python)
+    Ok((python, adl))
 }
 
 /// `PATH` with `dir` first (the build backend runs the venv's `maturin` executable).
@@ -132,22 +134,23 @@ fn path_with(dir: &Path) -> std::ffi::OsString {
 }
 
 /// Environment of the tests and the benchmark: the `adl` binary and the workspace root.
-fn with_env(command: &mut Command) -> &mut Command {
+fn with_env<'c>(command: &'c mut Command, adl: &Path) -> &'c mut Command {
     command
-        .env("ADL_BIN", target_dir().join("debug").join("adl"))
+        .env("ADL_BIN", adl)
         .env("ADL_ROOT", workspace_root())
 }
 
 /// `cargo xtask test-python [pytest args]`.
 pub fn test(extra: &[String]) -> Result<(), String> {
     let total = Instant::now();
-    let python = prepare()?;
+    let (python, adl) = prepare()?;
     let result = run(
         "pytest",
         with_env(
             Command::new(&python)
                 .args(["-m", "pytest", "-q", "crates/adl-py/tests"])
                 .args(extra),
+            &adl,
         ),
     );
     eprintln!(
@@ -159,13 +162,14 @@ pub fn test(extra: &[String]) -> Result<(), String> {
 
 /// `cargo xtask bench python [script args]`.
 pub fn bench(extra: &[String]) -> Result<(), String> {
-    let python = prepare()?;
+    let (python, adl) = prepare()?;
     run(
         "bench.py",
         with_env(
             Command::new(&python)
                 .arg(Path::new("crates/adl-py/bench/bench.py"))
                 .args(extra),
+            &adl,
         ),
     )
 }

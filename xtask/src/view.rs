@@ -22,7 +22,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use crate::python::{run, target_dir};
-use crate::{adl, cargo, workspace_root};
+use crate::{adl, build, workspace_root};
 
 const REQUIREMENTS: &str = "xtask/view/requirements.txt";
 const LOG: &str = "xtask/view/log_rerun.py";
@@ -123,11 +123,7 @@ pub fn view(args: &[String]) -> Result<(), String> {
 pub fn test() -> Result<(), String> {
     let total = Instant::now();
     let python = venv()?;
-    cargo(
-        &["build", "--quiet", "--package", "adl-cli", "--bin", "adl"],
-        &[],
-    )?;
-    let adl_bin = target_dir().join("debug").join("adl");
+    let adl_bin = build::adl()?;
     let dir = target_dir().join("view-test");
     std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let record = |name: &str, args: &[&str]| -> Result<(PathBuf, PathBuf), String> {
