@@ -6,9 +6,10 @@
 //! burn and HiGHS among about 250 crates: 15-25 minutes on 2 cores) then printed nothing at all.
 //! Now every build step runs as its own cargo command without `--quiet`, and [`Relay`] reads
 //! cargo's stderr as it comes: while cargo says only that nothing needed building (its
-//! `Finished` line, `cargo test --no-run`'s `Executable` lines), nothing is shown; from cargo's
-//! first other line on (`Compiling`, `Downloading`, a warning, an error, a lock it waits for)
-//! everything cargo writes is passed on as it wrote it. Whether anything is built is thus
+//! `Finished` line, `cargo test --no-run`'s `Executable` lines, or that it waits for a lock
+//! another cargo holds), nothing is shown; from cargo's first other line on (`Compiling`,
+//! `Downloading`, a warning, an error) everything cargo writes is passed on as it wrote it,
+//! the lines held back first. Whether anything is built is thus
 //! decided by cargo itself, not guessed from file times, and costs nothing on a warm tree: the
 //! build step is the check (the forwarded binary is then run directly, at the path cargo's
 //! build messages name, where `cargo run` would have checked again).
@@ -157,13 +158,19 @@ fn plain(segment: &[u8]) -> String {
 }
 
 /// Whether a segment (escapes stripped) is one cargo writes when it has nothing to build: its
-/// `Finished` line, `cargo test --no-run`'s `Executable` lines, or its progress bar (drawn
-/// when checking takes over half a second).
+/// `Finished` line, `cargo test --no-run`'s `Executable` lines, its progress bar (drawn when
+/// checking takes over half a second), or that it waits for a lock another cargo holds (which
+/// `--quiet` hid too; shown if a build follows).
 fn says_nothing_was_built(text: &str) -> bool {
     text.is_empty()
-        || ["Finished ", "Executable ", "Building ["]
-            .iter()
-            .any(|p| text.starts_with(p))
+        || [
+            "Finished ",
+            "Executable ",
+            "Building [",
+            "Blocking waiting for file lock",
+        ]
+        .iter()
+        .any(|p| text.starts_with(p))
 }
 
 /// Whether a segment is cargo's `Compiling <crate> v<version>` of one of the [`FOUNDATIONS`].
@@ -381,6 +388,9 @@ mod tests {
         let coloured = "\x1b[1m\x1b[96m    Building\x1b[0m [=====> ] 590/612: adl\r\x1b[K\
                         \x1b[1m\x1b[92m    Finished\x1b[0m `dev` profile in 0.8s\n";
         assert_eq!(shown(&[coloured], true), "");
+        // Waiting for another cargo's lock, as on a shared machine.
+        let blocked = format!("    Blocking waiting for file lock on package cache\n{finished}");
+        assert_eq!(shown(&[&blocked], true), "");
         // `cargo test --no-run` names its test binaries.
         let no_run = format!(
             "{finished}  Executable unittests src/lib.rs (target/debug/deps/adl_sim-0a1b)\n"
@@ -397,6 +407,7 @@ mod tests {
     #[test]
     fn a_small_rebuild_shows_cargo_as_it_wrote_it_without_the_note() {
         let lines = [
+            "    Blocking waiting for file lock on build directory\n",
             "   Compiling adl-cli v0.1.0 (/work/adl/crates/adl-cli)\n",
             "    Building [======>  ] 611/612: adl(bin)\r",
             "    Finished `dev` profile in 41.2s\n",
