@@ -99,8 +99,8 @@ fn prepare() -> Result<(PathBuf, PathBuf), String> {
         start.elapsed().as_secs_f64()
     );
     eprintln!(
-        "xtask: pip install ./crates/adl-py: maturin builds the bindings \
-         (pyo3, numpy and adl-py; the rest is shared with the adl binary)"
+        "xtask: pip install ./crates/adl-py: maturin builds the bindings (the first time it \
+         compiles pyo3, numpy and adl-py, a few minutes on 2 cores; the rest is the adl binary's)"
     );
     run(
         "pip install ./crates/adl-py",
