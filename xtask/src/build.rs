@@ -507,6 +507,11 @@ mod tests {
                 .current_dir(workspace_root())
                 .output()
                 .unwrap();
+            assert!(
+                below.status.success(),
+                "{}",
+                String::from_utf8_lossy(&below.stderr)
+            );
             let below = String::from_utf8(below.stdout).unwrap();
             for line in below.lines().skip(1) {
                 let name = line.split_whitespace().next().unwrap_or("");
