@@ -9,10 +9,10 @@
 //! `Finished` line, `cargo test --no-run`'s `Executable` lines, or that it waits for a lock
 //! another cargo holds), nothing is shown; from cargo's first other line on (`Compiling`,
 //! `Downloading`, a warning, an error) everything cargo writes is passed on as it wrote it,
-//! the lines held back first. Whether anything is built is thus
-//! decided by cargo itself, not guessed from file times, and costs nothing on a warm tree: the
-//! build step is the check (the forwarded binary is then run directly, at the path cargo's
-//! build messages name, where `cargo run` would have checked again).
+//! the lines held back first. Whether anything is built is thus decided by cargo itself, not
+//! guessed from file times, and costs nothing on a warm tree: the build step is the check (the
+//! forwarded binary is then run directly, at the path cargo's build messages name, where
+//! `cargo run` would have checked again).
 //!
 //! When cargo starts compiling one of the [`FOUNDATIONS`] (which a first build, a new
 //! toolchain or a cleaned target directory compiles in its first seconds, and after which it
