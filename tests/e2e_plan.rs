@@ -5,7 +5,7 @@
 
 use std::process::Output;
 
-use adl_e2e::{adl, assert_one_line_error, workspace};
+use adl_e2e::{adl, adl_binary, assert_one_line_error, workspace};
 
 fn example() -> String {
     workspace()
@@ -132,6 +132,30 @@ fn bad_problem_files_fail_naming_the_field() {
     assert_one_line_error(
         &["plan", "--problem", "/nonexistent/p.json"],
         "cannot read /nonexistent/p.json",
+    );
+}
+
+/// A reader that goes away (`adl plan --json | head -1`) made `println!` panic with "failed
+/// printing to stdout: Broken pipe" and a backtrace; now the command stops quietly with
+/// SIGPIPE's status, as a Unix tool does.
+#[test]
+fn a_closed_stdout_stops_the_command_quietly_instead_of_a_panic() {
+    use std::os::unix::process::ExitStatusExt;
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = std::process::Command::new(adl_binary())
+        .args(["plan", "--problem", &example(), "--policy", "all", "--json"])
+        .current_dir(workspace())
+        .stdout(writer)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.is_empty(), "{err}");
+    assert_eq!(
+        (out.status.code(), out.status.signal()),
+        (Some(141), None),
+        "{:?}",
+        out.status
     );
 }
 

@@ -82,7 +82,28 @@ enum SlurmCommand {
     Figure(figure::SlurmFigureArgs),
 }
 
+/// Output cut short by a reader that went away (`adl plan --json | head`): stop quietly with
+/// the status a Unix tool killed by SIGPIPE has (141), as `cat` or `grep` would, instead of
+/// the panic `println!` raises when stdout is a closed pipe. Every other panic is reported as
+/// before.
+fn stop_quietly_on_a_closed_pipe() {
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        report(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    stop_quietly_on_a_closed_pipe();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         // --help, --version, and the help shown when no command is given
