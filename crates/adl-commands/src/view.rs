@@ -20,7 +20,7 @@ use std::path::PathBuf;
 use adl_data::fsutil::{read_json, read_to_string, write_json};
 use adl_domain::{Domain, derive_seed};
 use adl_eval::evaluation::{
-    EvaluationConfig, EvaluationReport, EvaluationTrace, SequenceTrace, display_name,
+    EvaluationConfig, EvaluationReport, EvaluationTrace, NamedSequenceTrace, display_name,
 };
 use adl_sim::{
     BlockInsertion, CemIteration, Frame, Outcome, Skill, StaticBox, Task, learn_traced,
@@ -407,7 +407,7 @@ pub struct FigureRecording {
     /// order.
     pub policies: Vec<(String, String)>,
     /// Each sequence task by task, with the model's and the measured success tables.
-    pub sequences: Vec<SequenceTrace>,
+    pub sequences: Vec<NamedSequenceTrace>,
 }
 
 /// Read the trace of the figure in `request.dir`, check it against the figure's `report.json`

@@ -48,11 +48,12 @@ pub struct FeatureTaskList {
 }
 
 /// Whether a JSON value looks like a feature-vector task list (rather than a list of domain
-/// task ids): an object, or a list whose first element is not a string.
+/// task ids): an object, or a list whose first element is not a string (an empty list too, so
+/// that it is refused as every feature-vector entry point refuses it: no tasks to plan).
 pub fn is_feature_task_list(value: &Value) -> bool {
     match value {
         Value::Object(_) => true,
-        Value::Array(items) => items.first().is_some_and(|v| !v.is_string()),
+        Value::Array(items) => items.first().is_none_or(|v| !v.is_string()),
         _ => false,
     }
 }
@@ -291,6 +292,10 @@ mod tests {
         assert_eq!((bare.costs, bare.tasks.len()), (None, 1));
         assert!(is_feature_task_list(&v) && is_feature_task_list(&json!([[1, 2]])));
         assert!(!is_feature_task_list(&json!(["env1@0.0,0.0"])));
+        assert!(
+            is_feature_task_list(&json!([])),
+            "an empty list is no tasks either way"
+        );
     }
 
     #[test]

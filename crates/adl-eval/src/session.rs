@@ -412,43 +412,69 @@ impl Session {
     /// those its outcomes give.
     pub fn check(&self) -> Result<()> {
         self.tables.check().context("tables")?;
+        let (done, learned) = self.check_steps()?;
+        if let Some(p) = &self.pending {
+            self.check_decision(p, "pending")?;
+            ensure!(!done[p.index], "pending: task {:?} is already done", p.task);
+            ensure!(
+                learned_before(p.skill, &learned),
+                "pending.skill: {:?} names a skill not learned yet",
+                p.skill
+            );
+        }
+        self.check_plan()?;
+        if let Some(c) = self.initial_expected_cost {
+            ensure!(
+                c.is_finite() && c >= 0.0,
+                "initial_expected_cost: {c} is not a cost"
+            );
+        }
+        self.check_beliefs()
+    }
+
+    /// One decision (`at` names it in errors): a task of the tables by index and id, a skill of
+    /// the tables, costs and a success probability that are ones.
+    fn check_decision(&self, d: &NextStep, at: &str) -> Result<()> {
         let n = self.tables.n();
-        let decision = |d: &NextStep, at: &str| -> Result<()> {
+        ensure!(
+            d.index < n,
+            "{at}.index: {} is not a task ({n} tasks)",
+            d.index
+        );
+        ensure!(
+            d.task == self.tables.tasks[d.index].id,
+            "{at}.task: {:?} is not task {} ({:?})",
+            d.task,
+            d.index,
+            self.tables.tasks[d.index].id
+        );
+        if let Some(s) = d.skill {
+            ensure!(self.is_skill(s), "{at}.skill: {s:?} is not a skill");
+        }
+        for (field, v) in [
+            ("expected_cost", d.expected_cost),
+            ("plan_cost", d.plan_cost),
+        ] {
+            ensure!(v.is_finite() && v >= 0.0, "{at}.{field}: {v} is not a cost");
+        }
+        if let Some(p) = d.success {
             ensure!(
-                d.index < n,
-                "{at}.index: {} is not a task ({n} tasks)",
-                d.index
+                (0.0..=1.0).contains(&p),
+                "{at}.success: {p} is outside [0, 1]"
             );
-            ensure!(
-                d.task == self.tables.tasks[d.index].id,
-                "{at}.task: {:?} is not task {} ({:?})",
-                d.task,
-                d.index,
-                self.tables.tasks[d.index].id
-            );
-            if let Some(s) = d.skill {
-                ensure!(self.is_skill(s), "{at}.skill: {s:?} is not a skill");
-            }
-            for (field, v) in [
-                ("expected_cost", d.expected_cost),
-                ("plan_cost", d.plan_cost),
-            ] {
-                ensure!(v.is_finite() && v >= 0.0, "{at}.{field}: {v} is not a cost");
-            }
-            if let Some(p) = d.success {
-                ensure!(
-                    (0.0..=1.0).contains(&p),
-                    "{at}.success: {p} is outside [0, 1]"
-                );
-            }
-            Ok(())
-        };
-        let learned_yet = |s: Option<SkillRef>, learned: &[bool]| !matches!(s, Some(SkillRef::Learned(j)) if !learned[j]);
+        }
+        Ok(())
+    }
+
+    /// The steps done: each a decision, no task twice, acts with skills learned before them;
+    /// returns which tasks are done and which were learned.
+    fn check_steps(&self) -> Result<(Vec<bool>, Vec<bool>)> {
+        let n = self.tables.n();
         let mut done = vec![false; n];
         let mut learned = vec![false; n];
         for (k, step) in self.steps.iter().enumerate() {
             let at = format!("steps[{k}]");
-            decision(&step.decision, &format!("{at}.decision"))?;
+            self.check_decision(&step.decision, &format!("{at}.decision"))?;
             let i = step.decision.index;
             ensure!(
                 !done[i],
@@ -457,7 +483,7 @@ impl Session {
             );
             done[i] = true;
             ensure!(
-                learned_yet(step.decision.skill, &learned),
+                learned_before(step.decision.skill, &learned),
                 "{at}.decision.skill: {:?} names a skill not learned before it",
                 step.decision.skill
             );
@@ -474,55 +500,53 @@ impl Session {
                 learned[i] = true;
             }
         }
-        if let Some(p) = &self.pending {
-            decision(p, "pending")?;
-            ensure!(!done[p.index], "pending: task {:?} is already done", p.task);
-            ensure!(
-                learned_yet(p.skill, &learned),
-                "pending.skill: {:?} names a skill not learned yet",
-                p.skill
-            );
-        }
-        if let Some(plan) = &self.plan {
-            ensure!(
-                !self.config.replan,
-                "plan: a re-planning session keeps no plan"
-            );
-            ensure!(
-                plan.len() == n,
-                "plan: {} decisions for {n} tasks",
-                plan.len()
-            );
-            let mut planned = vec![false; n];
-            for (k, d) in plan.iter().enumerate() {
-                decision(d, &format!("plan[{k}]"))?;
-                ensure!(
-                    !planned[d.index],
-                    "plan[{k}]: task {:?} planned twice",
-                    d.task
-                );
-                planned[d.index] = true;
-            }
-            for (k, step) in self.steps.iter().enumerate() {
-                ensure!(
-                    step.decision.index == plan[k].index,
-                    "steps[{k}]: task {:?} is not the plan's {:?}",
-                    step.decision.task,
-                    plan[k].task
-                );
-            }
-        } else {
+        Ok((done, learned))
+    }
+
+    /// An open-loop plan: a decision for every task, once each, the steps done in its order; a
+    /// re-planning session keeps none.
+    fn check_plan(&self) -> Result<()> {
+        let n = self.tables.n();
+        let Some(plan) = &self.plan else {
             ensure!(
                 self.config.replan || (self.steps.is_empty() && self.pending.is_none()),
                 "plan: an open-loop session that has begun needs its plan"
             );
-        }
-        if let Some(c) = self.initial_expected_cost {
+            return Ok(());
+        };
+        ensure!(
+            !self.config.replan,
+            "plan: a re-planning session keeps no plan"
+        );
+        ensure!(
+            plan.len() == n,
+            "plan: {} decisions for {n} tasks",
+            plan.len()
+        );
+        let mut planned = vec![false; n];
+        for (k, d) in plan.iter().enumerate() {
+            self.check_decision(d, &format!("plan[{k}]"))?;
             ensure!(
-                c.is_finite() && c >= 0.0,
-                "initial_expected_cost: {c} is not a cost"
+                !planned[d.index],
+                "plan[{k}]: task {:?} planned twice",
+                d.task
+            );
+            planned[d.index] = true;
+        }
+        for (k, step) in self.steps.iter().enumerate() {
+            ensure!(
+                step.decision.index == plan[k].index,
+                "steps[{k}]: task {:?} is not the plan's {:?}",
+                step.decision.task,
+                plan[k].task
             );
         }
+        Ok(())
+    }
+
+    /// The beliefs: the configuration's prior, outcomes of skills of the tables, and the
+    /// estimates those outcomes give.
+    fn check_beliefs(&self) -> Result<()> {
         ensure!(
             self.beliefs.prior == self.config.update,
             "beliefs.prior: not the configuration's update"
@@ -545,6 +569,12 @@ impl Session {
         );
         Ok(())
     }
+}
+
+/// Whether `skill` is one a session may act with given which tasks were `learned` so far (a
+/// library skill always is; a task's once it was learned).
+fn learned_before(skill: Option<SkillRef>, learned: &[bool]) -> bool {
+    !matches!(skill, Some(SkillRef::Learned(j)) if !learned[j])
 }
 
 #[cfg(test)]

@@ -51,7 +51,8 @@ pub use report::{
     CbaGrid, EvaluationReport, Execution, Point, ReplanGain, SequenceWork, paired, shown_points,
 };
 pub use trace::{
-    EvaluationTrace, ExecutionTrace, ExecutionTraceOf, SequenceTrace, TraceStep, TraceStepOf,
+    EvaluationTrace, ExecutionTrace, ExecutionTraceOf, NamedSequenceTrace, SequenceTrace,
+    SequenceTraceOf, TraceStep, TraceStepOf,
 };
 
 use crate::tables::Tables;

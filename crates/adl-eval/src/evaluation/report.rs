@@ -265,7 +265,7 @@ impl EvaluationReport {
     pub fn trace_file(&self) -> EvaluationTrace {
         EvaluationTrace {
             config: self.config.clone(),
-            sequences: self.trace.clone(),
+            sequences: self.trace.iter().map(SequenceTrace::named).collect(),
         }
     }
 

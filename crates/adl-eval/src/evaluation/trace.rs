@@ -1,11 +1,11 @@
 //! The trace of an evaluation: each sequence task by task, as `view figure` shows it and a
 //! figure's `trace.json` holds it. In memory an act's skill is a [`SkillRef`] (level k's
-//! library is the first k skills of the sequence's pretraining pool); in `trace.json` it is
-//! text, `pretrained:<pool task id>` or the position id (`NN:<task id>`) of the sequence task
-//! it was learned on, made when the file is written and read back when it is read.
+//! library is the first k skills of the sequence's pretraining pool: [`SequenceTrace`]); in
+//! `trace.json` it is text ([`NamedSequenceTrace`], [`SequenceTrace::named`]),
+//! `pretrained:<pool task id>` or the position id (`NN:<task id>`) of the sequence task it was
+//! learned on.
 
 use adl_planner::{Action, SkillRef};
-use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::config::EvaluationConfig;
@@ -16,6 +16,12 @@ pub type TraceStep = TraceStepOf<SkillRef>;
 
 /// The tasks of one executed plan in the order they were done.
 pub type ExecutionTrace = ExecutionTraceOf<SkillRef>;
+
+/// One sequence of an evaluation task by task, its skills as [`SkillRef`]s.
+pub type SequenceTrace = SequenceTraceOf<SkillRef>;
+
+/// One sequence of an evaluation task by task, its skills by name (what `trace.json` holds).
+pub type NamedSequenceTrace = SequenceTraceOf<String>;
 
 /// One task of an executed plan with its skill as `S` (a [`SkillRef`] in memory, its name in
 /// `trace.json`).
@@ -55,38 +61,10 @@ pub struct ExecutionTraceOf<S> {
     pub steps: Vec<TraceStepOf<S>>,
 }
 
-impl<S> ExecutionTraceOf<S> {
-    /// The same trace with every skill `f(skill)`.
-    fn map_skills<T, E>(self, f: impl Fn(S) -> Result<T, E>) -> Result<ExecutionTraceOf<T>, E> {
-        let steps = self
-            .steps
-            .into_iter()
-            .map(|s| {
-                Ok(TraceStepOf {
-                    skill: s.skill.map(&f).transpose()?,
-                    index: s.index,
-                    action: s.action,
-                    predicted: s.predicted,
-                    measured: s.measured,
-                    success: s.success,
-                    cost: s.cost,
-                    total: s.total,
-                })
-            })
-            .collect::<Result<_, E>>()?;
-        Ok(ExecutionTraceOf {
-            pretrained: self.pretrained,
-            policy: self.policy,
-            steps,
-        })
-    }
-}
-
 /// One sequence of an evaluation as the viewer shows it: its tasks, the model's and the
-/// simulator's success tables, and every executed plan task by task.
+/// simulator's success tables, and every executed plan task by task, skills as `S`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(into = "text::Sequence", try_from = "text::Sequence")]
-pub struct SequenceTrace {
+pub struct SequenceTraceOf<S> {
     /// Sequence index.
     pub sequence: usize,
     /// The tasks' ids in the domain, in sequence order.
@@ -105,125 +83,65 @@ pub struct SequenceTrace {
     pub measured_transfer: Option<Vec<Vec<f64>>>,
     /// Every plan executed on this sequence, by level then policy (the order of
     /// [`super::EvaluationReport::executions`]).
-    pub executions: Vec<ExecutionTrace>,
+    pub executions: Vec<ExecutionTraceOf<S>>,
 }
 
 impl SequenceTrace {
     /// The name of skill `s` in text: `pretrained:<pool task id>`, or the position id of the
     /// sequence task it was learned on.
     pub fn skill_name(&self, s: SkillRef) -> String {
-        let learned = |j: usize| position_id(j, &self.tasks[j]);
         match s {
-            SkillRef::Learned(j) => learned(j),
+            SkillRef::Learned(j) => position_id(j, &self.tasks[j]),
             pretrained => pretrained.name(|l| self.pool.get(l).map(String::as_str), |_| ""),
         }
     }
 
-    /// The skill a name of [`SequenceTrace::skill_name`] names.
-    fn skill_of(&self, name: &str) -> Result<SkillRef> {
-        if let Some(id) = name.strip_prefix("pretrained:") {
-            let l = self
-                .pool
-                .iter()
-                .position(|p| p == id)
-                .with_context(|| format!("skill {name:?}: {id:?} is not a pool task"))?;
-            return Ok(SkillRef::Pretrained(Some(l)));
-        }
-        if name == adl_planner::PRETRAINED {
-            return Ok(SkillRef::Pretrained(None));
-        }
-        let j = name
-            .split_once(':')
-            .and_then(|(pos, _)| pos.parse::<usize>().ok())
-            .filter(|&p| p >= 1 && p <= self.tasks.len())
-            .map(|p| p - 1)
-            .with_context(|| format!("skill {name:?} is not a pool skill or a sequence task"))?;
-        anyhow::ensure!(
-            name == position_id(j, &self.tasks[j]),
-            "skill {name:?} is not the sequence's task {}",
-            j + 1
-        );
-        Ok(SkillRef::Learned(j))
-    }
-}
-
-/// What a figure's `trace.json` holds: the evaluation's settings and each sequence task by task.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct EvaluationTrace {
-    /// The settings (those of `report.json`).
-    pub config: EvaluationConfig,
-    /// The sequences, in order.
-    pub sequences: Vec<SequenceTrace>,
-}
-
-/// `trace.json`'s form of a sequence: skills by name.
-mod text {
-    use serde::{Deserialize, Serialize};
-
-    use super::ExecutionTraceOf;
-
-    #[derive(Serialize, Deserialize)]
-    pub struct Sequence {
-        pub sequence: usize,
-        pub tasks: Vec<String>,
-        pub pool: Vec<String>,
-        pub model_pool: Vec<Vec<f64>>,
-        pub model_transfer: Vec<Vec<f64>>,
-        pub measured_pool: Option<Vec<Vec<f64>>>,
-        pub measured_transfer: Option<Vec<Vec<f64>>>,
-        pub executions: Vec<ExecutionTraceOf<String>>,
-    }
-}
-
-impl From<SequenceTrace> for text::Sequence {
-    fn from(t: SequenceTrace) -> text::Sequence {
-        let named = |s: SkillRef| Ok::<String, std::convert::Infallible>(t.skill_name(s));
-        let executions = t
+    /// The trace with every skill by name ([`SequenceTrace::skill_name`]): what `trace.json`
+    /// holds.
+    pub fn named(&self) -> NamedSequenceTrace {
+        let executions = self
             .executions
             .iter()
-            .cloned()
-            .map(|e| e.map_skills(named).unwrap_or_else(|never| match never {}))
+            .map(|e| ExecutionTraceOf {
+                pretrained: e.pretrained,
+                policy: e.policy.clone(),
+                steps: e
+                    .steps
+                    .iter()
+                    .map(|s| TraceStepOf {
+                        skill: s.skill.map(|k| self.skill_name(k)),
+                        index: s.index,
+                        action: s.action,
+                        predicted: s.predicted,
+                        measured: s.measured,
+                        success: s.success,
+                        cost: s.cost,
+                        total: s.total,
+                    })
+                    .collect(),
+            })
             .collect();
-        text::Sequence {
-            sequence: t.sequence,
-            tasks: t.tasks,
-            pool: t.pool,
-            model_pool: t.model_pool,
-            model_transfer: t.model_transfer,
-            measured_pool: t.measured_pool,
-            measured_transfer: t.measured_transfer,
+        SequenceTraceOf {
+            sequence: self.sequence,
+            tasks: self.tasks.clone(),
+            pool: self.pool.clone(),
+            model_pool: self.model_pool.clone(),
+            model_transfer: self.model_transfer.clone(),
+            measured_pool: self.measured_pool.clone(),
+            measured_transfer: self.measured_transfer.clone(),
             executions,
         }
     }
 }
 
-impl TryFrom<text::Sequence> for SequenceTrace {
-    type Error = String;
-
-    fn try_from(t: text::Sequence) -> Result<SequenceTrace, String> {
-        let mut trace = SequenceTrace {
-            sequence: t.sequence,
-            tasks: t.tasks,
-            pool: t.pool,
-            model_pool: t.model_pool,
-            model_transfer: t.model_transfer,
-            measured_pool: t.measured_pool,
-            measured_transfer: t.measured_transfer,
-            executions: Vec::new(),
-        };
-        let skill = |name: String| {
-            trace
-                .skill_of(&name)
-                .map_err(|e| format!("sequence {}: {e:#}", trace.sequence))
-        };
-        let executions = t
-            .executions
-            .into_iter()
-            .map(|e| e.map_skills(skill))
-            .collect::<Result<_, String>>()?;
-        trace.executions = executions;
-        Ok(trace)
-    }
+/// What a figure's `trace.json` holds: the evaluation's settings and each sequence task by
+/// task, skills by name.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvaluationTrace {
+    /// The settings (those of `report.json`).
+    pub config: EvaluationConfig,
+    /// The sequences, in order.
+    pub sequences: Vec<NamedSequenceTrace>,
 }
 
 #[cfg(test)]
@@ -231,8 +149,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_trace_writes_skills_by_name_and_reads_them_back() {
-        let step = |skill| TraceStep {
+    fn a_trace_writes_skills_by_name() {
+        let step = |skill| TraceStepOf {
             index: 2,
             action: Action::Act,
             skill,
@@ -250,7 +168,7 @@ mod tests {
             model_transfer: vec![vec![0.2; 3]; 3],
             measured_pool: None,
             measured_transfer: None,
-            executions: vec![ExecutionTrace {
+            executions: vec![ExecutionTraceOf {
                 pretrained: 2,
                 policy: "adl".into(),
                 steps: vec![
@@ -260,28 +178,20 @@ mod tests {
                 ],
             }],
         };
-        let text = serde_json::to_value(&trace).unwrap();
-        let skills: Vec<&serde_json::Value> = (0..3)
-            .map(|k| &text["executions"][0]["steps"][k]["skill"])
+        let named = trace.named();
+        let skills: Vec<Option<&str>> = named.executions[0]
+            .steps
+            .iter()
+            .map(|s| s.skill.as_deref())
             .collect();
+        assert_eq!(skills, [Some("pretrained:p1"), Some("02:b"), None]);
         assert_eq!(
-            skills,
-            [
-                &"pretrained:p1".into(),
-                &"02:b".into(),
-                &serde_json::Value::Null
-            ]
+            (&named.tasks, &named.pool, named.sequence),
+            (&trace.tasks, &trace.pool, 3)
         );
-        let back: SequenceTrace = serde_json::from_value(text.clone()).unwrap();
+        // The typed form (a shard's file) reads back as it was.
+        let back: SequenceTrace =
+            serde_json::from_str(&serde_json::to_string(&trace).unwrap()).unwrap();
         assert_eq!(back, trace);
-        let mut bad = text;
-        bad["executions"][0]["steps"][1]["skill"] = "02:c".into();
-        let e = serde_json::from_value::<SequenceTrace>(bad)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("sequence 3: skill \"02:c\" is not the sequence's task 2"),
-            "{e}"
-        );
     }
 }
