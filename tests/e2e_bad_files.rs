@@ -156,11 +156,12 @@ fn a_broken_file_of_every_kind_is_a_one_line_error_naming_the_file_and_the_field
         &["plan", "--tasks-file", s(&tasks), "--model", s(&model)],
         &["weights.bpk"],
     );
-    model_with(
-        &model,
-        "metrics.json",
-        b"{\n  \"validation\": {\n    \"skill_offset_sd\": -1\n  }\n}\n",
-    );
+    // The committed metrics (read as a whole, typed) with a spread that is not one.
+    let committed = std::fs::read(workspace().join("models/precond/metrics.json")).unwrap();
+    let mut metrics: serde_json::Value = serde_json::from_slice(&committed).unwrap();
+    metrics["validation"]["skill_offset_sd"] = serde_json::Value::from(-1);
+    let metrics = serde_json::to_string_pretty(&metrics).unwrap();
+    model_with(&model, "metrics.json", metrics.as_bytes());
     refused(
         &["session", "--tasks-file", s(&tasks), "--model", s(&model)],
         &["metrics.json", "validation.skill_offset_sd"],

@@ -125,10 +125,10 @@ pub fn run(command: ViewCommand) -> Result<()> {
                 println!(
                     "  trial {}: {:?}, depth {:.1} mm, offset {:.1} mm, {} steps",
                     t.index,
-                    t.outcome,
-                    t.depth * 1e3,
-                    t.final_offset * 1e3,
-                    t.steps
+                    t.rollout.outcome,
+                    t.rollout.depth * 1e3,
+                    t.rollout.final_offset * 1e3,
+                    t.rollout.steps
                 );
             }
         }
@@ -143,11 +143,11 @@ pub fn run(command: ViewCommand) -> Result<()> {
                 "{} ({}): {} CEM iteration(s), kept the {} skill, in {}",
                 r.world.task,
                 r.world.family,
-                r.iterations.len(),
-                r.kept,
+                r.trace.iterations.len(),
+                r.kept(),
                 a.out.display()
             );
-            for (k, it) in r.iterations.iter().enumerate() {
+            for (k, it) in r.trace.iterations.iter().enumerate() {
                 let best = it.elite_scores.first().copied().unwrap_or(f64::NAN);
                 println!("  iteration {k}: best score {best:.3}");
             }
@@ -170,14 +170,15 @@ pub fn run(command: ViewCommand) -> Result<()> {
                 a.out.display()
             );
             for t in &r.trials {
-                let pressed = t.pressed.iter().filter(|&&p| p).count();
-                let acting = t.acting.iter().filter(|&&p| p).count();
+                let e = &t.execution;
+                let pressed = e.pressed.iter().filter(|&&p| p).count();
+                let acting = e.acting.iter().filter(|&&p| p).count();
                 println!(
                     "  trial {}: {}, {pressed} of {} studs pressed, {acting} of {} taps acting",
                     t.index,
-                    if t.success { "success" } else { "failure" },
-                    t.pressed.len(),
-                    t.acting.len()
+                    if e.success { "success" } else { "failure" },
+                    e.pressed.len(),
+                    e.acting.len()
                 );
             }
         }

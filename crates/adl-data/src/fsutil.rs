@@ -1,9 +1,10 @@
-//! File-system helpers shared by every stage: atomic writes and readable errors.
+//! File-system helpers shared by every stage: atomic writes of files and of whole directories
+//! ([`replace_dir`]), and readable errors.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 
 /// The name prefix of the temporary file an atomic write renames into place. A writer that
 /// holds its directory's lock ([`crate::lock::DirLock`]) removes such files left by a killed
@@ -84,6 +85,55 @@ pub fn one_line_error(error: anyhow::Error) -> anyhow::Error {
     }
 }
 
+/// Replace the directory `out_dir` as a whole by one holding `files` (name, content): write
+/// them into a fresh temporary sibling `.<name>.new-*`, move the old directory (if any) aside
+/// to `.<name>.old-*/<name>`, rename the new one into place, then remove the old one. A crash
+/// leaves either directory at `out_dir` or none plus the old one aside, which
+/// [`crate::lock::DirLock::acquire`] moves back (it removes the temporaries too).
+pub fn replace_dir(out_dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<()> {
+    let parent = out_dir
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent)
+        .with_context(|| format!("cannot create directory {}", parent.display()))?;
+    let name = out_dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "model".into());
+    let tmp = ordinary_builder(true)
+        .prefix(&format!(".{name}.new-"))
+        .tempdir_in(parent)
+        .with_context(|| format!("cannot write in directory {}", parent.display()))?;
+    for (file, bytes) in files {
+        write_atomic(&tmp.path().join(file), bytes)?;
+    }
+    let old: Option<PathBuf> = if out_dir.exists() {
+        if !out_dir.is_dir() {
+            bail!("{} exists and is not a directory", out_dir.display());
+        }
+        let old = tempfile::Builder::new()
+            .prefix(&format!(".{name}.old-"))
+            .tempdir_in(parent)
+            .with_context(|| format!("cannot write in directory {}", parent.display()))?
+            .keep();
+        let target = old.join(&name);
+        std::fs::rename(out_dir, &target)
+            .with_context(|| format!("cannot move away old {}", out_dir.display()))?;
+        Some(old)
+    } else {
+        None
+    };
+    let tmp_path = tmp.keep();
+    std::fs::rename(&tmp_path, out_dir)
+        .with_context(|| format!("cannot move the new {} into place", out_dir.display()))?;
+    if let Some(old) = old {
+        std::fs::remove_dir_all(&old)
+            .with_context(|| format!("cannot remove {}", old.display()))?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -120,5 +170,21 @@ mod tests {
         let plain_dir = dir.path().join("d");
         std::fs::create_dir(&plain_dir).unwrap();
         assert_eq!(mode(sub.path()), mode(&plain_dir));
+    }
+
+    #[test]
+    fn replace_dir_swaps_the_whole_directory_and_leaves_no_sibling() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("model");
+        replace_dir(&out, &[("a", b"1".to_vec()), ("b", b"2".to_vec())]).unwrap();
+        replace_dir(&out, &[("a", b"3".to_vec())]).unwrap();
+        assert_eq!(std::fs::read(out.join("a")).unwrap(), b"3");
+        assert!(!out.join("b").exists(), "a file of the old directory survived");
+        let names: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().flatten().collect();
+        assert_eq!(names.len(), 1, "temporary directories left behind");
+        let file = tmp.path().join("file");
+        std::fs::write(&file, b"x").unwrap();
+        let err = format!("{:#}", replace_dir(&file, &[]).unwrap_err());
+        assert!(err.contains("is not a directory"), "{err}");
     }
 }

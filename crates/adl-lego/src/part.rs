@@ -12,29 +12,9 @@ pub const STUD_PITCH_M: f64 = 0.008;
 /// Largest extent of a part along either axis, studs (24 studs = 19.2 cm).
 pub const MAX_PART_STUDS: i64 = 24;
 
-/// Errors when parsing or validating a part file. Messages are one line and name the part and
-/// the field.
-#[derive(Debug, thiserror::Error)]
-pub enum PartError {
-    /// The text is not valid TOML or does not match the schema (unknown or missing field, ...).
-    #[error("part {name}: malformed TOML: {message}")]
-    Malformed {
-        /// Part name.
-        name: String,
-        /// Parser message (one line).
-        message: String,
-    },
-    /// A field has an invalid value.
-    #[error("part {name}: field {field}: {message}")]
-    Invalid {
-        /// Part name.
-        name: String,
-        /// The offending field, e.g. `bricks[2].w`.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// Errors when parsing or validating a part file: the TOML error every domain's file shares
+/// (kind `part`); messages are one line and name the part and the field.
+pub type PartError = adl_text::TomlError;
 
 /// The on-disk part description (`scenes/lego/*.toml`). Unknown fields are rejected.
 ///
@@ -88,9 +68,8 @@ pub struct Part {
 impl Part {
     /// Parse and validate a part from TOML text; `name` is used in ids and error messages.
     pub fn from_toml_str(name: &str, text: &str) -> Result<Part, PartError> {
-        let spec: PartFile = toml::from_str(text).map_err(|e| PartError::Malformed {
-            name: name.to_string(),
-            message: adl_text::parse_error(e.message(), e.span().map(|s| s.start), text),
+        let spec: PartFile = toml::from_str(text).map_err(|e| {
+            PartError::malformed("part", name, e.message(), e.span().map(|s| s.start), text)
         })?;
         Part::new(name, spec)
     }
@@ -99,11 +78,7 @@ impl Part {
     /// brick; every brick at a column and row in `0..24` with a width and height of at least 1
     /// inside the 24 x 24 stud limit; the studs 4-connected (one piece).
     pub fn new(name: &str, spec: PartFile) -> Result<Part, PartError> {
-        let bad = |field: String, message: String| PartError::Invalid {
-            name: name.to_string(),
-            field,
-            message,
-        };
+        let bad = |field: String, message: String| PartError::invalid("part", name, field, message);
         if name.is_empty()
             || !name
                 .chars()

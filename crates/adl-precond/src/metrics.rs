@@ -5,10 +5,16 @@
 //! - the **success rate** r itself for `brier_rate`, `log_loss` and `ece` (r is the observed
 //!   frequency of success, which is what a calibrated probability should match).
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// Threshold on the success rate that defines the positive class.
 pub const POSITIVE_THRESHOLD: f64 = 0.5;
+
+/// Reads an `f64` that may be NaN: JSON has no NaN, so serde_json writes one as `null` (the
+/// mean of an empty bin, a metric of no pairs), and `null` reads back as NaN.
+pub fn nan_if_null<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(deserializer)?.unwrap_or(f64::NAN))
+}
 
 /// Number of equal-width probability bins of [`ece`] and [`calibration_bins`].
 pub const CALIBRATION_BINS: usize = 10;
@@ -119,8 +125,10 @@ pub struct CalibrationBin {
     /// Number of pairs whose prediction falls in the bin.
     pub count: usize,
     /// Mean prediction in the bin (`NaN` when empty).
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_predicted: f64,
     /// Mean observed success rate in the bin (`NaN` when empty).
+    #[serde(deserialize_with = "nan_if_null")]
     pub mean_observed: f64,
 }
 
@@ -174,18 +182,25 @@ pub struct Metrics {
     /// Number of pairs.
     pub pairs: usize,
     /// Fraction of pairs with success rate >= 0.5.
+    #[serde(deserialize_with = "nan_if_null")]
     pub positive_fraction: f64,
     /// ROC AUC against the binary labels.
+    #[serde(deserialize_with = "nan_if_null")]
     pub roc_auc: f64,
     /// Accuracy of (p >= 0.5) against the binary labels.
+    #[serde(deserialize_with = "nan_if_null")]
     pub accuracy: f64,
     /// Brier score against the binary labels.
+    #[serde(deserialize_with = "nan_if_null")]
     pub brier: f64,
     /// Brier score against the success rates.
+    #[serde(deserialize_with = "nan_if_null")]
     pub brier_rate: f64,
     /// Binary cross-entropy against the success rates.
+    #[serde(deserialize_with = "nan_if_null")]
     pub log_loss: f64,
     /// Expected calibration error (10 bins) against the success rates.
+    #[serde(deserialize_with = "nan_if_null")]
     pub ece: f64,
 }
 

@@ -138,12 +138,15 @@ pub struct EpochReport {
     /// Configured maximum number of epochs.
     pub max_epochs: usize,
     /// Mean binary cross-entropy over the epoch's training batches.
+    #[serde(deserialize_with = "crate::metrics::nan_if_null")]
     pub train_loss: f64,
     /// Binary cross-entropy on the validation split after the epoch.
+    #[serde(deserialize_with = "crate::metrics::nan_if_null")]
     pub val_loss: f64,
     /// Epoch with the lowest validation loss so far.
     pub best_epoch: usize,
     /// The lowest validation loss so far.
+    #[serde(deserialize_with = "crate::metrics::nan_if_null")]
     pub best_val_loss: f64,
 }
 

@@ -48,7 +48,7 @@ pub use rollout::{
     rollout_recorded, static_boxes,
 };
 pub use scene::{Scene, SceneError, SceneFile, WallSpec};
-pub use skill::{Skill, Waypoint, naive_skill, nominal_poses};
+pub use skill::{Pose, Skill, Waypoint, naive_skill, nominal_poses};
 pub mod domain;
 pub mod learn;
 pub mod report;

@@ -9,28 +9,9 @@ use parry3d::query::{Ray, RayCast};
 use parry3d::shape::Cuboid;
 use serde::{Deserialize, Serialize};
 
-/// Errors when parsing or validating a scene file. Messages name the scene and the field.
-#[derive(Debug, thiserror::Error)]
-pub enum SceneError {
-    /// The text is not valid TOML or does not match the schema (unknown or missing field, ...).
-    #[error("scene {name}: malformed TOML: {message}")]
-    Malformed {
-        /// Scene name.
-        name: String,
-        /// Parser message (one line).
-        message: String,
-    },
-    /// A field has an invalid value.
-    #[error("scene {name}: field {field}: {message}")]
-    Invalid {
-        /// Scene name.
-        name: String,
-        /// The offending field, e.g. `walls[2].size`.
-        field: String,
-        /// What is wrong.
-        message: String,
-    },
-}
+/// Errors when parsing or validating a scene file: the TOML error every domain's file shares
+/// (kind `scene`); messages name the scene and the field.
+pub type SceneError = adl_text::TomlError;
 
 /// The on-disk scene description (`scenes/*.toml`). Unknown fields are rejected.
 ///
@@ -88,20 +69,15 @@ pub struct Scene {
 impl Scene {
     /// Parse and validate a scene from TOML text; `name` is used in ids and error messages.
     pub fn from_toml_str(name: &str, text: &str) -> Result<Scene, SceneError> {
-        let spec: SceneFile = toml::from_str(text).map_err(|e| SceneError::Malformed {
-            name: name.to_string(),
-            message: adl_text::parse_error(e.message(), e.span().map(|s| s.start), text),
+        let spec: SceneFile = toml::from_str(text).map_err(|e| {
+            SceneError::malformed("scene", name, e.message(), e.span().map(|s| s.start), text)
         })?;
         Scene::new(name, spec)
     }
 
     /// Validate a parsed description.
     pub fn new(name: &str, spec: SceneFile) -> Result<Scene, SceneError> {
-        let bad = |field: String, message: &str| SceneError::Invalid {
-            name: name.to_string(),
-            field,
-            message: message.to_string(),
-        };
+        let bad = |field: String, message: &str| SceneError::invalid("scene", name, field, message);
         if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
             return Err(bad(
                 "name".into(),

@@ -90,22 +90,34 @@ pub fn naive_skill() -> Skill {
     }
 }
 
+/// An end-effector pose: position, metres, and orientation, a unit quaternion `[x, y, z, w]`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Pose {
+    /// Position, metres.
+    pub position: [f64; 3],
+    /// Orientation, unit quaternion `[x, y, z, w]`.
+    pub rotation: [f64; 4],
+}
+
 /// The end-effector poses a skill aims at when every waypoint is reached exactly: `start` (an
 /// end-effector position, metres, upright block), then each waypoint's target composed onto
 /// the previous one (translation in the previous end-effector frame, rotation vector composed
-/// on the right), as the controller composes them onto the poses actually reached. Positions
-/// in metres, orientations as unit quaternions `[x, y, z, w]`; `skill.waypoints.len() + 1`
-/// poses, the start first.
-pub fn nominal_poses(skill: &Skill, start: [f64; 3]) -> Vec<([f64; 3], [f64; 4])> {
+/// on the right), as the controller composes them onto the poses actually reached;
+/// `skill.waypoints.len() + 1` poses, the start first.
+pub fn nominal_poses(skill: &Skill, start: [f64; 3]) -> Vec<Pose> {
     use crate::control::{from_rotvec, qmul, rotate};
-    let mut pose = (start, [0.0, 0.0, 0.0, 1.0]);
+    let mut pose = Pose {
+        position: start,
+        rotation: [0.0, 0.0, 0.0, 1.0],
+    };
     let mut out = vec![pose];
     for wp in &skill.waypoints {
-        let d = rotate(pose.1, wp.translation);
-        pose = (
-            [pose.0[0] + d[0], pose.0[1] + d[1], pose.0[2] + d[2]],
-            qmul(pose.1, from_rotvec(wp.rotation)),
-        );
+        let d = rotate(pose.rotation, wp.translation);
+        let p = pose.position;
+        pose = Pose {
+            position: [p[0] + d[0], p[1] + d[1], p[2] + d[2]],
+            rotation: qmul(pose.rotation, from_rotvec(wp.rotation)),
+        };
         out.push(pose);
     }
     out
@@ -119,10 +131,10 @@ mod tests {
     fn nominal_poses_add_up_the_naive_skills_descent() {
         let poses = nominal_poses(&naive_skill(), [0.01, 0.065, -0.02]);
         assert_eq!(poses.len(), 5);
-        let end = poses[4].0;
+        let end = poses[4].position;
         // 2 + 1.5 + 1 + 1 cm straight down, no rotation.
         assert!((end[1] - (0.065 - 0.055)).abs() < 1e-12, "{end:?}");
         assert_eq!([end[0], end[2]], [0.01, -0.02]);
-        assert_eq!(poses[4].1, [0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(poses[4].rotation, [0.0, 0.0, 0.0, 1.0]);
     }
 }
