@@ -6,8 +6,10 @@
 //! - [`dataset`]: the data set format (pairs CSV, tasks, skills, manifest);
 //! - [`slurm`]: the shard of a job-array task and the `sbatch` scripts of a sharded run;
 //! - [`own_data`]: a lab's own CSV of outcomes read against a schema;
-//! - [`model`]: training the precondition model and the self-describing model directory;
-//! - [`fsutil`]: atomic writes with ordinary permissions, readable errors;
+//! - [`model`]: training the precondition model and the self-describing model directory
+//!   (writing, loading, its metrics file), a file per job;
+//! - [`fsutil`]: atomic writes of files and whole directories with ordinary permissions,
+//!   readable errors;
 //! - [`lock`]: one writer per output directory (an advisory lock naming its holder), and the
 //!   clean-up of what a killed writer left.
 //!
