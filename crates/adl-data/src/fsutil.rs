@@ -179,7 +179,10 @@ mod tests {
         replace_dir(&out, &[("a", b"1".to_vec()), ("b", b"2".to_vec())]).unwrap();
         replace_dir(&out, &[("a", b"3".to_vec())]).unwrap();
         assert_eq!(std::fs::read(out.join("a")).unwrap(), b"3");
-        assert!(!out.join("b").exists(), "a file of the old directory survived");
+        assert!(
+            !out.join("b").exists(),
+            "a file of the old directory survived"
+        );
         let names: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().flatten().collect();
         assert_eq!(names.len(), 1, "temporary directories left behind");
         let file = tmp.path().join("file");
