@@ -803,7 +803,8 @@ mod tests {
                 .unwrap();
         }
         s.next().unwrap().unwrap();
-        let broken: [(&str, fn(&mut Session)); 6] = [
+        type Breaks = fn(&mut Session);
+        let broken: [(&str, Breaks); 6] = [
             ("steps[1].decision.index", |s| {
                 s.steps[1].decision.index = 99
             }),

@@ -161,6 +161,6 @@ fn a_title_too_long_for_its_chart_is_drawn_smaller_to_fit() {
                 executed in a shifted world: noise=0.004";
     assert!(text::text_width(long, size::TITLE) > 740.0);
     let s = title_size(long, 760);
-    assert!(s < size::TITLE && s >= 9.0, "{s}");
+    assert!((9.0..size::TITLE).contains(&s), "{s}");
     assert!(text::text_width(long, s) <= 740.0 + 1e-6);
 }

@@ -19,13 +19,13 @@ pub(crate) struct Sequence<D: Domain> {
     pub tasks: Vec<TaskEntry<D::Task>>,
 }
 
+/// Tasks as (id, features), in order.
+pub(crate) type Described = Vec<(String, Vec<f64>)>;
+
 impl<D: Domain> Sequence<D> {
     /// The pool's first `k` tasks (level k's library) and the sequence's tasks, each as (id,
     /// features), for [`crate::plan::sequence_tables`].
-    pub fn library_and_tasks(
-        &self,
-        k: usize,
-    ) -> (Vec<(String, Vec<f64>)>, Vec<(String, Vec<f64>)>) {
+    pub fn library_and_tasks(&self, k: usize) -> (Described, Described) {
         let entry = |t: &TaskEntry<D::Task>| (t.id.clone(), t.features.clone());
         (
             self.pool[..k].iter().map(entry).collect(),
