@@ -334,8 +334,9 @@ def entity_name(policy: str) -> str:
 
 
 def heat_image(table, defined) -> np.ndarray:
-    """An RGB image of `table` (rows x columns in [0, 1]), grey where `defined` is false."""
-    values = np.clip(np.array(table, dtype=np.float64), 0.0, 1.0)
+    """An RGB image of `table` (rows x columns in [0, 1]; `null` cells, never measured, read as
+    NaN), grey where `defined` is false."""
+    values = np.clip(np.nan_to_num(np.array(table, dtype=np.float64), nan=0.0), 0.0, 1.0)
     x = values * (len(HEAT) - 1)
     lo = np.minimum(np.floor(x).astype(int), len(HEAT) - 2)
     frac = (x - lo)[..., None]

@@ -164,12 +164,24 @@ fn the_oracle_plans_on_measured_rates_and_adl_on_the_model() {
     for seq in &toy.trace {
         let pool = seq.measured_pool.as_ref().unwrap();
         let transfer = seq.measured_transfer.as_ref().unwrap();
+        // Measured exactly where j < i; the diagonal and j > i were never measured and are
+        // null in trace.json, not a 0 a reader would take for a measured rate.
+        for (j, row) in transfer.iter().enumerate() {
+            for (i, cell) in row.iter().enumerate() {
+                assert_eq!(cell.is_some(), j < i, "cell ({j}, {i}): {cell:?}");
+            }
+        }
+        let json = serde_json::to_value(seq.named()).unwrap();
+        assert_eq!(json["measured_transfer"][1][0], serde_json::Value::Null);
+        assert_eq!(json["measured_transfer"][0][0], serde_json::Value::Null);
+        assert!(json["measured_transfer"][0][1].is_f64());
         for t in seq.executions.iter() {
             for x in t.steps.iter().filter(|x| x.action == Action::Act) {
                 let Some(skill) = x.skill else { continue };
                 let want = match skill {
                     SkillRef::Pretrained(Some(l)) => pool[l][x.index],
-                    SkillRef::Learned(j) => transfer[j][x.index],
+                    SkillRef::Learned(j) => transfer[j][x.index]
+                        .expect("a skill learned earlier in the sequence was measured"),
                     SkillRef::Pretrained(None) => panic!("a pool skill without index"),
                 };
                 assert_eq!(x.measured, Some(want), "{skill:?} on task {}", x.index);

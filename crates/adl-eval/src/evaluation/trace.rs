@@ -79,11 +79,27 @@ pub struct SequenceTraceOf<S> {
     /// The oracle's measured `model_pool` (when the oracle ran; the rates it planned on, so a
     /// pair its screen stopped holds the 0 or 1 of its screening rollouts).
     pub measured_pool: Option<Vec<Vec<f64>>>,
-    /// The oracle's measured `model_transfer`, for j < i (0 elsewhere: not measured).
-    pub measured_transfer: Option<Vec<Vec<f64>>>,
+    /// The oracle's measured `model_transfer`: `Some(rate)` for j < i, the pairs it measured;
+    /// `None` (`null` in `trace.json`) on the diagonal and for j > i, which it never measured, so
+    /// a reader cannot take them for a measured 0.
+    pub measured_transfer: Option<Vec<Vec<Option<f64>>>>,
     /// Every plan executed on this sequence, by level then policy (the order of
     /// [`super::EvaluationReport::executions`]).
     pub executions: Vec<ExecutionTraceOf<S>>,
+}
+
+/// The oracle's measured transfer table as the trace holds it: the rate where j < i (the pairs
+/// it measured), `None` on the diagonal and above it.
+pub(super) fn measured_transfer(seq: &[Vec<f64>]) -> Vec<Vec<Option<f64>>> {
+    seq.iter()
+        .enumerate()
+        .map(|(j, row)| {
+            row.iter()
+                .enumerate()
+                .map(|(i, &rate)| (j < i).then_some(rate))
+                .collect()
+        })
+        .collect()
 }
 
 impl SequenceTrace {
