@@ -200,7 +200,9 @@ fn sequence_traces<D: Domain>(
             model_pool: tables.pre.clone(),
             model_transfer: tables.transfer.clone(),
             measured_pool: measured.get(s).map(|m| m.screened.pool.clone()),
-            measured_transfer: measured.get(s).map(|m| trace::measured_transfer(&m.screened.seq)),
+            measured_transfer: measured
+                .get(s)
+                .map(|m| trace::measured_transfer(&m.screened.seq)),
             executions: mine,
         });
     }
