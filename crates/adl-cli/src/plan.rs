@@ -113,7 +113,7 @@ pub struct BenchArgs {
     /// Instance generators: clustered, random, kg-a, kg-b, kg-c (Koerkel-Ghosh families, dense)
     #[arg(long, value_delimiter = ',', default_value = "clustered,random")]
     pub generators: Vec<String>,
-    /// Planners run at every size: adl, greedy, lagrange (the exact searches run at
+    /// Planners run at every size: adl, greedy, lagrange, certify (the exact searches run at
     /// --exact-sizes)
     #[arg(long, value_delimiter = ',', default_value = "adl,greedy,lagrange")]
     pub policies: Vec<String>,
@@ -138,9 +138,12 @@ pub struct BenchArgs {
     /// First seed
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// HiGHS time limit per solve, in seconds
+    /// HiGHS time limit per solve, in seconds (certify: of the whole run)
     #[arg(long, default_value_t = 60.0)]
     pub time_limit: f64,
+    /// Branch-and-bound nodes of certify's HiGHS solve (0 = no limit, only --time-limit)
+    #[arg(long, default_value_t = 0)]
+    pub max_nodes: u64,
     /// Mean tasks per cluster of the clustered generator
     #[arg(long, default_value_t = 10)]
     pub tasks_per_cluster: usize,
@@ -344,6 +347,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         large_instances: args.large_instances,
         seed: args.seed,
         time_limit_s: args.time_limit,
+        max_nodes: Some(args.max_nodes).filter(|&m| m > 0),
         tasks_per_cluster: args.tasks_per_cluster,
         degree: args.degree,
         max_assignments: Some(args.max_assignments).filter(|&m| m > 0),
@@ -359,7 +363,7 @@ pub fn bench(args: BenchArgs) -> Result<()> {
     println!("{DESCRIPTION}");
     println!(
         "{} instances per n below {} and {} from it on (first seed {}), {} tasks per cluster, \
-         random degree {}{}, time limit {} s; medians",
+         random degree {}{}, time limit {} s{}; medians",
         config.instances,
         config.large,
         config.large_instances,
@@ -371,10 +375,13 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         } else {
             ""
         },
-        config.time_limit_s
+        config.time_limit_s,
+        config
+            .max_nodes
+            .map_or(String::new(), |m| format!(", at most {m} nodes"))
     );
     println!(
-        "{:>6}  {:<9}  {:<5}  {:<8}  {:>10}  {:<14}  {:>11}  {:>11}  {:>8}  {:>10}  {:>8}  {:>9}",
+        "{:>6}  {:<9}  {:<5}  {:<8}  {:>10}  {:<14}  {:>11}  {:>11}  {:>8}  {:>10}  {:>17}  {:>8}  {:>9}",
         "n",
         "generator",
         "order",
@@ -385,12 +392,13 @@ pub fn bench(args: BenchArgs) -> Result<()> {
         "best bound",
         "gap",
         "size",
+        "left learn/arcs",
         "RSS MiB",
         "JSON MiB"
     );
     adl_commands::plan::bench_plan(&config, &mut |r| {
         println!(
-            "{:>6}  {:<9}  {:<5}  {:<8}  {:>10.2}  {:<14}  {:>11}  {:>11.2}  {:>9}  {:>10.0}  {:>8}  {:>9}",
+            "{:>6}  {:<9}  {:<5}  {:<8}  {:>10.2}  {:<14}  {:>11}  {:>11.2}  {:>9}  {:>10.0}  {:>17}  {:>8}  {:>9}",
             r.n,
             r.generator.as_str(),
             match r.order {
@@ -404,6 +412,8 @@ pub fn bench(args: BenchArgs) -> Result<()> {
             r.best_bound,
             dash_nan(100.0 * r.median_gap, |g| format!("{g:.3}%")),
             r.size,
+            r.left
+                .map_or("-".to_string(), |(x, a)| format!("{x:.0}/{a:.0}")),
             r.rss_mib.map_or("-".to_string(), |m| format!("{m:.0}")),
             r.json_mib.map_or("-".to_string(), |m| format!("{m:.1}")),
         );

@@ -14,8 +14,9 @@ use serde::Serialize;
 
 use crate::generate::{KgClass, clustered_with, korkel_ghosh, random, random_sparse};
 use crate::{
-    EXACT_MAX_TASKS, Order, PlanError, Problem, SolveStatus, SolverOptions, evaluate_in_order,
-    exact_search, exact_search_free, exhaustive_search, greedy, lagrange, solve_adl_ordered,
+    CertifyOptions, EXACT_MAX_TASKS, FixingCounts, Order, PlanError, Problem, SolveStatus,
+    SolverOptions, certify, evaluate_in_order, exact_search, exact_search_free, exhaustive_search,
+    greedy, lagrange, solve_adl_ordered,
 };
 
 /// What the benchmark's generators are and what its columns mean.
@@ -29,14 +30,19 @@ facility-location families (dense, own costs: service 1000-2000, opening 100-200
 Rows: adl = the MIP (HiGHS, 1 thread, seed 0, mip_rel_gap 0, --time-limit), greedy = the \
 facility-location greedy (within H_n of the optimum), lagrange = local search from the greedy \
 and from the Lagrangian's solutions, with the certified Lagrangian bound (volume algorithm), \
+certify = the Lagrangian plan, reduced-cost fixing at its multipliers and HiGHS on the reduced \
+MIP for a cheaper plan (1 thread, seed 0, the time left of --time-limit, --max-nodes), \
 exact = branch and bound over learn sets, 2^n = the given-order search without pruning. \
 Columns: median wall time; status (adl: how many proved optimal, else time-limited; searches: \
-agreement with adl's cost; lagrange: how often its cost equals adl's proved optimum); median \
+agreement with adl's cost; lagrange: how often its cost equals adl's proved optimum; certify: \
+how many proved optimal, gap within 1e-6 + 1e-9 relative); median \
 cost; median best bound = the largest lower bound known on that order's optimum (the MIP's dual \
 bound, the greedy's and the Lagrangian's certified bounds, and for the given order also the \
 free order's); median gap = (cost - best bound) / cost; size = variables (adl: 2n binaries + \
-assignments kept), useful pairs (greedy), arcs (lagrange) or search nodes; peak RSS of the \
-process during the solve, the problem's table included (dense: n^2 x 8 bytes).";
+assignments kept), useful pairs (greedy), arcs (lagrange, certify) or search nodes; left \
+(lagrange, certify) = learn variables not fixed / arcs not fixed by reduced-cost fixing with the \
+Lagrangian plan's cost as the cutoff; peak RSS of the process during the solve, the problem's \
+table included (dense: n^2 x 8 bytes).";
 
 /// An instance generator of the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -97,12 +103,19 @@ pub enum BenchPolicy {
     Greedy,
     /// The Lagrangian policy.
     Lagrange,
+    /// The Lagrangian policy with reduced-cost fixing and HiGHS on what is left
+    /// ([`certify()`]).
+    Certify,
 }
 
 impl BenchPolicy {
     /// All of them.
-    pub const ALL: [BenchPolicy; 3] =
-        [BenchPolicy::Adl, BenchPolicy::Greedy, BenchPolicy::Lagrange];
+    pub const ALL: [BenchPolicy; 4] = [
+        BenchPolicy::Adl,
+        BenchPolicy::Greedy,
+        BenchPolicy::Lagrange,
+        BenchPolicy::Certify,
+    ];
 }
 
 impl FromStr for BenchPolicy {
@@ -112,9 +125,10 @@ impl FromStr for BenchPolicy {
             "adl" => Ok(BenchPolicy::Adl),
             "greedy" => Ok(BenchPolicy::Greedy),
             "lagrange" => Ok(BenchPolicy::Lagrange),
+            "certify" => Ok(BenchPolicy::Certify),
             _ => Err(PlanError::invalid(
                 "policies",
-                format!("unknown policy `{s}` (expected adl, greedy or lagrange)"),
+                format!("unknown policy `{s}` (expected adl, greedy, lagrange or certify)"),
             )),
         }
     }
@@ -139,8 +153,10 @@ pub struct BenchConfig {
     pub large_instances: u64,
     /// First seed.
     pub seed: u64,
-    /// HiGHS time limit per solve, seconds.
+    /// HiGHS time limit per solve, seconds (certify: of the whole run).
     pub time_limit_s: f64,
+    /// Branch-and-bound nodes of certify's HiGHS solve (`None`: no limit).
+    pub max_nodes: Option<u64>,
     /// Mean tasks per cluster of the clustered generator.
     pub tasks_per_cluster: usize,
     /// Mean number of tasks a skill transfers to in the random generator.
@@ -218,7 +234,7 @@ pub struct BenchRow {
     pub generator: Generator,
     /// The task order.
     pub order: Order,
-    /// `adl`, `greedy`, `lagrange`, `exact` or `2^n`.
+    /// `adl`, `greedy`, `lagrange`, `certify`, `exact` or `2^n`.
     pub policy: &'static str,
     /// Median wall time, ms.
     pub median_ms: f64,
@@ -232,8 +248,12 @@ pub struct BenchRow {
     pub best_bound: f64,
     /// Median relative gap `(cost - best bound) / cost` (NaN without a cost).
     pub median_gap: f64,
-    /// Median size: MIP variables, useful pairs (greedy), arcs (lagrange) or search nodes.
+    /// Median size: MIP variables, useful pairs (greedy), arcs (lagrange, certify) or search
+    /// nodes.
     pub size: f64,
+    /// Lagrange and certify: the median numbers of learn variables and of arcs that
+    /// reduced-cost fixing left free ([`FixingCounts`]).
+    pub left: Option<(f64, f64)>,
     /// Median peak RSS during the solve, MiB, when the probe measures it.
     pub rss_mib: Option<f64>,
     /// Median size of the instances' problem files (JSON, as `adl plan --problem` reads them),
@@ -249,6 +269,13 @@ struct Solved {
     optimal: bool,
     size: f64,
     rss: Option<f64>,
+    /// Learn variables and arcs left by reduced-cost fixing.
+    left: Option<(f64, f64)>,
+}
+
+/// [`Solved::left`] of fixing counts.
+fn left_of(c: &FixingCounts) -> Option<(f64, f64)> {
+    Some((c.learn_free as f64, c.arcs_left as f64))
 }
 
 /// The length in bytes of `problem` serialized as JSON (the problem file format), counted
@@ -287,6 +314,7 @@ fn measured(
         optimal,
         size,
         rss,
+        left: None,
     })
 }
 
@@ -302,6 +330,10 @@ pub fn run(
         time_limit_s: Some(config.time_limit_s),
         max_assignments: config.max_assignments,
         ..SolverOptions::default()
+    };
+    let certify_options = CertifyOptions {
+        solver: options,
+        max_nodes: config.max_nodes,
     };
     let mut sizes: Vec<(usize, bool)> = config.exact_sizes.iter().map(|&n| (n, true)).collect();
     sizes.extend(config.sizes.iter().map(|&n| (n, false)));
@@ -372,12 +404,27 @@ pub fn run(
                         push(order, "greedy", g);
                     }
                     if runs(BenchPolicy::Lagrange) {
-                        let l = measured(probe, || {
+                        let mut left = None;
+                        let mut l = measured(probe, || {
                             let r = lagrange(&problem, order)?;
+                            left = left_of(&r.fixing);
                             Ok((r.expected_cost, r.lower_bound, false, r.arcs as f64))
                         })?;
+                        l.left = left;
                         best_bounds[o][k] = best_bounds[o][k].max(l.bound);
                         push(order, "lagrange", l);
+                    }
+                    if runs(BenchPolicy::Certify) {
+                        let mut left = None;
+                        let mut c = measured(probe, || {
+                            let r = certify(&problem, order, &certify_options)?;
+                            left = left_of(&r.fixing);
+                            let proved = r.status == SolveStatus::Optimal;
+                            Ok((r.expected_cost, r.lower_bound, proved, r.fixing.arcs as f64))
+                        })?;
+                        c.left = left;
+                        best_bounds[o][k] = best_bounds[o][k].max(c.bound);
+                        push(order, "certify", c);
                     }
                     if with_exact {
                         let exact = measured(probe, || {
@@ -428,6 +475,10 @@ pub fn run(
                         format!("{optimal}/{} optimal", solved.len())
                     }
                     "greedy" => "heuristic".to_string(),
+                    "certify" => {
+                        let proved = solved.iter().filter(|s| s.optimal).count();
+                        format!("{proved}/{} proved", solved.len())
+                    }
                     "lagrange" => {
                         let proved: Vec<(f64, f64)> = mip_of(*order)
                             .map(|m| {
@@ -462,6 +513,7 @@ pub fn run(
                     },
                 };
                 let rss: Vec<f64> = solved.iter().filter_map(|s| s.rss).collect();
+                let left: Vec<(f64, f64)> = solved.iter().filter_map(|s| s.left).collect();
                 let row = BenchRow {
                     n,
                     generator,
@@ -473,6 +525,12 @@ pub fn run(
                     best_bound: median(bounds.clone()),
                     median_gap: median(gaps),
                     size: median(solved.iter().map(|s| s.size).collect()),
+                    left: (!left.is_empty()).then(|| {
+                        (
+                            median(left.iter().map(|l| l.0).collect()),
+                            median(left.iter().map(|l| l.1).collect()),
+                        )
+                    }),
                     rss_mib: (!rss.is_empty()).then(|| median(rss)),
                     json_mib: (!json_mib.is_empty()).then(|| median(json_mib.clone())),
                 };
@@ -500,6 +558,7 @@ mod tests {
             large_instances: 1,
             seed: 0,
             time_limit_s: 10.0,
+            max_nodes: None,
             tasks_per_cluster: 5,
             degree: 4,
             max_assignments: None,
@@ -510,17 +569,24 @@ mod tests {
         let mut seen = 0;
         let rows = run(&config, &NoMemoryProbe, &mut |_| seen += 1).unwrap();
         assert_eq!(seen, rows.len());
-        // n = 8: adl, greedy, lagrange, exact, 2^n given + adl, greedy, lagrange, exact free;
-        // n = 10: 2 x 2 x 3.
-        assert_eq!(rows.len(), 2 * 9 + 2 * 6);
+        // n = 8: adl, greedy, lagrange, certify, exact, 2^n given + adl, greedy, lagrange,
+        // certify, exact free; n = 10: 2 x 2 x 4.
+        assert_eq!(rows.len(), 2 * 11 + 2 * 8);
         for r in &rows {
             match r.policy {
                 "adl" => assert_eq!(r.status, "2/2 optimal", "{r:?}"),
                 "exact" | "2^n" => assert_eq!(r.status, "2/2 = adl", "{r:?}"),
                 "lagrange" => assert!(r.status.ends_with("/2 = optimum"), "{r:?}"),
+                // Small enough for HiGHS to finish: certified optimal, at the MIP's cost.
+                "certify" => {
+                    assert_eq!(r.status, "2/2 proved", "{r:?}");
+                    assert!(r.median_gap < 1e-6, "{r:?}");
+                }
                 _ => assert_eq!(r.status, "heuristic"),
             }
             assert!(r.median_gap >= 0.0 && r.rss_mib.is_none());
+            let lagrangian = matches!(r.policy, "lagrange" | "certify");
+            assert_eq!(r.left.is_some(), lagrangian, "{r:?}");
         }
         // Without the MIP, the Lagrangian rows are heuristic; the sparse random tables give
         // the same costs as the dense ones.

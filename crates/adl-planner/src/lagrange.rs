@@ -43,6 +43,7 @@
 //! costs more than the greedy's.
 
 use crate::evaluate::{Action, plan_for_learn_set};
+use crate::fixing::{FixingCounts, cutoff, fix};
 use crate::greedy::greedy;
 use crate::local_search::LocalSearch;
 use crate::network::Network;
@@ -75,6 +76,18 @@ pub struct LagrangeResult {
     pub arcs: usize,
     /// Local-search moves applied, over every start.
     pub moves: usize,
+    /// What reduced-cost fixing at the best multipliers leaves of the network, with the plan's
+    /// cost as the cutoff ([`crate::fixing`]).
+    pub fixing: FixingCounts,
+}
+
+/// The Lagrangian policy's result with the network and the best multipliers, for the
+/// reduced-cost fixing and branching of [`crate::certify()`].
+pub(crate) struct LagrangeParts {
+    pub result: LagrangeResult,
+    pub net: Network,
+    /// The multipliers of the best bound.
+    pub u: Vec<f64>,
 }
 
 /// `a + b` rounded down (at most the exact sum).
@@ -88,10 +101,10 @@ fn sub_down(a: f64, b: f64) -> f64 {
 }
 
 /// The Lagrangian function of a network, with its scratch space.
-struct Dual<'a> {
+pub(crate) struct Dual<'a> {
     net: &'a Network,
     /// Upper end of each multiplier's range.
-    upper: Vec<f64>,
+    pub upper: Vec<f64>,
     /// Per facility: the bracket `f_j - u_j + sum_i min(0, s_ji - u_i)` (rounded down).
     bracket: Vec<f64>,
     /// The relaxed solution of the last evaluation: facility open, and per task the left-hand
@@ -101,7 +114,7 @@ struct Dual<'a> {
 }
 
 impl<'a> Dual<'a> {
-    fn new(net: &'a Network) -> Dual<'a> {
+    pub fn new(net: &'a Network) -> Dual<'a> {
         let n = net.n;
         let upper = (0..n)
             .map(|i| {
@@ -123,7 +136,7 @@ impl<'a> Dual<'a> {
 
     /// A certified lower bound on `L(u)` (see the module documentation); fills the relaxed
     /// solution.
-    fn value(&mut self, u: &[f64]) -> f64 {
+    pub fn value(&mut self, u: &[f64]) -> f64 {
         let net = self.net;
         let n = net.n;
         for ((b, &f), &uj) in self.bracket.iter_mut().zip(&net.open_cost).zip(u) {
@@ -167,6 +180,11 @@ impl<'a> Dual<'a> {
 /// Plan `problem` in `order` with the Lagrangian bound and local search (see the module
 /// documentation).
 pub fn lagrange(problem: &Problem, order: Order) -> Result<LagrangeResult, PlanError> {
+    lagrange_parts(problem, order).map(|parts| parts.result)
+}
+
+/// [`lagrange()`] with its network and best multipliers.
+pub(crate) fn lagrange_parts(problem: &Problem, order: Order) -> Result<LagrangeParts, PlanError> {
     let n = problem.n();
     let g = greedy(problem, order)?;
     let greedy_open: Vec<bool> = g.actions.iter().map(|&a| a == Action::Learn).collect();
@@ -274,7 +292,8 @@ pub fn lagrange(problem: &Problem, order: Order) -> Result<LagrangeResult, PlanE
         }
     }
     let lagrangian_bound = if n == 0 { 0.0 } else { l_best };
-    Ok(LagrangeResult {
+    let fixing = fix(&net, &u_best, lagrangian_bound, cutoff(best.1)).counts();
+    let result = LagrangeResult {
         actions: best.0,
         expected_cost: best.1,
         lower_bound: lagrangian_bound.max(g.lower_bound),
@@ -283,6 +302,12 @@ pub fn lagrange(problem: &Problem, order: Order) -> Result<LagrangeResult, PlanE
         iterations,
         arcs: net.arcs(),
         moves,
+        fixing,
+    };
+    Ok(LagrangeParts {
+        result,
+        net,
+        u: u_best,
     })
 }
 

@@ -11,6 +11,8 @@
 //!   ([`baselines`]), always-delegate, the facility-location greedy ([`greedy::greedy`]), the
 //!   Lagrangian bound with local search ([`lagrange::lagrange`]), or the exact reference search
 //!   ([`exact::exact_search`]).
+//! * [`certify()`]: the Lagrangian plan certified further: reduced-cost fixing at its
+//!   multipliers ([`fixing`]) and HiGHS on what is left, with a node and a time limit.
 //! * [`Order`]: the tasks run in the given order (the paper), or the planner also chooses the
 //!   order (`*-free-order` policies: a learned skill serves every task executed after it).
 //! * [`evaluate()`] / [`evaluate_in_order`]: the expected cost of any action sequence; every
@@ -27,8 +29,10 @@ use serde::{Deserialize, Serialize};
 
 pub mod baselines;
 pub mod bench;
+pub mod certify;
 pub mod evaluate;
 pub mod exact;
+pub mod fixing;
 pub mod generate;
 pub mod greedy;
 pub mod lagrange;
@@ -38,8 +42,10 @@ mod network;
 pub mod problem;
 pub mod skill;
 
+pub use certify::{Branching, CertifyOptions, CertifyResult, certify};
 pub use evaluate::{Action, Decision, Evaluation, evaluate, evaluate_in_order, learned_first};
 pub use exact::{EXACT_MAX_TASKS, ExactResult, exact_search, exact_search_free, exhaustive_search};
+pub use fixing::FixingCounts;
 pub use greedy::{GreedyResult, greedy};
 pub use lagrange::{LagrangeResult, lagrange};
 pub use mip::{MipResult, solve_adl, solve_adl_ordered};
