@@ -43,23 +43,14 @@ use crate::network::Network;
 use crate::problem::Problem;
 use crate::{Order, PlanError, SolveStatus, SolverOptions};
 
-/// The settings of [`certify()`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The settings of [`certify()`] (default: [`SolverOptions::default()`], no node limit).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CertifyOptions {
     /// HiGHS's time limit (the time left of it after the Lagrangian step), threads, seed and
     /// the largest reduced MIP to build (`max_assignments`, counting every variable).
     pub solver: SolverOptions,
     /// Branch-and-bound nodes HiGHS may explore (`mip_max_nodes`; `None`: no limit).
     pub max_nodes: Option<u64>,
-}
-
-impl Default for CertifyOptions {
-    fn default() -> CertifyOptions {
-        CertifyOptions {
-            solver: SolverOptions::default(),
-            max_nodes: None,
-        }
-    }
 }
 
 /// What HiGHS did with the reduced MIP.
@@ -124,7 +115,9 @@ pub fn certify(
         result.status = SolveStatus::Optimal;
         return Ok(result);
     }
-    let variables = counts.learn_free + counts.learn_always + (problem.n() - counts.alone_fixed)
+    let variables = counts.learn_free
+        + counts.learn_always
+        + (problem.n() - counts.alone_fixed)
         + counts.arcs_left;
     if let Some(max) = options.solver.max_assignments
         && variables > max

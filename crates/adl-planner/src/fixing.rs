@@ -275,6 +275,9 @@ mod tests {
              variables and {fixed_arcs} arcs fixed"
         );
         assert!(within >= checked, "the optimum is within every cutoff");
-        assert!(fixed_learn > 0 && fixed_arcs > 0, "the fixings are not empty");
+        assert!(
+            fixed_learn > 0 && fixed_arcs > 0,
+            "the fixings are not empty"
+        );
     }
 }

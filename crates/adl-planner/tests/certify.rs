@@ -122,7 +122,11 @@ fn with_a_node_limit_the_answer_is_the_same_every_time_and_never_dearer() {
         assert_eq!(a.expected_cost, b.expected_cost);
         assert_eq!(a.lower_bound.to_bits(), b.lower_bound.to_bits());
         assert_eq!(a.branching, b.branching);
-        assert!(matches!(a.branching, Branching::Ran(_)), "{:?}", a.branching);
+        assert!(
+            matches!(a.branching, Branching::Ran(_)),
+            "{:?}",
+            a.branching
+        );
         assert!(a.expected_cost <= a.lagrange_cost && a.lower_bound >= a.lagrange_bound);
         // A reduced MIP too large for the limit is not built: the Lagrangian answer stands.
         let small = CertifyOptions {
