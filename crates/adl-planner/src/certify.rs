@@ -38,7 +38,7 @@ use good_lp::{Expression, ProblemVariables, SolverModel, Variable, variable};
 use crate::evaluate::{Action, plan_for_learn_set};
 use crate::fixing::{Fixing, FixingCounts, Learn, cutoff, fix};
 use crate::lagrange::lagrange_parts;
-use crate::mip::MIP_ABS_GAP;
+use crate::mip::{MIP_ABS_GAP, highs_solve};
 use crate::network::Network;
 use crate::problem::Problem;
 use crate::{Order, PlanError, SolveStatus, SolverOptions};
@@ -225,38 +225,18 @@ fn branch(
         model.add_constraint((a - xj).leq(0.0));
     }
 
-    let solver_err =
-        |what: &str, e: &dyn std::fmt::Debug| PlanError::Solver(format!("{what}: {e:?}"));
-    let mut inner = model
-        .try_into_inner()
-        .map_err(|e| solver_err("cannot build the HiGHS model", &e))?;
-    macro_rules! set_option {
-        ($key:literal, $value:expr) => {
-            inner
-                .try_set_option($key, $value)
-                .map_err(|e| solver_err(concat!("cannot set HiGHS option ", $key), &e))?
-        };
-    }
-    let solver = &options.solver;
-    set_option!("output_flag", false);
-    set_option!("threads", solver.threads as i32);
-    set_option!("random_seed", solver.seed);
-    set_option!("mip_rel_gap", 0.0);
-    set_option!("mip_abs_gap", MIP_ABS_GAP);
-    set_option!("objective_bound", best);
-    if let Some(t) = time_left_s {
-        set_option!("time_limit", t);
-    }
-    if let Some(nodes) = options.max_nodes {
-        set_option!("mip_max_nodes", i32::try_from(nodes).unwrap_or(i32::MAX));
-    }
-    let solved = inner
-        .try_solve()
-        .map_err(|e| solver_err("HiGHS failed", &e))?;
-    let highs_status = format!("{:?}", solved.status());
-    let dual_bound = solved
-        .double_info_value(c"mip_dual_bound")
-        .map_err(|e| solver_err("cannot read mip_dual_bound", &e))?;
+    let (solved, highs_status, dual_bound) = highs_solve!(
+        model,
+        threads: options.solver.threads,
+        seed: options.solver.seed,
+        rel_gap: 0.0,
+        time_limit: time_left_s,
+        "objective_bound" => best,
+        // HiGHS's own default is i32::MAX nodes
+        "mip_max_nodes" => options
+            .max_nodes
+            .map_or(i32::MAX, |n| i32::try_from(n).unwrap_or(i32::MAX)),
+    );
     let (status, bound) = match highs_status.as_str() {
         // No plan cheaper than `best`: the objective bound is a lower bound.
         "Infeasible" => (SolveStatus::Optimal, best - MIP_ABS_GAP),

@@ -21,6 +21,54 @@ use crate::{Order, PlanError, SolveStatus, SolverOptions, baselines};
 /// Absolute optimality tolerance given to HiGHS (`mip_abs_gap`), in the user's cost unit.
 pub const MIP_ABS_GAP: f64 = 1e-6;
 
+/// Turn a good_lp HiGHS problem into HiGHS's own model, set the planner's options on it (no
+/// output; `threads` and `random_seed`; `mip_rel_gap`; `mip_abs_gap` = [`MIP_ABS_GAP`]; the time
+/// limit when `Some`) and any further `"option" => value` pairs, and solve it. Evaluates to
+/// `(solved model, its model status by variant name, mip_dual_bound)`; each failure returns a
+/// [`PlanError::Solver`] naming its step. A macro, not a function, because the `highs` crate's
+/// types are not nameable here (good_lp does not re-export them). Used by [`crate::mip`] and
+/// [`crate::certify`].
+macro_rules! highs_solve {
+    ($model:expr, threads: $threads:expr, seed: $seed:expr, rel_gap: $rel_gap:expr,
+     time_limit: $time_limit:expr $(, $key:literal => $value:expr)* $(,)?) => {{
+        let solver_err = |what: &str, e: &dyn std::fmt::Debug| {
+            $crate::PlanError::Solver(format!("{what}: {e:?}"))
+        };
+        let mut inner = $model
+            .try_into_inner()
+            .map_err(|e| solver_err("cannot build the HiGHS model", &e))?;
+        let options: [(&str, Result<(), _>); 5] = [
+            ("output_flag", inner.try_set_option("output_flag", false)),
+            ("threads", inner.try_set_option("threads", $threads as i32)),
+            ("random_seed", inner.try_set_option("random_seed", $seed)),
+            ("mip_rel_gap", inner.try_set_option("mip_rel_gap", $rel_gap)),
+            ("mip_abs_gap", inner.try_set_option("mip_abs_gap", $crate::mip::MIP_ABS_GAP)),
+        ];
+        for (key, set) in options {
+            set.map_err(|e| solver_err(&format!("cannot set HiGHS option {key}"), &e))?;
+        }
+        if let Some(limit) = $time_limit {
+            inner
+                .try_set_option("time_limit", limit)
+                .map_err(|e| solver_err("cannot set HiGHS option time_limit", &e))?;
+        }
+        $(
+            inner
+                .try_set_option($key, $value)
+                .map_err(|e| solver_err(concat!("cannot set HiGHS option ", $key), &e))?;
+        )*
+        let solved = inner
+            .try_solve()
+            .map_err(|e| solver_err("HiGHS failed", &e))?;
+        let status = format!("{:?}", solved.status());
+        let dual_bound = solved
+            .double_info_value(c"mip_dual_bound")
+            .map_err(|e| solver_err("cannot read mip_dual_bound", &e))?;
+        (solved, status, dual_bound)
+    }};
+}
+pub(crate) use highs_solve;
+
 /// The outcome of the MIP.
 #[derive(Debug, Clone)]
 pub struct MipResult {
@@ -194,37 +242,16 @@ pub fn solve_adl_ordered(
         }
     }
 
-    let solver_err =
-        |what: &str, e: &dyn std::fmt::Debug| PlanError::Solver(format!("{what}: {e:?}"));
-    let mut inner = model
-        .try_into_inner()
-        .map_err(|e| solver_err("cannot build the HiGHS model", &e))?;
-    macro_rules! set_option {
-        ($key:literal, $value:expr) => {
-            inner
-                .try_set_option($key, $value)
-                .map_err(|e| solver_err(concat!("cannot set HiGHS option ", $key), &e))?
-        };
-    }
-    set_option!("output_flag", false);
-    set_option!("threads", options.threads as i32);
-    set_option!("random_seed", options.seed);
-    set_option!("mip_rel_gap", options.mip_rel_gap);
-    set_option!("mip_abs_gap", MIP_ABS_GAP);
-    if let Some(limit) = options.time_limit_s {
-        set_option!("time_limit", limit);
-    }
     // No MIP start is passed: with HiGHS 1.16 (highs-sys 1.16.0), after `setSolution` the
     // solution read back could be the start while the objective was the optimum's. A stopped
     // solve without an incumbent falls back to the start plan below instead.
-    let solved = inner
-        .try_solve()
-        .map_err(|e| solver_err("HiGHS failed", &e))?;
-
-    let highs_status = format!("{:?}", solved.status());
-    let bound = solved
-        .double_info_value(c"mip_dual_bound")
-        .map_err(|e| solver_err("cannot read mip_dual_bound", &e))?;
+    let (solved, highs_status, bound) = highs_solve!(
+        model,
+        threads: options.threads,
+        seed: options.seed,
+        rel_gap: options.mip_rel_gap,
+        time_limit: options.time_limit_s,
+    );
     let stopped = match highs_status.as_str() {
         "Optimal" => None,
         "ReachedTimeLimit" => Some(SolveStatus::TimeLimit),

@@ -3,11 +3,14 @@
 //! costs more than the Lagrangian policy's; without limits it proves every plan optimal; with
 //! a node limit the answer is the same every time.
 
-use adl_planner::generate::{KgClass, clustered, korkel_ghosh, random, varied};
+#[allow(dead_code)] // each test file uses its own part of the helpers
+mod common;
+use adl_planner::generate::random;
 use adl_planner::{
     Action, Branching, CertifyOptions, Order, Problem, SolveStatus, SolverOptions, certify,
     evaluate, evaluate_in_order, lagrange, learned_first, solve_adl_ordered,
 };
+use common::instance;
 
 /// Counts over a set of instances.
 #[derive(Default, Debug)]
@@ -68,15 +71,6 @@ fn check(problem: &Problem, order: Order, tag: &str, tally: &mut Tally) {
     tally.plan_improved += usize::from(r.expected_cost < l.expected_cost - tol);
     tally.fixed_learn += r.fixing.learn_never + r.fixing.learn_always;
     tally.learn += problem.n();
-}
-
-fn instance(seed: u64, n: usize) -> (Problem, &'static str) {
-    match seed % 4 {
-        0 => (clustered(n, seed), "clustered"),
-        1 => (random(n, seed, 5), "random"),
-        2 => (varied(n, seed), "varied"),
-        _ => (korkel_ghosh(n, seed, KgClass::A), "kg-a"),
-    }
 }
 
 #[test]

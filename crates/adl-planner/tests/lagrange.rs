@@ -2,11 +2,14 @@
 //! the optimum, its plan never beats it and never costs more than the greedy's, in both orders
 //! and on every generator, on hundreds of small and medium instances; same seed, same result.
 
-use adl_planner::generate::{KgClass, clustered, korkel_ghosh, random, varied};
+#[allow(dead_code)] // each test file uses its own part of the helpers
+mod common;
+use adl_planner::generate::random;
 use adl_planner::{
     Action, Order, Policy, Problem, SolveStatus, SolverOptions, evaluate, evaluate_in_order,
     greedy, lagrange, learned_first, plan, plan_all, solve_adl_ordered,
 };
+use common::instance;
 
 /// Counts over a set of instances.
 #[derive(Default, Debug)]
@@ -58,15 +61,6 @@ fn check(problem: &Problem, order: Order, tag: &str, tally: &mut Tally) {
     tally.bound_tight += usize::from(close(r.lower_bound, optimum));
     tally.bound_above_greedys += usize::from(r.lagrangian_bound > g.lower_bound + tol);
     tally.better_than_greedy += usize::from(r.expected_cost < g.expected_cost - tol);
-}
-
-fn instance(seed: u64, n: usize) -> (Problem, &'static str) {
-    match seed % 4 {
-        0 => (clustered(n, seed), "clustered"),
-        1 => (random(n, seed, 5), "random"),
-        2 => (varied(n, seed), "varied"),
-        _ => (korkel_ghosh(n, seed, KgClass::A), "kg-a"),
-    }
 }
 
 #[test]

@@ -1,6 +1,8 @@
-//! Helpers shared by the planner's integration tests: a tolerance and every action sequence.
+//! Helpers shared by the planner's integration tests: a tolerance, every action sequence and
+//! a seeded instance of each generator.
 
-use adl_planner::Action;
+use adl_planner::generate::{KgClass, clustered, korkel_ghosh, random, varied};
+use adl_planner::{Action, Problem};
 
 /// Equal up to a relative tolerance of 1e-6.
 pub fn close(a: f64, b: f64) -> bool {
@@ -19,4 +21,16 @@ pub fn all_action_sequences(n: usize) -> impl Iterator<Item = Vec<Action>> {
             })
             .collect()
     })
+}
+
+/// Instance `seed` of n tasks, the generator chosen by `seed % 4` (clustered, random, varied,
+/// Körkel-Ghosh class A), with the generator's name.
+#[allow(dead_code)] // used by some of the test files that include this module
+pub fn instance(seed: u64, n: usize) -> (Problem, &'static str) {
+    match seed % 4 {
+        0 => (clustered(n, seed), "clustered"),
+        1 => (random(n, seed, 5), "random"),
+        2 => (varied(n, seed), "varied"),
+        _ => (korkel_ghosh(n, seed, KgClass::A), "kg-a"),
+    }
 }
