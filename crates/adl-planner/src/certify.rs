@@ -36,7 +36,7 @@ use good_lp::solvers::highs::highs;
 use good_lp::{Expression, ProblemVariables, SolverModel, Variable, variable};
 
 use crate::evaluate::{Action, plan_for_learn_set};
-use crate::fixing::{Fixing, FixingCounts, Learn, cutoff, fix};
+use crate::fixing::{Fixing, FixingCounts, Learn};
 use crate::lagrange::lagrange_parts;
 use crate::mip::{MIP_ABS_GAP, highs_solve};
 use crate::network::Network;
@@ -98,8 +98,8 @@ pub fn certify(
     let parts = lagrange_parts(problem, order)?;
     let lagr = &parts.result;
     let best = lagr.expected_cost;
-    let fixing = fix(&parts.net, &parts.u, lagr.lagrangian_bound, cutoff(best));
-    let counts = fixing.counts();
+    let fixing = &parts.fixing;
+    let counts = lagr.fixing;
     let proved = |cost: f64, bound: f64| cost - bound <= MIP_ABS_GAP + 1e-9 * cost.abs();
     let mut result = CertifyResult {
         actions: lagr.actions.clone(),
@@ -133,7 +133,7 @@ pub fn certify(
         result.branching = Branching::NoTime;
         return Ok(result);
     }
-    let branched = branch(&parts.net, &fixing, best, options, time_left)?;
+    let branched = branch(&parts.net, fixing, best, options, time_left)?;
     result.branching = Branching::Ran(branched.status);
     if let Some(open) = &branched.open {
         let (actions, cost) = plan_for_learn_set(problem, order, open)?;

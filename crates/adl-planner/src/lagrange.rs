@@ -43,7 +43,7 @@
 //! costs more than the greedy's.
 
 use crate::evaluate::{Action, plan_for_learn_set};
-use crate::fixing::{FixingCounts, cutoff, fix};
+use crate::fixing::{Fixing, FixingCounts, cutoff, fix};
 use crate::greedy::greedy;
 use crate::local_search::LocalSearch;
 use crate::network::Network;
@@ -81,13 +81,15 @@ pub struct LagrangeResult {
     pub fixing: FixingCounts,
 }
 
-/// The Lagrangian policy's result with the network and the best multipliers, for the
-/// reduced-cost fixing and branching of [`crate::certify()`].
+/// The Lagrangian policy's result with its network and the reduced-cost fixing at the best
+/// multipliers (whose counts are `result.fixing`), for the branching of [`crate::certify()`].
 pub(crate) struct LagrangeParts {
     pub result: LagrangeResult,
     pub net: Network,
-    /// The multipliers of the best bound.
+    /// The multipliers of the best bound (the fixing's tests start from them).
+    #[cfg(test)]
     pub u: Vec<f64>,
+    pub fixing: Fixing,
 }
 
 /// `a + b` rounded down (at most the exact sum).
@@ -183,7 +185,7 @@ pub fn lagrange(problem: &Problem, order: Order) -> Result<LagrangeResult, PlanE
     lagrange_parts(problem, order).map(|parts| parts.result)
 }
 
-/// [`lagrange()`] with its network and best multipliers.
+/// [`lagrange()`] with its network and its reduced-cost fixing.
 pub(crate) fn lagrange_parts(problem: &Problem, order: Order) -> Result<LagrangeParts, PlanError> {
     let n = problem.n();
     let g = greedy(problem, order)?;
@@ -292,7 +294,7 @@ pub(crate) fn lagrange_parts(problem: &Problem, order: Order) -> Result<Lagrange
         }
     }
     let lagrangian_bound = if n == 0 { 0.0 } else { l_best };
-    let fixing = fix(&net, &u_best, lagrangian_bound, cutoff(best.1)).counts();
+    let fixing = fix(&net, &u_best, lagrangian_bound, cutoff(best.1));
     let result = LagrangeResult {
         actions: best.0,
         expected_cost: best.1,
@@ -302,12 +304,14 @@ pub(crate) fn lagrange_parts(problem: &Problem, order: Order) -> Result<Lagrange
         iterations,
         arcs: net.arcs(),
         moves,
-        fixing,
+        fixing: fixing.counts(),
     };
     Ok(LagrangeParts {
         result,
         net,
+        #[cfg(test)]
         u: u_best,
+        fixing,
     })
 }
 

@@ -8,9 +8,9 @@ mod common;
 use adl_planner::generate::random;
 use adl_planner::{
     Action, Branching, CertifyOptions, Order, Problem, SolveStatus, SolverOptions, certify,
-    evaluate, evaluate_in_order, lagrange, learned_first, solve_adl_ordered,
+    evaluate, evaluate_in_order, lagrange, learned_first,
 };
-use common::instance;
+use common::{instance, proved_optimum};
 
 /// Counts over a set of instances.
 #[derive(Default, Debug)]
@@ -25,11 +25,7 @@ struct Tally {
 }
 
 fn check(problem: &Problem, order: Order, tag: &str, tally: &mut Tally) {
-    let mip = solve_adl_ordered(problem, order, &SolverOptions::default()).unwrap();
-    assert_eq!(mip.status, SolveStatus::Optimal, "{tag}");
-    let optimum = evaluate_in_order(problem, &mip.order, &mip.actions)
-        .unwrap()
-        .expected_cost;
+    let optimum = proved_optimum(problem, order, tag);
     let r = certify(problem, order, &CertifyOptions::default()).unwrap();
     let l = lagrange(problem, order).unwrap();
     let tol = 1e-9 * (1.0 + optimum);

@@ -7,9 +7,9 @@ mod common;
 use adl_planner::generate::random;
 use adl_planner::{
     Action, Order, Policy, Problem, SolveStatus, SolverOptions, evaluate, evaluate_in_order,
-    greedy, lagrange, learned_first, plan, plan_all, solve_adl_ordered,
+    greedy, lagrange, learned_first, plan, plan_all,
 };
-use common::instance;
+use common::{instance, proved_optimum};
 
 /// Counts over a set of instances.
 #[derive(Default, Debug)]
@@ -23,11 +23,7 @@ struct Tally {
 
 /// Check one (instance, order) against the MIP's proved optimum.
 fn check(problem: &Problem, order: Order, tag: &str, tally: &mut Tally) {
-    let mip = solve_adl_ordered(problem, order, &SolverOptions::default()).unwrap();
-    assert_eq!(mip.status, SolveStatus::Optimal, "{tag}");
-    let optimum = evaluate_in_order(problem, &mip.order, &mip.actions)
-        .unwrap()
-        .expected_cost;
+    let optimum = proved_optimum(problem, order, tag);
     let r = lagrange(problem, order).unwrap();
     let g = greedy(problem, order).unwrap();
     // The bound is certified: never above the optimum (up to the rounding of evaluate's sum of

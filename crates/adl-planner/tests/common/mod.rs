@@ -1,8 +1,10 @@
-//! Helpers shared by the planner's integration tests: a tolerance, every action sequence and
-//! a seeded instance of each generator.
+//! Helpers shared by the planner's integration tests: a tolerance, every action sequence, a
+//! seeded instance of each generator and the MIP's proved optimum.
 
 use adl_planner::generate::{KgClass, clustered, korkel_ghosh, random, varied};
-use adl_planner::{Action, Problem};
+use adl_planner::{
+    Action, Order, Problem, SolveStatus, SolverOptions, evaluate_in_order, solve_adl_ordered,
+};
 
 /// Equal up to a relative tolerance of 1e-6.
 pub fn close(a: f64, b: f64) -> bool {
@@ -33,4 +35,15 @@ pub fn instance(seed: u64, n: usize) -> (Problem, &'static str) {
         2 => (varied(n, seed), "varied"),
         _ => (korkel_ghosh(n, seed, KgClass::A), "kg-a"),
     }
+}
+
+/// The optimum of `problem` in `order`: the MIP's plan, which must be proved optimal, evaluated
+/// exactly.
+#[allow(dead_code)] // used by some of the test files that include this module
+pub fn proved_optimum(problem: &Problem, order: Order, tag: &str) -> f64 {
+    let mip = solve_adl_ordered(problem, order, &SolverOptions::default()).unwrap();
+    assert_eq!(mip.status, SolveStatus::Optimal, "{tag}");
+    evaluate_in_order(problem, &mip.order, &mip.actions)
+        .unwrap()
+        .expected_cost
 }
