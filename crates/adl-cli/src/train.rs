@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use adl_commands::train::{OwnData, TrainRequest};
-use adl_data::model::{self, SplitBy, TrainEvent, TrainOverrides};
+use adl_data::model::{self, Inputs, SplitBy, TrainEvent, TrainOverrides};
 use anyhow::Result;
 
 use crate::flags::{DomainArg, per_domain};
@@ -40,6 +40,11 @@ pub struct Args {
     /// learned on task families, Lego parts, that no training skill was learned on)
     #[arg(long, conflicts_with = "pairs", help = format!("Hold validation pairs out by `skill` (unseen skills), by `geometry` (skills learned on a training-task feature vector no training skill was learned on) or by `family` (skills learned on task families, Lego parts, that no training skill was learned on) {}", per_domain(|d| format!("{:?}", d.split).to_lowercase())))]
     split_by: Option<SplitBy>,
+    /// What the model sees: `skill`, the two tasks and the skill's description where the
+    /// domain gives one (block insertion: its strategy, push and tilt), or `tasks`, the two
+    /// tasks only (the paper's model)
+    #[arg(long, default_value = "skill")]
+    inputs: Inputs,
     /// Own data: a CSV of (train task, test task, outcome) pairs (format in crates/adl-data's
     /// README, "Own data"); needs --features, --schema or a schema file beside the CSV
     /// (`<stem>.schema.toml|json` or `schema.toml|json`)
@@ -71,6 +76,7 @@ pub fn run(args: Args) -> Result<()> {
             hidden: args.hidden,
             epochs: args.epochs,
             lr: args.lr,
+            inputs: args.inputs,
             ..TrainOverrides::default()
         },
         split: args.split_by,

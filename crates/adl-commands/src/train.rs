@@ -1,13 +1,14 @@
 //! `train`: the precondition model trained on a gen-data data set of a domain, or on a lab's
 //! own CSV of outcomes (`--pairs`), into a model directory.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use adl_data::model::{self, MetricsFile, SplitBy, TrainEvent, TrainOverrides};
+use adl_data::dataset::{SkillDescriptions, skill_descriptions};
+use adl_data::model::{self, Inputs, MetricsFile, SplitBy, TrainEvent, TrainOverrides};
 use adl_data::own_data::{resolve_schema, train_own};
 use anyhow::{Result, bail};
 
-use crate::domains;
+use crate::domains::{self, Registered, WithDomain};
 use crate::or_default;
 
 /// Default model directory of a model trained on own data.
@@ -97,11 +98,38 @@ pub fn train(request: &TrainRequest, on_event: &mut dyn FnMut(TrainEvent)) -> Re
         split: request.split.unwrap_or(d.split),
         ..request.overrides.clone()
     };
-    let outcome = model::train_model(&data, &out, &overrides, on_event)?;
+    let skills = if overrides.inputs == Inputs::Skill {
+        domains::with(
+            d.name,
+            Describe {
+                scenes: Path::new(d.scenes),
+                data: &data,
+            },
+        )?
+    } else {
+        None
+    };
+    let outcome = model::train_model(&data, &out, &overrides, skills.as_ref(), on_event)?;
     Ok(TrainReport {
         out,
         metrics: outcome.metrics,
         schema_beside: None,
         group: None,
     })
+}
+
+/// The descriptions of a data set's skills by its domain (built from the domain's default
+/// directory of files): what a skill-aware model is trained on.
+struct Describe<'a> {
+    scenes: &'a Path,
+    data: &'a Path,
+}
+
+impl WithDomain for Describe<'_> {
+    type Out = Option<SkillDescriptions>;
+
+    fn run<R: Registered>(self, entry: &R) -> Result<Option<SkillDescriptions>> {
+        let (domain, _) = entry.load(self.scenes)?;
+        skill_descriptions(&domain, self.data)
+    }
 }

@@ -189,6 +189,60 @@ impl Dataset {
     }
 }
 
+/// What the domain says of each skill of a data set (`Domain::skill_features`), for a
+/// precondition model that sees the skill as well as the tasks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkillDescriptions {
+    /// The skill feature names.
+    pub names: Vec<String>,
+    /// Their documented `(min, max)` ranges.
+    pub ranges: Vec<(f64, f64)>,
+    /// The description of skill `train_idx`, by `train_idx` (`None` where `skills.json` lists
+    /// no such skill).
+    pub by_skill: Vec<Option<Vec<f64>>>,
+}
+
+/// The descriptions of the skills in `skills.json` of the data set `dir`, read as `domain`'s
+/// skills; `None` when the domain describes no skill. A skill the domain cannot read, or a
+/// description of the wrong length or with a NaN, is an error naming the file and the skill.
+pub fn skill_descriptions<D: adl_domain::Domain>(
+    domain: &D,
+    dir: &Path,
+) -> Result<Option<SkillDescriptions>> {
+    let names = domain.skill_feature_names();
+    if names.is_empty() {
+        return Ok(None);
+    }
+    #[derive(Deserialize)]
+    struct Entry<S> {
+        train_idx: usize,
+        skill: S,
+    }
+    let path = dir.join(SKILLS_FILE);
+    let entries: Vec<Entry<D::Skill>> = fsutil::read_json(&path)?;
+    let mut by_skill: Vec<Option<Vec<f64>>> = Vec::new();
+    for e in entries {
+        let d = domain.skill_features(&e.skill);
+        ensure!(
+            d.len() == names.len() && d.iter().all(|v| v.is_finite()),
+            "{}: skill {} is described by {} values {d:?}, expected {} finite ones",
+            path.display(),
+            e.train_idx,
+            d.len(),
+            names.len()
+        );
+        if by_skill.len() <= e.train_idx {
+            by_skill.resize(e.train_idx + 1, None);
+        }
+        by_skill[e.train_idx] = Some(d);
+    }
+    Ok(Some(SkillDescriptions {
+        names,
+        ranges: domain.skill_feature_ranges(),
+        by_skill,
+    }))
+}
+
 /// The bytes that define a data set directory: `pairs.csv`, `tasks.json`, `skills.json` and the
 /// manifest without its `run` section (timings and thread count, which vary between runs of the
 /// same parameters). Two directories hold the same data set exactly when these are equal; used

@@ -363,6 +363,7 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
         samples.push(Sample {
             a,
             b,
+            skill: Vec::new(),
             target,
             group,
         });
@@ -401,6 +402,8 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
         dataset_hash: sha256_hex(&[csv_bytes, &schema_json]),
         feature_names: resolved.feature_names(),
         feature_ranges: resolved.features.iter().filter_map(|f| f.range).collect(),
+        skill_feature_names: Vec::new(),
+        skill_feature_ranges: Vec::new(),
         samples,
     };
     Ok(OwnData {

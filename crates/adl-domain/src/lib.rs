@@ -61,6 +61,23 @@ pub trait Domain: Sync {
     /// The feature vector of a task, of length `feature_names().len()`.
     fn features(&self, task: &Self::Task) -> Vec<f64>;
 
+    /// Names of the entries of [`Domain::skill_features`], in order: what the robot knows of a
+    /// learned skill without executing it again (its parameters, say). Empty (the default)
+    /// when the domain describes no skill; the precondition model then sees only the tasks.
+    fn skill_feature_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Documented `(min, max)` range of each skill feature, in the same order as the names.
+    fn skill_feature_ranges(&self) -> Vec<(f64, f64)> {
+        Vec::new()
+    }
+
+    /// The description of a learned skill, of length `skill_feature_names().len()`.
+    fn skill_features(&self, _skill: &Self::Skill) -> Vec<f64> {
+        Vec::new()
+    }
+
     /// "Learn policy for tau" (Algorithm 1): learn a skill for `task`, deterministically from `seed`.
     fn learn_skill(&self, task: &Self::Task, seed: u64) -> Self::Skill;
 

@@ -253,7 +253,7 @@ pub fn feature_tables(
         .collect();
     let names = library.into_iter().map(|t| t.id).collect();
     let mut tables =
-        model_tables(&lib, names, &seq, model, &costs).map_err(fail(FeatureInput::Tasks))?;
+        model_tables(&lib, &[], names, &seq, model, &costs).map_err(fail(FeatureInput::Tasks))?;
     for (t, task) in tables.tasks.iter_mut().zip(&list.tasks) {
         t.costs = task.costs;
     }

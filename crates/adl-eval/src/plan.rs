@@ -77,7 +77,7 @@ pub fn plan_tasks<D: Domain>(
     let entry = |t: &D::Task| (domain.task_id(t), domain.features(t));
     let library: Vec<(String, Vec<f64>)> = library.iter().map(entry).collect();
     let tasks: Vec<(String, Vec<f64>)> = tasks.iter().map(entry).collect();
-    let tables = sequence_tables(model, &library, &tasks, costs)?;
+    let tables = sequence_tables(model, &library, &[], &tasks, costs)?;
     let problem = tables.problem_of_all()?;
     let plans = plan_all(&problem, policies, options)?;
     Ok(TaskPlans {
@@ -91,10 +91,12 @@ pub fn plan_tasks<D: Domain>(
 /// a robot whose library holds the skills learned on `library` (id and features of each),
 /// filled by `model` ([`model_tables`]): the tasks are named by their position ids
 /// ([`position_id`]; a sequence may hold a task twice), the library's skills by their tasks'
-/// ids.
+/// ids. `library_skills` describes the library's skills where they are known (see
+/// [`model_tables`]).
 pub fn sequence_tables(
     model: &Predictor,
     library: &[(String, Vec<f64>)],
+    library_skills: &[Option<Vec<f64>>],
     tasks: &[(String, Vec<f64>)],
     costs: &Costs,
 ) -> Result<Tables> {
@@ -105,7 +107,7 @@ pub fn sequence_tables(
         .enumerate()
         .map(|(i, (id, f))| (position_id(i, id), f.clone()))
         .collect();
-    model_tables(&lib, names, &seq, model, costs)
+    model_tables(&lib, library_skills, names, &seq, model, costs)
 }
 
 /// Problem task ids: the position and the task id (`03:env2@0.0734,-0.0412`), unique per

@@ -349,6 +349,29 @@ impl Session {
         Ok(Some(next))
     }
 
+    /// The skill a demonstration on task `j` taught is now known, and with it its predicted
+    /// success on every task (`row`: the tables' `transfer[j]` anew, from the model given the
+    /// skill's description, [`crate::tables::learned_row`]); later plans and estimates use it.
+    /// A row of the wrong length or outside [0, 1] is an error and changes nothing.
+    pub fn skill_learned(&mut self, j: usize, row: Vec<f64>) -> Result<()> {
+        let n = self.tables.n();
+        ensure!(j < n, "task {j} is not one of the session's {n} tasks");
+        ensure!(
+            row.len() == n,
+            "the learned skill's row has {} entries for {n} tasks",
+            row.len()
+        );
+        if let Some((i, p)) = row
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(0.0..=1.0).contains(*p))
+        {
+            bail!("the learned skill's success on task {i} is {p}, outside [0, 1]");
+        }
+        self.tables.transfer[j] = row;
+        Ok(())
+    }
+
     /// Record the outcome of the decision handed out by [`Session::next`] for task `task`:
     /// `success` for an act (required), nothing for a learn (the demonstration was given) or a
     /// delegate. An outcome for another task, or without a decision waiting, is an error and
@@ -694,6 +717,61 @@ mod tests {
             a.iter().map(key).collect::<Vec<_>>(),
             b.iter().map(key).collect::<Vec<_>>()
         );
+    }
+
+    #[test]
+    fn a_learned_skill_known_to_fail_elsewhere_is_not_relied_on_by_the_replan() {
+        // No library; the skill learned on t0 is predicted to do every later task, so the
+        // plan learns t0 and acts with its skill on the rest. Once learned, its description
+        // says it works nowhere else: the re-plan stops acting with it.
+        let n = 5;
+        let mut t = alike();
+        t.pre = vec![vec![0.0; n + 1]];
+        let skill0 = SkillRef::Learned(0);
+        let mut s = Session::new(t.clone(), REPLAN, Some(UpdatePrior::DEFAULT), options()).unwrap();
+        let first = s.next().unwrap().unwrap();
+        assert_eq!(first.action, Action::Learn);
+        s.observe("t0", None).unwrap();
+        let mut told = s.clone();
+        assert!(
+            s.estimate(skill0, 1) > 0.9,
+            "the model's prediction before the skill is known"
+        );
+        told.skill_learned(0, vec![0.0; n + 1]).unwrap();
+        assert_eq!(told.estimate(skill0, 1), 0.0);
+        let untold = run(&mut s, &|_, _| true);
+        let after = run(&mut told, &|_, _| true);
+        let acts_with = |steps: &[Step]| {
+            steps
+                .iter()
+                .filter(|st| st.decision.skill == Some(skill0) && st.decision.action == Action::Act)
+                .count()
+        };
+        assert!(acts_with(&untold) >= 3, "{untold:?}");
+        assert_eq!(acts_with(&after), 0, "{after:?}");
+        // A row of the wrong length, outside [0, 1], or for no task changes nothing.
+        let mut u = Session::new(t, REPLAN, None, options()).unwrap();
+        let before = u.clone();
+        for (j, row, msg) in [
+            (
+                0,
+                vec![0.5; 2],
+                "the learned skill's row has 2 entries for 6 tasks",
+            ),
+            (
+                0,
+                vec![1.5; 6],
+                "the learned skill's success on task 0 is 1.5, outside [0, 1]",
+            ),
+            (
+                9,
+                vec![0.5; 6],
+                "task 9 is not one of the session's 6 tasks",
+            ),
+        ] {
+            assert_eq!(u.skill_learned(j, row).unwrap_err().to_string(), msg);
+        }
+        assert_eq!(u, before);
     }
 
     #[test]

@@ -195,18 +195,33 @@ impl Tables {
 /// `library_names`), filled by the model: `pre[l][i]` the predicted success of library skill l
 /// on task i, `transfer[j][i]` that on task i of the skill learned on task j, for every j != i
 /// (the given order uses j < i, a free order all of them; the diagonal is 0).
+/// `library_skills` describes the library's skills (`Domain::skill_features`) where they are
+/// known, for a model that takes descriptions (empty or `None`: not known); a skill a
+/// demonstration would teach is never known yet ([`learned_row`] once it is).
 pub fn model_tables(
     library: &[Vec<f64>],
+    library_skills: &[Option<Vec<f64>>],
     library_names: Vec<String>,
     tasks: &[(String, Vec<f64>)],
     model: &Predictor,
     costs: &Costs,
 ) -> Result<Tables> {
     let features: Vec<Vec<f64>> = tasks.iter().map(|(_, f)| f.clone()).collect();
-    let pre = if library.is_empty() {
-        Vec::new()
+    let pre = if library_skills.iter().all(Option::is_none) {
+        if library.is_empty() {
+            Vec::new()
+        } else {
+            model.transfer_matrix(library, &features)?
+        }
     } else {
-        model.transfer_matrix(library, &features)?
+        library
+            .iter()
+            .enumerate()
+            .map(|(l, a)| {
+                let skill = library_skills.get(l).and_then(Option::as_deref);
+                model.transfer_row(a, skill, &features)
+            })
+            .collect::<Result<_, _>>()?
     };
     let transfer = model
         .transfer_matrix(&features, &features)?
@@ -232,6 +247,20 @@ pub fn model_tables(
         pre,
         transfer,
     })
+}
+
+/// The predicted success on each task of `tasks` (features, in order) of the skill a
+/// demonstration on task `j` taught, now that its description `skill` is known: the row
+/// `transfer[j]` of tables made by [`model_tables`] (0 on the diagonal).
+pub fn learned_row(
+    model: &Predictor,
+    tasks: &[Vec<f64>],
+    j: usize,
+    skill: &[f64],
+) -> Result<Vec<f64>> {
+    let mut row = model.transfer_row(&tasks[j], Some(skill), tasks)?;
+    row[j] = 0.0;
+    Ok(row)
 }
 
 #[cfg(test)]

@@ -22,6 +22,7 @@ pub(crate) fn toy_model() -> Predictor {
             samples.push(Sample {
                 a: Toy::default().features(a),
                 b: Toy::default().features(b),
+                skill: Vec::new(),
                 target: hits as f64 / 20.0,
                 group: g,
             });
@@ -32,6 +33,8 @@ pub(crate) fn toy_model() -> Predictor {
         dataset_hash: "test".into(),
         feature_names: Toy::default().feature_names(),
         feature_ranges: Toy::default().feature_ranges(),
+        skill_feature_names: Vec::new(),
+        skill_feature_ranges: Vec::new(),
         samples,
     };
     let config = PrecondConfig {

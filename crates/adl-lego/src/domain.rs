@@ -244,6 +244,36 @@ impl Domain for Lego {
         }
     }
 
+    /// How many taps the skill makes and the box they span in the grasp frame (normalised by
+    /// the part's size, as the taps are): `taps`, `u_min`, `u_max`, `v_min`, `v_max`.
+    fn skill_feature_names(&self) -> Vec<String> {
+        ["taps", "u_min", "u_max", "v_min", "v_max"]
+            .map(String::from)
+            .to_vec()
+    }
+
+    fn skill_feature_ranges(&self) -> Vec<(f64, f64)> {
+        vec![
+            (0.0, MAX_DESCRIBED_TAPS),
+            (-0.5, 0.5),
+            (-0.5, 0.5),
+            (-0.5, 0.5),
+            (-0.5, 0.5),
+        ]
+    }
+
+    /// A skill without taps spans nothing (zeros).
+    fn skill_features(&self, skill: &Skill) -> Vec<f64> {
+        let span = |axis: usize| {
+            skill.taps.iter().fold(None, |acc: Option<(f64, f64)>, t| {
+                let x = t[axis];
+                Some(acc.map_or((x, x), |(lo, hi)| (lo.min(x), hi.max(x))))
+            })
+        };
+        let (u, v) = (span(0).unwrap_or_default(), span(1).unwrap_or_default());
+        vec![skill.taps.len() as f64, u.0, u.1, v.0, v.1]
+    }
+
     /// The coverage simulation on the task's image; no taps for a part the domain does not hold.
     fn learn_skill(&self, task: &Task, seed: u64) -> Skill {
         match self.image(task) {
@@ -279,6 +309,34 @@ mod tests {
         .iter()
         .map(|(n, t)| Part::from_toml_str(n, t).unwrap())
         .collect()
+    }
+
+    #[test]
+    fn a_skill_is_described_by_its_taps_and_the_box_they_span() {
+        let d = Lego::new(parts()).unwrap();
+        let g = d.ground_set().unwrap();
+        let names = d.skill_feature_names();
+        assert_eq!(names.len(), d.skill_feature_ranges().len());
+        let bar = d.learn_skill(&g[0], 1);
+        let plate = d.learn_skill(&g[19], 1);
+        for skill in [&bar, &plate] {
+            let f = d.skill_features(skill);
+            assert_eq!(f.len(), names.len());
+            assert_eq!(f[0], skill.taps.len() as f64);
+            assert!(f[1] <= f[2] && f[3] <= f[4], "{f:?}");
+            for (v, (lo, hi)) in f.iter().zip(d.skill_feature_ranges()) {
+                assert!((lo..=hi).contains(v), "{names:?} {f:?}");
+            }
+        }
+        assert_eq!(
+            d.skill_features(&Skill { taps: Vec::new() }),
+            [0.0; 5],
+            "no taps span nothing"
+        );
+        let f = d.skill_features(&Skill {
+            taps: vec![[-0.25, 0.1], [0.3, -0.2]],
+        });
+        assert_eq!(f, [2.0, -0.25, 0.3, -0.2, 0.1]);
     }
 
     #[test]
@@ -335,3 +393,7 @@ mod tests {
         assert!(Lego::with_config(parts(), config).is_err());
     }
 }
+
+/// The top of the documented range of a skill's tap count in its description (a skill learned
+/// on the committed parts taps a handful of times; more is allowed, it only normalises beyond 1).
+const MAX_DESCRIBED_TAPS: f64 = 20.0;

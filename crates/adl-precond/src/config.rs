@@ -26,12 +26,27 @@ impl InputLayout {
     }
 }
 
+/// Width of the input's skill part for `s` skill features: the description and its flag.
+pub(crate) fn skill_width(s: usize) -> usize {
+    if s == 0 { 0 } else { s + 1 }
+}
+
+fn is_zero(v: &usize) -> bool {
+    *v == 0
+}
+
 /// Model shape and training settings. Serialized as part of a model's `config.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PrecondConfig {
     /// Number of features k per task (the domain's feature vector length).
     pub features: usize,
+    /// Number of skill features s (the domain's description of a learned skill); 0, the
+    /// paper's model, for one that sees only the two tasks. With s > 0 the input ends with the
+    /// normalised description and a 1, or with s zeros and a 0 where the skill is not known
+    /// yet (a skill a demonstration would teach): one network predicts both.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub skill_features: usize,
     /// How the input is built from the two feature vectors.
     pub input_layout: InputLayout,
     /// Width of the hidden layer (activation: ReLU).
@@ -57,6 +72,7 @@ impl PrecondConfig {
     pub fn new(features: usize) -> Self {
         Self {
             features,
+            skill_features: 0,
             input_layout: InputLayout::ConcatAbsDiff,
             hidden: 64,
             learning_rate: 3e-3,
@@ -70,7 +86,7 @@ impl PrecondConfig {
 
     /// Input width of the MLP.
     pub fn input_width(&self) -> usize {
-        self.input_layout.width(self.features)
+        self.input_layout.width(self.features) + skill_width(self.skill_features)
     }
 
     /// Check that the settings are usable.

@@ -28,7 +28,7 @@ mod training;
 pub use config::{InputLayout, PrecondConfig};
 pub use error::PrecondError;
 pub use model::{InputEncoder, MAX_NORMALISED, PrecondMlp};
-pub use predictor::{MODEL_FORMAT_VERSION, ModelInfo, Predictor};
+pub use predictor::{Described, MODEL_FORMAT_VERSION, ModelInfo, Predictor};
 pub use training::{
     CalibrationCurves, Comparison, EpochReport, Sample, Split, Trained, TrainingSet,
     compare_on_validation, split_by_group, train,

@@ -116,17 +116,64 @@ pub const MAX_NORMALISED: f64 = 1e6;
 /// Builds the MLP input from two feature vectors: each feature x with documented range
 /// [lo, hi] is normalised to `2 (x - lo) / (hi - lo) - 1` (so the range maps to [-1, 1]; values
 /// outside are not clamped, up to [`MAX_NORMALISED`] either way; a degenerate range gives
-/// `x - lo`), then the layout is applied: `[a, b]` or `[a, b, |a - b|]`.
+/// `x - lo`), then the layout is applied: `[a, b]` or `[a, b, |a - b|]`. A model with skill
+/// features appends the skill's description normalised the same way and a 1, or zeros and a 0
+/// for a skill not known yet.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InputEncoder {
     ranges: Vec<(f64, f64)>,
+    skill_ranges: Vec<(f64, f64)>,
     layout: InputLayout,
 }
 
+/// `x` normalised by `ranges` (see [`InputEncoder`]).
+fn normalise_by(x: &[f64], ranges: &[(f64, f64)]) -> Vec<f64> {
+    x.iter()
+        .zip(ranges)
+        .map(|(&v, &(lo, hi))| {
+            // In halves, which is exact and cannot overflow for finite values: the
+            // quotient is that of the whole differences, or an infinity (clamped below)
+            // instead of a NaN when both differences overflow.
+            let z = if hi > lo {
+                2.0 * ((0.5 * v - 0.5 * lo) / (0.5 * hi - 0.5 * lo)) - 1.0
+            } else {
+                v - lo
+            };
+            z.clamp(-MAX_NORMALISED, MAX_NORMALISED)
+        })
+        .collect()
+}
+
 impl InputEncoder {
-    /// An encoder for features with these ranges.
+    /// An encoder for task features with these ranges (no skill features).
     pub fn new(ranges: Vec<(f64, f64)>, layout: InputLayout) -> Self {
-        Self { ranges, layout }
+        Self {
+            ranges,
+            skill_ranges: Vec::new(),
+            layout,
+        }
+    }
+
+    /// The encoder of a model: its task and skill feature ranges and its layout.
+    pub fn of(info: &crate::ModelInfo) -> Self {
+        Self::with_skill(
+            info.feature_ranges.clone(),
+            info.skill_feature_ranges.clone(),
+            info.config.input_layout,
+        )
+    }
+
+    /// An encoder for task features and skill features with these ranges.
+    pub fn with_skill(
+        ranges: Vec<(f64, f64)>,
+        skill_ranges: Vec<(f64, f64)>,
+        layout: InputLayout,
+    ) -> Self {
+        Self {
+            ranges,
+            skill_ranges,
+            layout,
+        }
     }
 
     /// Number of features per task.
@@ -136,29 +183,27 @@ impl InputEncoder {
 
     /// Width of one encoded row.
     pub fn width(&self) -> usize {
-        self.layout.width(self.ranges.len())
+        self.layout.width(self.ranges.len()) + crate::config::skill_width(self.skill_ranges.len())
     }
 
     /// Normalise one feature vector.
     pub fn normalise(&self, x: &[f64]) -> Vec<f64> {
-        x.iter()
-            .zip(&self.ranges)
-            .map(|(&v, &(lo, hi))| {
-                // In halves, which is exact and cannot overflow for finite values: the
-                // quotient is that of the whole differences, or an infinity (clamped below)
-                // instead of a NaN when both differences overflow.
-                let z = if hi > lo {
-                    2.0 * ((0.5 * v - 0.5 * lo) / (0.5 * hi - 0.5 * lo)) - 1.0
-                } else {
-                    v - lo
-                };
-                z.clamp(-MAX_NORMALISED, MAX_NORMALISED)
-            })
-            .collect()
+        normalise_by(x, &self.ranges)
     }
 
-    /// Encode one pair as a row of `f64` (used by the baselines).
+    /// Encode one pair as a row of `f64` (used by the baselines), the skill not known.
     pub fn encode(&self, a: &[f64], b: &[f64]) -> Result<Vec<f64>, PrecondError> {
+        self.encode_described(a, b, None)
+    }
+
+    /// Encode one pair with the skill's description where it is known (ignored without skill
+    /// features).
+    pub fn encode_described(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        skill: Option<&[f64]>,
+    ) -> Result<Vec<f64>, PrecondError> {
         let k = self.features();
         if a.len() != k || b.len() != k {
             return Err(PrecondError::InputWidth(format!(
@@ -174,14 +219,37 @@ impl InputEncoder {
         if self.layout == InputLayout::ConcatAbsDiff {
             row.extend(na.iter().zip(&nb).map(|(x, y)| (x - y).abs()));
         }
+        let s = self.skill_ranges.len();
+        if s > 0 {
+            match skill {
+                Some(d) if d.len() != s => {
+                    return Err(PrecondError::InputWidth(format!(
+                        "skill has {} features, the model expects {s}",
+                        d.len()
+                    )));
+                }
+                Some(d) => {
+                    row.extend(normalise_by(d, &self.skill_ranges));
+                    row.push(1.0);
+                }
+                None => row.extend(std::iter::repeat_n(0.0, s + 1)),
+            }
+        }
         Ok(row)
     }
 
     /// Encode many pairs as one row-major `f32` matrix `[pairs.len(), width]`.
-    pub fn encode_batch(&self, pairs: &[(&[f64], &[f64])]) -> Result<Vec<f32>, PrecondError> {
+    pub fn encode_batch(
+        &self,
+        pairs: &[crate::predictor::Described<'_>],
+    ) -> Result<Vec<f32>, PrecondError> {
         let mut out = Vec::with_capacity(pairs.len() * self.width());
-        for (a, b) in pairs {
-            out.extend(self.encode(a, b)?.into_iter().map(|v| v as f32));
+        for (a, b, skill) in pairs {
+            out.extend(
+                self.encode_described(a, b, *skill)?
+                    .into_iter()
+                    .map(|v| v as f32),
+            );
         }
         Ok(out)
     }

@@ -15,6 +15,10 @@ pub const MODEL_FORMAT_VERSION: u32 = 1;
 /// Rows per forward pass in [`Predictor::predict`]; bounds memory for very large batches.
 const CHUNK_ROWS: usize = 16_384;
 
+/// One pair to predict: the features of the skill's training task, those of the test task,
+/// and the skill's description where it is known.
+pub type Described<'a> = (&'a [f64], &'a [f64], Option<&'a [f64]>);
+
 /// Everything needed to rebuild and interpret a model besides its weights: the content of
 /// `config.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,6 +36,13 @@ pub struct ModelInfo {
     pub feature_ranges: Vec<(f64, f64)>,
     /// Hash of the data set the model was trained on (`Dataset::hash` in adl-data).
     pub dataset_hash: String,
+    /// Names of the skill features (`config.skill_features` of them; none for a model of the
+    /// tasks only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub skill_feature_names: Vec<String>,
+    /// `(min, max)` range of each skill feature, used to normalise them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub skill_feature_ranges: Vec<(f64, f64)>,
 }
 
 impl ModelInfo {
@@ -53,9 +64,18 @@ impl ModelInfo {
                 self.feature_ranges.len()
             )));
         }
+        let s = self.config.skill_features;
+        if self.skill_feature_names.len() != s || self.skill_feature_ranges.len() != s {
+            return Err(PrecondError::CorruptConfig(format!(
+                "config has {s} skill features but {} skill feature names and {} ranges",
+                self.skill_feature_names.len(),
+                self.skill_feature_ranges.len()
+            )));
+        }
         if self
             .feature_ranges
             .iter()
+            .chain(&self.skill_feature_ranges)
             .any(|(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo <= hi))
         {
             return Err(PrecondError::CorruptConfig(
@@ -96,7 +116,7 @@ impl Predictor {
                 "a weight is NaN or infinite".to_string(),
             ));
         }
-        let encoder = InputEncoder::new(info.feature_ranges.clone(), info.config.input_layout);
+        let encoder = InputEncoder::of(&info);
         Ok(Self {
             info,
             encoder,
@@ -146,12 +166,27 @@ impl Predictor {
         Ok(())
     }
 
+    /// Number of skill features the model takes (0: it sees only the tasks).
+    pub fn skill_features(&self) -> usize {
+        self.info.config.skill_features
+    }
+
     /// Predicted success probability of a skill learned on task `a` when run on task `b`, for
-    /// many pairs `(features of a, features of b)` at once (batched forward passes).
-    /// A NaN or infinite feature is an error naming the pair, the feature and the task
-    /// ([`PrecondError::NotFinite`]).
+    /// many pairs `(features of a, features of b)` at once (batched forward passes), the skill
+    /// not known beyond its task (a skill a demonstration would teach; for a model of the tasks
+    /// only, every skill). A NaN or infinite feature is an error naming the pair, the feature
+    /// and the task ([`PrecondError::NotFinite`]).
     pub fn predict(&self, pairs: &[(&[f64], &[f64])]) -> Result<Vec<f64>, PrecondError> {
-        for (i, (a, b)) in pairs.iter().enumerate() {
+        let described: Vec<Described<'_>> = pairs.iter().map(|&(a, b)| (a, b, None)).collect();
+        self.predict_described(&described)
+    }
+
+    /// [`Predictor::predict`] for pairs whose skill may be known: `(a, b, Some(description))`
+    /// for a skill with this description (`Domain::skill_features`), `None` for one not known
+    /// yet. A description is ignored by a model of the tasks only; one of the wrong length,
+    /// or with a NaN or infinite entry, is an error naming the pair.
+    pub fn predict_described(&self, pairs: &[Described<'_>]) -> Result<Vec<f64>, PrecondError> {
+        for (i, (a, b, skill)) in pairs.iter().enumerate() {
             for (task, values) in [("training", a), ("test", b)] {
                 if let Some(j) = values.iter().position(|v| !v.is_finite()) {
                     let name = self.info.feature_names.get(j).map_or("?", String::as_str);
@@ -160,6 +195,19 @@ impl Predictor {
                         values[j]
                     )));
                 }
+            }
+            if let Some(d) = skill
+                && let Some(j) = d.iter().position(|v| !v.is_finite())
+            {
+                let name = self
+                    .info
+                    .skill_feature_names
+                    .get(j)
+                    .map_or("?", String::as_str);
+                return Err(PrecondError::NotFinite(format!(
+                    "pair {i}: skill feature {j} ({name}) is {}",
+                    d[j]
+                )));
             }
         }
         let width = self.encoder.width();
@@ -176,6 +224,21 @@ impl Predictor {
             )));
         }
         Ok(out)
+    }
+
+    /// The predicted success on each of `test_tasks` of one skill learned on a task with
+    /// features `train`, with the description `skill` where it is known.
+    pub fn transfer_row(
+        &self,
+        train: &[f64],
+        skill: Option<&[f64]>,
+        test_tasks: &[Vec<f64>],
+    ) -> Result<Vec<f64>, PrecondError> {
+        let pairs: Vec<Described<'_>> = test_tasks
+            .iter()
+            .map(|b| (train, b.as_slice(), skill))
+            .collect();
+        self.predict_described(&pairs)
     }
 
     /// The transfer table: entry `[i][j]` is the predicted success of a skill learned on
@@ -278,7 +341,7 @@ impl Predictor {
                 "a weight is NaN or infinite".to_string(),
             ));
         }
-        let encoder = InputEncoder::new(info.feature_ranges.clone(), info.config.input_layout);
+        let encoder = InputEncoder::of(&info);
         Ok(Self {
             info,
             encoder,

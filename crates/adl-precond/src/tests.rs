@@ -34,6 +34,7 @@ pub(crate) fn synthetic_set(n_train: usize, n_test: usize, seed: u64) -> Trainin
             samples.push(Sample {
                 a: a.clone(),
                 b: b.clone(),
+                skill: Vec::new(),
                 target: successes as f64 / 10.0,
                 group: g,
             });
@@ -44,6 +45,8 @@ pub(crate) fn synthetic_set(n_train: usize, n_test: usize, seed: u64) -> Trainin
         dataset_hash: "0123".into(),
         feature_names: (0..K).map(|i| format!("f{i}_m")).collect(),
         feature_ranges: vec![(0.0, 0.1); K],
+        skill_feature_names: Vec::new(),
+        skill_feature_ranges: Vec::new(),
         samples,
     }
 }
@@ -252,4 +255,116 @@ fn weights_stored_as_integers_are_refused() {
         message.contains("values, expected f32") && !message.contains('\n'),
         "{message}"
     );
+}
+
+/// [`synthetic_set`] where the tolerance is the skill's, not its task's: each skill draws
+/// `h` in {0, 1} at random (0.04 or 0.015), which no task feature shows, and describes
+/// itself by `[h]`.
+fn skill_described_set(n_train: usize, n_test: usize, seed: u64) -> TrainingSet {
+    let mut set = synthetic_set(n_train, n_test, seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5c11);
+    let hidden: Vec<f64> = (0..n_train)
+        .map(|_| f64::from(u8::from(rng.random_bool(0.5))))
+        .collect();
+    for s in &mut set.samples {
+        let h = hidden[s.group];
+        let d = (s.a[0] - s.b[0]).abs() + (s.a[1] - s.b[1]).abs();
+        let tolerance = if h > 0.5 { 0.04 } else { 0.015 };
+        s.target = 1.0 / (1.0 + (-300.0 * (tolerance - d)).exp());
+        s.skill = vec![h];
+    }
+    set.skill_feature_names = vec!["wide".into()];
+    set.skill_feature_ranges = vec![(0.0, 1.0)];
+    set
+}
+
+#[test]
+fn a_model_given_the_skills_description_predicts_what_the_tasks_cannot_show() {
+    let set = skill_described_set(40, 40, 3);
+    let config = PrecondConfig {
+        max_epochs: 200,
+        patience: 20,
+        skill_features: 1,
+        ..quick_config()
+    };
+    let trained = train(&config, &set, &mut |_| {}).unwrap();
+    assert_eq!(trained.predictor.skill_features(), 1);
+    assert_eq!(trained.predictor.info().skill_feature_names, ["wide"]);
+    let cmp = compare_on_validation(&trained, &set).unwrap();
+    let undescribed = cmp.mlp_undescribed.clone().unwrap();
+    eprintln!("described {:?}\nundescribed {undescribed:?}", cmp.mlp);
+    // Half of the validation skills are wide, half narrow, and only the description says
+    // which: without it the model can only predict their mixture.
+    assert!(
+        cmp.mlp.brier_rate < 0.6 * undescribed.brier_rate,
+        "{} vs {}",
+        cmp.mlp.brier_rate,
+        undescribed.brier_rate
+    );
+    // The same network without skill features is the paper's model, whose undescribed and
+    // only prediction is no better than the mixture.
+    let tasks_only = train(
+        &PrecondConfig {
+            skill_features: 0,
+            ..config.clone()
+        },
+        &set,
+        &mut |_| {},
+    )
+    .unwrap();
+    let plain = compare_on_validation(&tasks_only, &set).unwrap();
+    assert!(plain.mlp_undescribed.is_none());
+    assert!(cmp.mlp.brier_rate < 0.6 * plain.mlp.brier_rate);
+
+    // The description survives saving, and a description of the wrong length or with a NaN
+    // is an error naming it.
+    let (json, weights) = trained.predictor.to_bytes().unwrap();
+    assert!(json.contains("\"skill_features\": 1"), "{json}");
+    let back = Predictor::from_bytes(&json, &weights).unwrap();
+    let s = &set.samples[0];
+    let pair = [(s.a.as_slice(), s.b.as_slice(), Some(s.skill.as_slice()))];
+    assert_eq!(
+        back.predict_described(&pair).unwrap(),
+        trained.predictor.predict_described(&pair).unwrap()
+    );
+    let two = [0.0, 1.0];
+    let err = back
+        .predict_described(&[(s.a.as_slice(), s.b.as_slice(), Some(&two[..]))])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("skill has 2 features, the model expects 1"),
+        "{err}"
+    );
+    let nan = [f64::NAN];
+    let err = back
+        .predict_described(&[(s.a.as_slice(), s.b.as_slice(), Some(&nan[..]))])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("skill feature 0 (wide) is NaN"), "{err}");
+    // A config naming a different number of skill features than it has names is corrupt.
+    let broken = json.replace("\"skill_features\": 1", "\"skill_features\": 2");
+    let err = Predictor::from_bytes(&broken, &weights)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("2 skill features but 1 skill feature names"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_input_of_an_unknown_skill_is_zeros_and_a_zero_flag() {
+    let enc = InputEncoder::with_skill(
+        vec![(0.0, 1.0); 2],
+        vec![(0.0, 2.0), (-1.0, 1.0)],
+        InputLayout::ConcatAbsDiff,
+    );
+    assert_eq!(enc.width(), 3 * 2 + 2 + 1);
+    let known = enc
+        .encode_described(&[0.0, 1.0], &[1.0, 1.0], Some(&[2.0, 0.0]))
+        .unwrap();
+    assert_eq!(known, [-1.0, 1.0, 1.0, 1.0, 2.0, 0.0, 1.0, 0.0, 1.0]);
+    let unknown = enc.encode(&[0.0, 1.0], &[1.0, 1.0]).unwrap();
+    assert_eq!(unknown, [-1.0, 1.0, 1.0, 1.0, 2.0, 0.0, 0.0, 0.0, 0.0]);
 }

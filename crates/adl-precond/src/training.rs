@@ -30,6 +30,9 @@ pub struct Sample {
     pub a: Vec<f64>,
     /// Features of the test task.
     pub b: Vec<f64>,
+    /// The skill's description (`Domain::skill_features`); empty when the set has no skill
+    /// features.
+    pub skill: Vec<f64>,
     /// Observed success rate in [0, 1].
     pub target: f64,
     /// Group id: the training task (skill) index. The validation split never separates a group.
@@ -47,6 +50,10 @@ pub struct TrainingSet {
     pub feature_names: Vec<String>,
     /// `(min, max)` of each feature, used for input normalisation.
     pub feature_ranges: Vec<(f64, f64)>,
+    /// Skill feature names (s, possibly none), in description order.
+    pub skill_feature_names: Vec<String>,
+    /// `(min, max)` of each skill feature.
+    pub skill_feature_ranges: Vec<(f64, f64)>,
     /// The pairs.
     pub samples: Vec<Sample>,
 }
@@ -67,6 +74,19 @@ impl TrainingSet {
                 config.features
             ));
         }
+        let sk = self.skill_feature_names.len();
+        if self.skill_feature_ranges.len() != sk {
+            return bad(format!(
+                "{sk} skill feature names but {} ranges",
+                self.skill_feature_ranges.len()
+            ));
+        }
+        if config.skill_features != 0 && config.skill_features != sk {
+            return bad(format!(
+                "config expects {} skill features, the set has {sk}",
+                config.skill_features
+            ));
+        }
         if self.samples.is_empty() {
             return bad("no samples".into());
         }
@@ -81,7 +101,18 @@ impl TrainingSet {
             if !(0.0..=1.0).contains(&s.target) {
                 return bad(format!("sample {i} has target {} outside [0, 1]", s.target));
             }
-            if s.a.iter().chain(&s.b).any(|v| !v.is_finite()) {
+            if s.skill.len() != sk {
+                return bad(format!(
+                    "sample {i} has {} skill features, expected {sk}",
+                    s.skill.len()
+                ));
+            }
+            if s.a
+                .iter()
+                .chain(&s.b)
+                .chain(&s.skill)
+                .any(|v| !v.is_finite())
+            {
                 return bad(format!("sample {i} has a non-finite feature"));
             }
         }
@@ -185,15 +216,46 @@ pub fn train(
     config.validate()?;
     set.validate(config)?;
     let start = Instant::now();
-    let encoder = InputEncoder::new(set.feature_ranges.clone(), config.input_layout);
+    let described = config.skill_features > 0;
+    let encoder = if described {
+        InputEncoder::with_skill(
+            set.feature_ranges.clone(),
+            set.skill_feature_ranges.clone(),
+            config.input_layout,
+        )
+    } else {
+        InputEncoder::new(set.feature_ranges.clone(), config.input_layout)
+    };
     let width = encoder.width();
-    let mut rows = Vec::with_capacity(set.samples.len() * width);
+    // With skill features every sample is two rows: described, then with the skill unknown
+    // (the prediction before a demonstration teaches it); both rows of a sample are on the
+    // same side of the split.
+    let copies = if described { 2 } else { 1 };
+    let mut rows = Vec::with_capacity(set.samples.len() * copies * width);
     for s in &set.samples {
+        if described {
+            rows.extend(
+                encoder
+                    .encode_described(&s.a, &s.b, Some(&s.skill))?
+                    .into_iter()
+                    .map(|v| v as f32),
+            );
+        }
         rows.extend(encoder.encode(&s.a, &s.b)?.into_iter().map(|v| v as f32));
     }
-    let targets: Vec<f32> = set.samples.iter().map(|s| s.target as f32).collect();
+    let targets: Vec<f32> = set
+        .samples
+        .iter()
+        .flat_map(|s| std::iter::repeat_n(s.target as f32, copies))
+        .collect();
     let groups: Vec<usize> = set.samples.iter().map(|s| s.group).collect();
     let split = split_by_group(&groups, config.validation_fraction, config.seed)?;
+    let rows_of = |idx: &[usize]| -> Vec<usize> {
+        idx.iter()
+            .flat_map(|&i| (0..copies).map(move |c| i * copies + c))
+            .collect()
+    };
+    let (train_rows, val_rows) = (rows_of(&split.train), rows_of(&split.validation));
 
     let plain = cpu_device();
     let device = plain.clone().autodiff();
@@ -206,16 +268,13 @@ pub fn train(
         }
         (x, y)
     };
-    let (val_x, val_y) = gather(&split.validation);
-    let val_input = Tensor::<2>::from_data(
-        TensorData::new(val_x, [split.validation.len(), width]),
-        &plain,
-    );
+    let (val_x, val_y) = gather(&val_rows);
+    let val_input = Tensor::<2>::from_data(TensorData::new(val_x, [val_rows.len(), width]), &plain);
 
     let mut model = PrecondMlp::new(width, config.hidden, config.seed, &device);
     let mut optim = AdamConfig::new().init();
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed.wrapping_add(0xba7c_0000));
-    let mut order = split.train.clone();
+    let mut order = train_rows.clone();
     let mut history = Vec::new();
     let (mut best_epoch, mut best_val, mut best_model) = (0, f64::INFINITY, model.valid());
     let mut stopped_early = false;
@@ -236,7 +295,7 @@ pub fn train(
             loss_sum += loss.into_scalar::<f32>() as f64 * n as f64;
             model = optim.step(config.learning_rate, model, grads);
         }
-        let train_loss = loss_sum / split.train.len() as f64;
+        let train_loss = loss_sum / train_rows.len() as f64;
         let snapshot = model.valid();
         let logits = snapshot.forward_logits(val_input.clone()).into_data();
         let val_loss = logits
@@ -244,7 +303,7 @@ pub fn train(
             .zip(&val_y)
             .map(|(z, &t)| bce_from_logit(z as f64, t as f64))
             .sum::<f64>()
-            / split.validation.len() as f64;
+            / val_rows.len() as f64;
         if !val_loss.is_finite() || !train_loss.is_finite() {
             return Err(PrecondError::InvalidConfig(format!(
                 "training diverged at epoch {epoch} (loss {train_loss}, validation loss {val_loss}); lower the learning rate"
@@ -275,6 +334,16 @@ pub fn train(
         feature_names: set.feature_names.clone(),
         feature_ranges: set.feature_ranges.clone(),
         dataset_hash: set.dataset_hash.clone(),
+        skill_feature_names: if described {
+            set.skill_feature_names.clone()
+        } else {
+            Vec::new()
+        },
+        skill_feature_ranges: if described {
+            set.skill_feature_ranges.clone()
+        } else {
+            Vec::new()
+        },
     };
     let predictor = Predictor::new(info, best_model)?;
     Ok(Trained {
@@ -309,8 +378,12 @@ pub struct Comparison {
     pub train_skills: usize,
     /// Training tasks (skills) in the validation split.
     pub validation_skills: usize,
-    /// The MLP.
+    /// The MLP (given each validation skill's description, when it takes one).
     pub mlp: Metrics,
+    /// The same MLP with the skills not described (what it predicts before a demonstration
+    /// teaches a skill); only for a model with skill features.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mlp_undescribed: Option<Metrics>,
     /// Logistic regression on the same inputs ([`LogisticRegression`]).
     pub logistic: Metrics,
     /// k-nearest neighbours ([`KNearestNeighbours`]).
@@ -336,14 +409,26 @@ pub fn compare_on_validation(
     let (train, val) = (pick(&split.train), pick(&split.validation));
     let rates: Vec<f64> = val.iter().map(|s| s.target).collect();
 
-    let pairs: Vec<(&[f64], &[f64])> = val
+    let described = trained.predictor.skill_features() > 0;
+    let pairs: Vec<(&[f64], &[f64], Option<&[f64]>)> = val
         .iter()
-        .map(|s| (s.a.as_slice(), s.b.as_slice()))
+        .map(|s| (s.a.as_slice(), s.b.as_slice(), Some(s.skill.as_slice())))
         .collect();
-    let mlp = trained.predictor.predict(&pairs)?;
+    let mlp = trained.predictor.predict_described(&pairs)?;
+    let mlp_undescribed = if described {
+        let plain: Vec<(&[f64], &[f64])> = pairs.iter().map(|&(a, b, _)| (a, b)).collect();
+        Some(Metrics::compute(
+            &trained.predictor.predict(&plain)?,
+            &rates,
+        ))
+    } else {
+        None
+    };
 
     let encode = |ss: &[&Sample]| -> Result<Vec<Vec<f64>>, PrecondError> {
-        ss.iter().map(|s| encoder.encode(&s.a, &s.b)).collect()
+        ss.iter()
+            .map(|s| encoder.encode_described(&s.a, &s.b, Some(&s.skill)))
+            .collect()
     };
     let logistic_model = LogisticRegression::fit(
         &encode(&train)?,
@@ -375,6 +460,7 @@ pub fn compare_on_validation(
         train_skills: split.train_groups,
         validation_skills: split.validation_groups.len(),
         mlp: Metrics::compute(&mlp, &rates),
+        mlp_undescribed,
         logistic: Metrics::compute(&logistic, &rates),
         knn: Metrics::compute(&nearest, &rates),
         knn_k: nn.k,

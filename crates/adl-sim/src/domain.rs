@@ -291,6 +291,37 @@ impl Domain for BlockInsertion {
             .to_vec()
     }
 
+    /// The skill's strategy as the learner built it: whether it starts with a localising push
+    /// into the walls (the demonstrator's wall strategy: its slide waypoint, the third, lasts
+    /// longer than the second; CEM never changes durations), that push's target along x and z
+    /// (metres, end-effector frame; 0 without a push) and the tilt of the block as it is put
+    /// down (the rotation vector's x and z, radians: the diagonal it inserts along).
+    fn skill_feature_names(&self) -> Vec<String> {
+        [
+            "wall_push",
+            "push_x_m",
+            "push_z_m",
+            "tilt_x_rad",
+            "tilt_z_rad",
+        ]
+        .map(String::from)
+        .to_vec()
+    }
+
+    fn skill_feature_ranges(&self) -> Vec<(f64, f64)> {
+        vec![
+            (0.0, 1.0),
+            (-0.05, 0.05),
+            (-0.05, 0.05),
+            (-TILT_RANGE, TILT_RANGE),
+            (-TILT_RANGE, TILT_RANGE),
+        ]
+    }
+
+    fn skill_features(&self, skill: &Skill) -> Vec<f64> {
+        skill_description(skill).to_vec()
+    }
+
     fn learn_skill(&self, task: &Task, seed: u64) -> Skill {
         learn(
             self.scene_of(task),
@@ -306,4 +337,24 @@ impl Domain for BlockInsertion {
     fn execute(&self, skill: &Skill, task: &Task, seed: u64) -> bool {
         self.rollout(skill, task, seed, false).success
     }
+}
+
+/// Range of a skill's tilt components in its description, radians (the demonstration's tilt
+/// is 0.2 rad along a diagonal, about 0.14 per axis; CEM moves it a little).
+const TILT_RANGE: f64 = 0.3;
+
+/// [`Domain::skill_features`] of block insertion: `[wall_push, push_x_m, push_z_m,
+/// tilt_x_rad, tilt_z_rad]`. A skill with other than four waypoints (not one the learner
+/// made) is described as a tilt-only skill from its first waypoint (zeros where it has none).
+pub fn skill_description(skill: &Skill) -> [f64; 5] {
+    let w = &skill.waypoints;
+    let wall = w.len() == crate::skill::NUM_WAYPOINTS && w[2].duration > w[1].duration;
+    let put_down = if wall { w.get(1) } else { w.first() };
+    let (push_x, push_z) = if wall {
+        (w[0].translation[0], w[0].translation[2])
+    } else {
+        (0.0, 0.0)
+    };
+    let (tilt_x, tilt_z) = put_down.map_or((0.0, 0.0), |p| (p.rotation[0], p.rotation[2]));
+    [f64::from(u8::from(wall)), push_x, push_z, tilt_x, tilt_z]
 }

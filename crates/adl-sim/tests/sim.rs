@@ -342,3 +342,34 @@ fn skipping_cem_after_a_perfect_demonstration_changes_no_skill() {
         "{perfect} perfect, {refined_runs} not, CEM's skill returned {refined_won} times"
     );
 }
+
+#[test]
+fn a_skills_description_names_its_strategy_push_and_tilt() {
+    let d = domain();
+    let s = &d.scenes()[0];
+    let names = d.skill_feature_names();
+    assert_eq!(names.len(), d.skill_feature_ranges().len());
+    // The corner: a push into the -x wall (a push along -x) and the +z wall (along +z).
+    let corner = d.skill_features(&demonstration(s, CORNER, &d.learn, "corner"));
+    assert_eq!(corner.len(), names.len());
+    assert_eq!(corner[0], 1.0, "{corner:?}");
+    assert!(corner[1] < 0.0 && corner[2] > 0.0, "{corner:?}");
+    // The +x wall: a push along +x only.
+    let wall = d.skill_features(&demonstration(s, WALL, &d.learn, "wall"));
+    assert_eq!(wall[0], 1.0, "{wall:?}");
+    assert!(wall[1] > 0.0 && wall[2] == 0.0, "{wall:?}");
+    // The open board: no push; the tilt along a diagonal, as the demonstration makes it.
+    let open = d.skill_features(&demonstration(s, OPEN, &d.learn, "open"));
+    assert_eq!(&open[..3], [0.0, 0.0, 0.0], "{open:?}");
+    let tilt = (open[3].powi(2) + open[4].powi(2)).sqrt();
+    assert!((tilt - adl_sim::learn::TILT).abs() < 1e-9, "{open:?}");
+    for (v, (lo, hi)) in open
+        .iter()
+        .chain(&corner)
+        .zip(d.skill_feature_ranges().iter().cycle())
+    {
+        assert!((*lo..=*hi).contains(v), "{v} outside [{lo}, {hi}]");
+    }
+    // A skill not made by the learner is described without a panic.
+    assert_eq!(d.skill_features(&naive_skill()).len(), names.len());
+}

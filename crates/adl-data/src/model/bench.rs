@@ -41,7 +41,7 @@ pub fn bench(
     on_run: &mut dyn FnMut(usize, usize, f64),
 ) -> Result<BenchReport> {
     let ds = Dataset::load(data_dir)?;
-    let set = training_set(&ds, overrides.split);
+    let set = training_set(&ds, overrides.split, None)?;
     let config = overrides.config(set.feature_names.len());
     let mut train_seconds = Vec::new();
     let mut epochs = Vec::new();

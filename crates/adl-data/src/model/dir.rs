@@ -69,8 +69,8 @@ mod tests {
             ..Default::default()
         };
         // Twice: the second run replaces the first directory.
-        train_model(&data, &out, &overrides, &mut |_| {}).unwrap();
-        let outcome = train_model(&data, &out, &overrides, &mut |_| {}).unwrap();
+        train_model(&data, &out, &overrides, None, &mut |_| {}).unwrap();
+        let outcome = train_model(&data, &out, &overrides, None, &mut |_| {}).unwrap();
         for f in [
             CONFIG_FILE,
             WEIGHTS_FILE,

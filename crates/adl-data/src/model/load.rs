@@ -67,6 +67,7 @@ mod tests {
                 epochs: Some(2),
                 ..Default::default()
             },
+            None,
             &mut |_| {},
         )
         .unwrap();

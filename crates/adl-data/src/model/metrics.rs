@@ -117,7 +117,7 @@ mod tests {
             epochs: Some(5),
             ..Default::default()
         };
-        let mut metrics = train_model(&data, &out, &overrides, &mut |_| {})
+        let mut metrics = train_model(&data, &out, &overrides, None, &mut |_| {})
             .unwrap()
             .metrics;
         // A metric of no pairs and an empty bin are NaN, which JSON writes as null.

@@ -42,7 +42,7 @@ pub use load::{load_model, load_model_unchecked};
 pub use metrics::{LABEL_NOTE, MAX_SKILL_OFFSET_SD, MetricsFile, skill_offset_sd};
 pub use table::metrics_table;
 pub use train::{
-    SplitBy, TrainEvent, TrainOutcome, TrainOverrides, held_out, train_model, train_set,
+    Inputs, SplitBy, TrainEvent, TrainOutcome, TrainOverrides, held_out, train_model, train_set,
     training_set,
 };
 

@@ -13,17 +13,19 @@ pub fn metrics_table(cmp: &Comparison) -> String {
         100.0 * cmp.mlp.positive_fraction
     );
     out.push_str(&format!(
-        "{:<18} {:>8} {:>9} {:>8} {:>11} {:>8} {:>8}\n",
+        "{:<20} {:>8} {:>9} {:>8} {:>11} {:>8} {:>8}\n",
         "model", "ROC AUC", "acc@0.5", "Brier", "Brier(rate)", "ECE", "logloss"
     ));
     let knn_name = format!("k-NN (k = {})", cmp.knn_k);
-    for (name, m) in [
-        ("MLP", &cmp.mlp),
-        ("logistic", &cmp.logistic),
-        (knn_name.as_str(), &cmp.knn),
-    ] {
+    let mut rows = vec![("MLP", &cmp.mlp)];
+    if let Some(m) = &cmp.mlp_undescribed {
+        rows[0].0 = "MLP (skill known)";
+        rows.push(("MLP (skill unknown)", m));
+    }
+    rows.extend([("logistic", &cmp.logistic), (knn_name.as_str(), &cmp.knn)]);
+    for (name, m) in rows {
         out.push_str(&format!(
-            "{:<18} {:>8.4} {:>9.4} {:>8.4} {:>11.4} {:>8.4} {:>8.4}\n",
+            "{:<20} {:>8.4} {:>9.4} {:>8.4} {:>11.4} {:>8.4} {:>8.4}\n",
             name, m.roc_auc, m.accuracy, m.brier, m.brier_rate, m.ece, m.log_loss
         ));
     }

@@ -11,7 +11,7 @@ use anyhow::{Context, Result, ensure};
 use serde::{Deserialize, Serialize};
 
 use super::{MetricsFile, write_model_dir};
-use crate::dataset::Dataset;
+use crate::dataset::{Dataset, SkillDescriptions};
 
 /// Command-line overrides of the default [`PrecondConfig`].
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -26,6 +26,34 @@ pub struct TrainOverrides {
     pub lr: Option<f64>,
     /// How validation pairs are held out (default: by skill).
     pub split: SplitBy,
+    /// What the model sees (default: the tasks and, where the domain describes its skills,
+    /// the skill).
+    pub inputs: Inputs,
+}
+
+/// What the precondition model is given.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Inputs {
+    /// The two tasks' features only: the paper's model.
+    Tasks,
+    /// The tasks' features and the skill's description (`Domain::skill_features`), where the
+    /// domain gives one (otherwise the tasks only).
+    #[default]
+    Skill,
+}
+
+impl std::str::FromStr for Inputs {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "tasks" => Ok(Inputs::Tasks),
+            "skill" => Ok(Inputs::Skill),
+            other => Err(format!(
+                "unknown inputs {other:?} (expected tasks or skill)"
+            )),
+        }
+    }
 }
 
 /// How the validation split groups pairs: every pair of a group is on the same side.
@@ -81,7 +109,14 @@ impl std::str::FromStr for SplitBy {
 
 /// The training set of a data set: one sample per pair, grouped as `split` says, target =
 /// success rate.
-pub fn training_set(ds: &Dataset, split: SplitBy) -> TrainingSet {
+///
+/// With `skills`, each sample carries its skill's description; a pair whose skill has none is
+/// an error.
+pub fn training_set(
+    ds: &Dataset,
+    split: SplitBy,
+    skills: Option<&SkillDescriptions>,
+) -> Result<TrainingSet> {
     // Geometry groups: index of the training feature vector in order of first appearance.
     let mut classes: Vec<&[f64]> = Vec::new();
     let mut families: Vec<&str> = Vec::new();
@@ -114,23 +149,40 @@ pub fn training_set(ds: &Dataset, split: SplitBy) -> TrainingSet {
             },
         });
     }
-    TrainingSet {
+    let mut samples = Vec::with_capacity(ds.pairs.len());
+    for (p, group) in ds.pairs.iter().zip(groups) {
+        let skill = match skills {
+            None => Vec::new(),
+            Some(d) => d
+                .by_skill
+                .get(p.train_idx)
+                .cloned()
+                .flatten()
+                .with_context(|| {
+                    format!(
+                        "skill {} of the pairs is not in {}",
+                        p.train_idx,
+                        crate::dataset::SKILLS_FILE
+                    )
+                })?,
+        };
+        samples.push(Sample {
+            a: p.train_features.clone(),
+            b: p.test_features.clone(),
+            skill,
+            target: p.success_rate(),
+            group,
+        });
+    }
+    Ok(TrainingSet {
         domain: ds.manifest.domain.clone(),
         dataset_hash: ds.hash.clone(),
         feature_names: ds.manifest.feature_names.clone(),
         feature_ranges: ds.manifest.feature_ranges.clone(),
-        samples: ds
-            .pairs
-            .iter()
-            .zip(groups)
-            .map(|(p, group)| Sample {
-                a: p.train_features.clone(),
-                b: p.test_features.clone(),
-                target: p.success_rate(),
-                group,
-            })
-            .collect(),
-    }
+        skill_feature_names: skills.map(|d| d.names.clone()).unwrap_or_default(),
+        skill_feature_ranges: skills.map(|d| d.ranges.clone()).unwrap_or_default(),
+        samples,
+    })
 }
 
 /// The names of `groups` (group index -> name) held out for validation, sorted.
@@ -227,11 +279,14 @@ pub fn train_set(
 }
 
 /// Load the data set in `data_dir`, train (default config with `overrides`), evaluate, and
-/// write the model directory `out_dir` (replacing it), reporting to `on_event`.
+/// write the model directory `out_dir` (replacing it), reporting to `on_event`. `skills` are
+/// the descriptions of the data set's skills ([`crate::dataset::skill_descriptions`]); the
+/// model takes them when `overrides.inputs` says so.
 pub fn train_model(
     data_dir: &Path,
     out_dir: &Path,
     overrides: &TrainOverrides,
+    skills: Option<&SkillDescriptions>,
     on_event: &mut dyn FnMut(TrainEvent),
 ) -> Result<TrainOutcome> {
     let ds = Dataset::load(data_dir)?;
@@ -245,8 +300,11 @@ pub fn train_model(
             crate::dataset::TASKS_FILE
         );
     }
-    let set = training_set(&ds, overrides.split);
-    let config = overrides.config(set.feature_names.len());
+    let skills = skills.filter(|_| overrides.inputs == Inputs::Skill);
+    let set = training_set(&ds, overrides.split, skills)
+        .with_context(|| format!("{}", data_dir.display()))?;
+    let mut config = overrides.config(set.feature_names.len());
+    config.skill_features = set.skill_feature_names.len();
     let (trained, comparison) = train_set(&config, &set, ds.manifest.n, on_event)?;
     // Family groups are numbered in order of first appearance among the pairs.
     let mut families: Vec<String> = Vec::new();
@@ -293,8 +351,8 @@ mod tests {
         {
             p.train_features = vec![0.0; 4];
         }
-        let by_skill = training_set(&ds, SplitBy::Skill);
-        let by_geometry = training_set(&ds, SplitBy::Geometry);
+        let by_skill = training_set(&ds, SplitBy::Skill, None).unwrap();
+        let by_geometry = training_set(&ds, SplitBy::Geometry, None).unwrap();
         for ((p, s), g) in ds
             .pairs
             .iter()

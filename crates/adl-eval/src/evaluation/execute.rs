@@ -9,6 +9,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use adl_domain::{Domain, derive_seed};
 use adl_planner::{Action, SkillRef};
+use adl_precond::Predictor;
 use anyhow::Result;
 use rayon::prelude::*;
 
@@ -19,12 +20,14 @@ use super::sequences::Sequence;
 use super::skills::TaskSkills;
 use super::stream;
 use super::trace::{ExecutionTrace, TraceStep};
+use crate::tables::learned_row;
 use adl_domain::Progress;
 
 /// Execute every run, in parallel; the results in the order of `runs`. Progress counts the
 /// re-planning runs (those that plan while they execute).
 pub(crate) fn execute_all<D: Domain>(
     domain: &D,
+    model: &Predictor,
     sequences: &[Sequence<D>],
     runs: Vec<Run>,
     skills: &TaskSkills<D>,
@@ -40,6 +43,7 @@ pub(crate) fn execute_all<D: Domain>(
             let s = run.sequence;
             let out = execute(
                 domain,
+                model,
                 &sequences[s],
                 run,
                 skills,
@@ -61,10 +65,13 @@ pub(crate) fn execute_all<D: Domain>(
 /// Drive `run`'s session through its sequence: a learn teaches the task's skill, an act runs
 /// the skill the session chose once, with the execution noise every policy draws on that task
 /// (an act without a skill fails), and its outcome goes back to the session before it decides
-/// the next task. The trace records each task, with the oracle's measured rate of the skill
-/// (`measured`) where it has one.
+/// the next task. A re-planning session is told each skill it learns, when the model takes
+/// the skill's description ([`crate::session::Session::skill_learned`]): it plans on from what the model
+/// predicts of that skill. The trace records each task, with the oracle's measured rate of the
+/// skill (`measured`) where it has one.
 fn execute<D: Domain>(
     domain: &D,
+    model: &Predictor,
     seq: &Sequence<D>,
     run: Run,
     skills: &TaskSkills<D>,
@@ -124,6 +131,13 @@ fn execute<D: Domain>(
             }
         };
         let step = session.observe(&d.task, outcome)?;
+        if d.action == Action::Learn && session.config.replan && model.skill_features() > 0 {
+            let description = domain.skill_features(skills.get(s, i));
+            if !description.is_empty() {
+                let tasks: Vec<Vec<f64>> = seq.tasks.iter().map(|t| t.features.clone()).collect();
+                session.skill_learned(i, learned_row(model, &tasks, i, &description)?)?;
+            }
+        }
         total += step.cost;
         let measured = d.skill.and_then(|skill| {
             let m = measured?;

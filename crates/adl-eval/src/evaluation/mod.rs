@@ -140,6 +140,7 @@ pub fn evaluate_costs<D: Domain>(
         skills.learn(demonstrated, "learn demonstrated skills", on_progress);
         let done = execute::execute_all(
             domain,
+            model,
             &sequences,
             runs,
             &skills,

@@ -39,8 +39,8 @@ pub(crate) fn level_tables<D: Domain>(
     model: &Predictor,
     costs: &Costs,
 ) -> Result<Tables> {
-    let (library, tasks) = seq.library_and_tasks(k);
-    sequence_tables(model, &library, &tasks, costs)
+    let (library, described, tasks) = seq.library_and_tasks(k);
+    sequence_tables(model, &library, &described, &tasks, costs)
 }
 
 /// The runs of every evaluated (sequence, level, policy) under `costs`, by sequence, then

@@ -15,6 +15,9 @@ pub(crate) struct Sequence<D: Domain> {
     /// The skills learned on the pool's tasks ([`super::skills::learn_pool`]; empty for a
     /// sequence this run does not evaluate).
     pub pool_skills: Vec<D::Skill>,
+    /// What the domain says of each pool skill (`Domain::skill_features`; `None` when it
+    /// describes no skill), beside `pool_skills`.
+    pub pool_descriptions: Vec<Option<Vec<f64>>>,
     /// The sequence's tasks, in order.
     pub tasks: Vec<TaskEntry<D::Task>>,
 }
@@ -23,12 +26,13 @@ pub(crate) struct Sequence<D: Domain> {
 pub(crate) type Described = Vec<(String, Vec<f64>)>;
 
 impl<D: Domain> Sequence<D> {
-    /// The pool's first `k` tasks (level k's library) and the sequence's tasks, each as (id,
-    /// features), for [`crate::plan::sequence_tables`].
-    pub fn library_and_tasks(&self, k: usize) -> (Described, Described) {
+    /// The pool's first `k` tasks (level k's library), their skills' descriptions, and the
+    /// sequence's tasks, each task as (id, features), for [`crate::plan::sequence_tables`].
+    pub fn library_and_tasks(&self, k: usize) -> (Described, Vec<Option<Vec<f64>>>, Described) {
         let entry = |t: &TaskEntry<D::Task>| (t.id.clone(), t.features.clone());
         (
             self.pool[..k].iter().map(entry).collect(),
+            self.pool_descriptions.iter().take(k).cloned().collect(),
             self.tasks.iter().map(entry).collect(),
         )
     }
@@ -47,6 +51,7 @@ pub(crate) fn draw_sequences<D: Domain>(domain: &D, config: &EvaluationConfig) -
                     .map(|p| TaskEntry::new(domain, sample(stream::PRETRAIN_TASK, p)))
                     .collect(),
                 pool_skills: Vec::new(),
+                pool_descriptions: Vec::new(),
                 tasks: (0..config.n_tasks)
                     .map(|i| TaskEntry::new(domain, sample(stream::SEQUENCE_TASK, i)))
                     .collect(),

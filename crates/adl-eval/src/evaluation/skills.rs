@@ -43,8 +43,12 @@ pub(crate) fn learn_pool<D: Domain>(
             skill
         })
         .collect();
+    let described = !domain.skill_feature_names().is_empty();
     for ((s, _), skill) in jobs.iter().zip(skills) {
-        sequences[*s].pool_skills.push(skill);
+        let seq = &mut sequences[*s];
+        seq.pool_descriptions
+            .push(described.then(|| domain.skill_features(&skill)));
+        seq.pool_skills.push(skill);
     }
 }
 
