@@ -147,13 +147,23 @@ class Predictor:
     @property
     def feature_ranges(self) -> list[tuple[float, float]]: ...
     @property
+    def skill_feature_names(self) -> list[str]:
+        """The skill features the model takes (empty for a model of the tasks only)."""
+    @property
     def domain(self) -> str: ...
     @property
     def schema(self) -> dict[str, Any] | None:
         """The own-data schema the model was trained with (``schema.json``), or None."""
-    def predict(self, train_features: _ArrayLike, test_features: _ArrayLike) -> npt.NDArray[np.float64]:
+    def predict(
+        self,
+        train_features: _ArrayLike,
+        test_features: _ArrayLike,
+        skill_features: _ArrayLike | None = None,
+    ) -> npt.NDArray[np.float64]:
         """Success of the skill learned on each row of ``train_features`` run on the same row of
-        ``test_features``: arrays (n, k), or one of them (k,); returns (n,)."""
+        ``test_features``: arrays (n, k), or one of them (k,); returns (n,). ``skill_features``:
+        the skills' descriptions, (n, s) or (s,), for a model that takes them
+        (``skill_feature_names``); without them the skills are not known yet."""
     def transfer_matrix(self, train_features: _ArrayLike, test_features: _ArrayLike) -> npt.NDArray[np.float64]:
         """Entry [i, j]: the skill learned on row i of (m, k) run on row j of (n, k); (m, n)."""
     def problem(self, tasks: _Tasks, library: _Tasks | None = None, costs: _Costs | None = None) -> Problem:

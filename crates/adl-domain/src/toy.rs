@@ -16,6 +16,9 @@ pub struct Toy {
     pub ground_set: bool,
     /// Every execution succeeds, whatever the skill and the task.
     pub always_succeeds: bool,
+    /// Skills describe themselves (`Domain::skill_features`: the grid point they were learned
+    /// on, `sx` and `sy`).
+    pub described: bool,
 }
 
 impl Toy {
@@ -32,6 +35,14 @@ impl Toy {
     pub fn always_succeeding() -> Toy {
         Toy {
             always_succeeds: true,
+            ..Toy::default()
+        }
+    }
+
+    /// The toy domain whose skills describe themselves by their grid point.
+    pub fn described() -> Toy {
+        Toy {
+            described: true,
             ..Toy::default()
         }
     }
@@ -76,6 +87,27 @@ impl Domain for Toy {
     }
     fn features(&self, t: &[u8; 2]) -> Vec<f64> {
         vec![t[0] as f64, t[1] as f64]
+    }
+    fn skill_feature_names(&self) -> Vec<String> {
+        if self.described {
+            vec!["sx".into(), "sy".into()]
+        } else {
+            Vec::new()
+        }
+    }
+    fn skill_feature_ranges(&self) -> Vec<(f64, f64)> {
+        if self.described {
+            vec![(0.0, 3.0); 2]
+        } else {
+            Vec::new()
+        }
+    }
+    fn skill_features(&self, s: &[u8; 2]) -> Vec<f64> {
+        if self.described {
+            vec![s[0] as f64, s[1] as f64]
+        } else {
+            Vec::new()
+        }
     }
     fn learn_skill(&self, t: &[u8; 2], _seed: u64) -> [u8; 2] {
         *t

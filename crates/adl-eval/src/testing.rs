@@ -11,18 +11,24 @@ use crate::session::REPLAN;
 
 /// A model trained on the toy domain's own transfer data (features: grid coordinates).
 pub(crate) fn toy_model() -> Predictor {
+    toy_model_of(&Toy::default())
+}
+
+/// The same for `toy`: with `Toy::described()`, a skill-aware model (each skill described by
+/// its grid point).
+pub(crate) fn toy_model_of(toy: &Toy) -> Predictor {
     use adl_precond::{PrecondConfig, Sample, TrainingSet};
     let tasks: Vec<[u8; 2]> = (0..4).flat_map(|x| (0..4).map(move |y| [x, y])).collect();
     let mut samples = Vec::new();
     for (g, a) in tasks.iter().enumerate() {
         for b in &tasks {
             let hits = (0..20)
-                .filter(|&t| Toy::default().execute(a, b, derive_seed(3, &[g as u64, t])))
+                .filter(|&t| toy.execute(a, b, derive_seed(3, &[g as u64, t])))
                 .count();
             samples.push(Sample {
-                a: Toy::default().features(a),
-                b: Toy::default().features(b),
-                skill: Vec::new(),
+                a: toy.features(a),
+                b: toy.features(b),
+                skill: toy.skill_features(&toy.learn_skill(a, 0)),
                 target: hits as f64 / 20.0,
                 group: g,
             });
@@ -31,14 +37,15 @@ pub(crate) fn toy_model() -> Predictor {
     let set = TrainingSet {
         domain: "toy".into(),
         dataset_hash: "test".into(),
-        feature_names: Toy::default().feature_names(),
-        feature_ranges: Toy::default().feature_ranges(),
-        skill_feature_names: Vec::new(),
-        skill_feature_ranges: Vec::new(),
+        feature_names: toy.feature_names(),
+        feature_ranges: toy.feature_ranges(),
+        skill_feature_names: toy.skill_feature_names(),
+        skill_feature_ranges: toy.skill_feature_ranges(),
         samples,
     };
     let config = PrecondConfig {
         max_epochs: 60,
+        skill_features: toy.skill_feature_names().len(),
         ..PrecondConfig::new(2)
     };
     adl_precond::train(&config, &set, &mut |_| {})

@@ -187,6 +187,10 @@ impl Lego {
     }
 }
 
+/// The top of the documented range of a skill's tap count in its description (a skill learned
+/// on the committed parts taps a handful of times; more is allowed, it only normalises beyond 1).
+const MAX_DESCRIBED_TAPS: f64 = 20.0;
+
 impl Domain for Lego {
     type Task = Task;
     type Skill = Skill;
@@ -393,7 +397,3 @@ mod tests {
         assert!(Lego::with_config(parts(), config).is_err());
     }
 }
-
-/// The top of the documented range of a skill's tap count in its description (a skill learned
-/// on the committed parts taps a handful of times; more is allowed, it only normalises beyond 1).
-const MAX_DESCRIBED_TAPS: f64 = 20.0;

@@ -220,12 +220,27 @@ fn predictor_can_be_shared_between_threads() {
     assert_send_sync::<Predictor>();
 }
 
+/// The committed block-insertion model's `config.json` without its skill features: the
+/// config of the model the fuzzing regressions were found on.
+fn tasks_only_config(root: &std::path::Path) -> String {
+    let text = std::fs::read_to_string(root.join("models/precond/config.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["config"]
+        .as_object_mut()
+        .unwrap()
+        .remove("skill_features");
+    for key in ["skill_feature_names", "skill_feature_ranges"] {
+        v.as_object_mut().unwrap().remove(key);
+    }
+    v.to_string()
+}
+
 #[test]
 fn weights_that_are_not_finite_numbers_are_refused() {
     // What fuzzing found (crates/adl-fuzz/regressions/model-weights/): weights that decode, fit
-    // the committed model's config and hold NaN, which predicted NaN.
+    // the config the committed model had then (the tasks only) and hold NaN, which predicted NaN.
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let config = std::fs::read_to_string(root.join("models/precond/config.json")).unwrap();
+    let config = tasks_only_config(&root);
     let weights = std::fs::read(
         root.join("crates/adl-fuzz/regressions/model-weights/nan-weights-predicted-nan.bpk"),
     )
@@ -241,9 +256,10 @@ fn weights_that_are_not_finite_numbers_are_refused() {
 #[test]
 fn weights_stored_as_integers_are_refused() {
     // What fuzzing found (crates/adl-fuzz/regressions/model-weights/): weights that decode and
-    // have the committed model's shapes but hold a tensor of integers, on which burn panicked.
+    // have the shapes the committed model had then but hold a tensor of integers, on which
+    // burn panicked.
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let config = std::fs::read_to_string(root.join("models/precond/config.json")).unwrap();
+    let config = tasks_only_config(&root);
     let weights = std::fs::read(
         root.join("crates/adl-fuzz/regressions/model-weights/integer-weights-panicked.bpk"),
     )

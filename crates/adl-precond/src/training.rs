@@ -9,8 +9,8 @@ use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::activation::log_sigmoid;
 use burn::tensor::{Tensor, TensorData};
-use rand::SeedableRng;
 use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
@@ -255,7 +255,7 @@ pub fn train(
             .flat_map(|&i| (0..copies).map(move |c| i * copies + c))
             .collect()
     };
-    let (train_rows, val_rows) = (rows_of(&split.train), rows_of(&split.validation));
+    let val_rows = rows_of(&split.validation);
 
     let plain = cpu_device();
     let device = plain.clone().autodiff();
@@ -274,14 +274,26 @@ pub fn train(
     let mut model = PrecondMlp::new(width, config.hidden, config.seed, &device);
     let mut optim = AdamConfig::new().init();
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed.wrapping_add(0xba7c_0000));
-    let mut order = train_rows.clone();
+    // Each epoch sees every training sample once: with skill features, as one of its two rows
+    // at random (skill dropout with rate 1/2), so an epoch costs what it costs without them.
+    let mut order = split.train.clone();
+    let mut epoch_rows = Vec::with_capacity(order.len());
     let mut history = Vec::new();
     let (mut best_epoch, mut best_val, mut best_model) = (0, f64::INFINITY, model.valid());
     let mut stopped_early = false;
     for epoch in 1..=config.max_epochs {
         order.shuffle(&mut rng);
+        epoch_rows.clear();
+        for &i in &order {
+            let copy = if copies > 1 {
+                rng.random_range(0..copies)
+            } else {
+                0
+            };
+            epoch_rows.push(i * copies + copy);
+        }
         let mut loss_sum = 0.0;
-        for batch in order.chunks(config.batch_size) {
+        for batch in epoch_rows.chunks(config.batch_size) {
             let (x, y) = gather(batch);
             let n = batch.len();
             let x = Tensor::<2>::from_data(TensorData::new(x, [n, width]), &device);
@@ -295,7 +307,7 @@ pub fn train(
             loss_sum += loss.into_scalar::<f32>() as f64 * n as f64;
             model = optim.step(config.learning_rate, model, grads);
         }
-        let train_loss = loss_sum / train_rows.len() as f64;
+        let train_loss = loss_sum / epoch_rows.len() as f64;
         let snapshot = model.valid();
         let logits = snapshot.forward_logits(val_input.clone()).into_data();
         let val_loss = logits
@@ -410,7 +422,7 @@ pub fn compare_on_validation(
     let rates: Vec<f64> = val.iter().map(|s| s.target).collect();
 
     let described = trained.predictor.skill_features() > 0;
-    let pairs: Vec<(&[f64], &[f64], Option<&[f64]>)> = val
+    let pairs: Vec<crate::Described<'_>> = val
         .iter()
         .map(|s| (s.a.as_slice(), s.b.as_slice(), Some(s.skill.as_slice())))
         .collect();

@@ -469,6 +469,12 @@ impl PyPredictor {
         self.predictor.info().feature_ranges.clone()
     }
 
+    /// Names of the skill features the model takes (empty for a model of the tasks only).
+    #[getter]
+    fn skill_feature_names(&self) -> Vec<String> {
+        self.predictor.info().skill_feature_names.clone()
+    }
+
     /// The domain the model was trained for.
     #[getter]
     fn domain(&self) -> String {
@@ -483,12 +489,16 @@ impl PyPredictor {
 
     /// Predicted success of the skill learned on each row of `train_features` run on the same
     /// row of `test_features`: arrays (n, k), or one of them (k,) paired with every row of the
-    /// other; returns shape (n,).
+    /// other; returns shape (n,). `skill_features`: the skills' descriptions, (n, s) or (s,),
+    /// for a model that takes them (`skill_feature_names`); without them the skills are not
+    /// known (a skill a demonstration would teach).
+    #[pyo3(signature = (train_features, test_features, skill_features=None))]
     fn predict<'py>(
         &self,
         py: Python<'py>,
         train_features: &Bound<'py, PyAny>,
         test_features: &Bound<'py, PyAny>,
+        skill_features: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let k = self.predictor.features();
         let a_arr = as_f64_array(py, train_features, "train_features")?;
@@ -514,19 +524,52 @@ impl PyPredictor {
             }
             _ => na.max(nb),
         };
+        let sk = self.predictor.skill_features();
+        let skills: Option<(Vec<f64>, usize)> = match skill_features {
+            None => None,
+            Some(_) if sk == 0 => {
+                return Err(AdlError::new_err(
+                    "skill_features: the model takes none (it was trained with --inputs tasks, or on a domain that describes no skill)",
+                ));
+            }
+            Some(d) => {
+                let arr = as_f64_array(py, d, "skill_features")?;
+                let s: Vec<usize> = arr.getattr("shape")?.extract()?;
+                let rows = match s.as_slice() {
+                    [w] if *w == sk => 1,
+                    [r, w] if *w == sk && (*r == n || n == 1) => *r,
+                    _ => {
+                        return Err(AdlError::new_err(format!(
+                            "skill_features: shape {s:?}, expected ({n}, {sk}) or ({sk},) for the model's {sk} skill features ({})",
+                            self.predictor.info().skill_feature_names.join(", ")
+                        )));
+                    }
+                };
+                let flat: PyReadonlyArray2<f64> =
+                    arr.call_method1("reshape", (-1, sk))?.extract()?;
+                Some((flat.as_slice().map_err(err)?.to_vec(), rows))
+            }
+        };
+        let n = skills.as_ref().map_or(n, |(_, rows)| n.max(*rows));
         let a = a_arr.call_method1("reshape", (-1, k))?;
         let b = b_arr.call_method1("reshape", (-1, k))?;
         let a: PyReadonlyArray2<f64> = a.extract()?;
         let b: PyReadonlyArray2<f64> = b.extract()?;
         let (a, b) = (a.as_slice().map_err(err)?, b.as_slice().map_err(err)?);
-        let pairs: Vec<(&[f64], &[f64])> = (0..n)
+        let pairs: Vec<adl_precond::Described<'_>> = (0..n)
             .map(|i| {
                 let (ia, ib) = (if na == 1 { 0 } else { i }, if nb == 1 { 0 } else { i });
-                (&a[ia * k..(ia + 1) * k], &b[ib * k..(ib + 1) * k])
+                let skill = skills.as_ref().map(|(d, rows)| {
+                    let r = if *rows == 1 { 0 } else { i };
+                    &d[r * sk..(r + 1) * sk]
+                });
+                (&a[ia * k..(ia + 1) * k], &b[ib * k..(ib + 1) * k], skill)
             })
             .collect();
         let predictor = &self.predictor;
-        let out = py.detach(|| predictor.predict(&pairs)).map_err(err)?;
+        let out = py
+            .detach(|| predictor.predict_described(&pairs))
+            .map_err(err)?;
         Ok(PyArray1::from_vec(py, out))
     }
 

@@ -126,3 +126,26 @@ def test_bad_csvs_raise_one_line_errors_naming_the_line_and_column(tmp_path):
         rates.write_text("train_task,train_a,test_a,success\ns1,0,0,1\ns2,1,0,1.5\n")
         adl.train(rates, tmp_path / "m", features=["a"])
     assert not (tmp_path / "m").exists()
+
+
+def test_a_skill_aware_model_takes_the_skills_descriptions_and_a_tasks_model_refuses_them(own_model, root):
+    p = adl.Predictor.load(root / "models" / "precond")
+    names = p.skill_feature_names
+    assert names == ["wall_push", "push_x_m", "push_z_m", "tilt_x_rad", "tilt_z_rad"]
+    a = np.array([[0.1, 0.02, 0.1, 0.1], [0.1, 0.1, 0.1, 0.1]])
+    b = np.array([[0.1, 0.03, 0.1, 0.1], [0.1, 0.1, 0.02, 0.1]])
+    # A wall-push skill pushing along -x, and a tilt-only skill.
+    d = np.array([[1.0, -0.032, 0.0, 0.0, 0.2], [0.0, 0.0, 0.0, 0.14, -0.14]])
+    known = p.predict(a, b, d)
+    assert known.shape == (2,) and ((0 <= known) & (known <= 1)).all()
+    assert known[1] == pytest.approx(p.predict(a[1], b[1], d[1])[0])
+    # Without descriptions the skills are not known: another prediction, as the CLI makes it.
+    assert (p.predict(a, b) != known).any()
+    with pytest.raises(adl.AdlError, match=r"skill_features: shape \[2, 4\], expected \(2, 5\)"):
+        p.predict(a, b, d[:, :4])
+    with pytest.raises(adl.AdlError, match=r"skill feature 1 \(push_x_m\) is NaN"):
+        p.predict(a, b, np.array([1.0, np.nan, 0.0, 0.0, 0.0]))
+    own = adl.Predictor.load(own_model)
+    assert own.skill_feature_names == []
+    with pytest.raises(adl.AdlError, match="the model takes none"):
+        own.predict(np.ones(3) * 10, np.ones(3) * 10, np.zeros(2))

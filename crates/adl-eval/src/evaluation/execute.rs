@@ -25,6 +25,7 @@ use adl_domain::Progress;
 
 /// Execute every run, in parallel; the results in the order of `runs`. Progress counts the
 /// re-planning runs (those that plan while they execute).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn execute_all<D: Domain>(
     domain: &D,
     model: &Predictor,

@@ -55,7 +55,7 @@ pub use trace::{
     SequenceTraceOf, TraceStep, TraceStepOf,
 };
 
-use crate::tables::Tables;
+use crate::tables::{self, Tables};
 use config::Policies;
 use oracle::{Measured, measure};
 use planning::{level_tables, plan_runs};
@@ -149,7 +149,15 @@ pub fn evaluate_costs<D: Domain>(
             on_progress,
         )?;
         let (executions, traces): (Vec<Execution>, Vec<ExecutionTrace>) = done.into_iter().unzip();
-        let trace = sequence_traces(&sequences, &pool_tables, &measured, &executions, traces);
+        let known = known_transfer(domain, model, &sequences, &pool_tables, &skills)?;
+        let trace = sequence_traces(
+            &sequences,
+            &pool_tables,
+            &measured,
+            &executions,
+            traces,
+            known,
+        );
         let config = EvaluationConfig {
             costs: *costs,
             ..config.clone()
@@ -185,11 +193,13 @@ fn sequence_traces<D: Domain>(
     measured: &[Measured],
     executions: &[Execution],
     traces: Vec<ExecutionTrace>,
+    mut known: Vec<Option<KnownTable>>,
 ) -> Vec<SequenceTrace> {
     let mut traces = executions.iter().zip(traces).peekable();
     let mut out = Vec::new();
     for (s, (seq, tables)) in sequences.iter().zip(pool_tables).enumerate() {
         let Some(tables) = tables else { continue };
+        let model_transfer_known = known.get_mut(s).and_then(Option::take);
         let mut mine = Vec::new();
         while let Some((_, t)) = traces.next_if(|(e, _)| e.sequence == s) {
             mine.push(t);
@@ -204,10 +214,53 @@ fn sequence_traces<D: Domain>(
             measured_transfer: measured
                 .get(s)
                 .map(|m| trace::measured_transfer(&m.screened.seq)),
+            model_transfer_known,
             executions: mine,
         });
     }
     out
+}
+
+/// A transfer table with its unknown cells (`None`).
+type KnownTable = Vec<Vec<Option<f64>>>;
+
+/// For a skill-aware model, each evaluated sequence's transfer table as the model predicts it
+/// once each learned skill is known (`None` where this run did not learn the skill, and on the
+/// diagonal); `None` per sequence for a model of the tasks only, or one not evaluated here.
+fn known_transfer<D: Domain>(
+    domain: &D,
+    model: &Predictor,
+    sequences: &[Sequence<D>],
+    pool_tables: &[Option<Tables>],
+    skills: &TaskSkills<D>,
+) -> Result<Vec<Option<KnownTable>>> {
+    let described = model.skill_features() > 0 && !domain.skill_feature_names().is_empty();
+    sequences
+        .iter()
+        .zip(pool_tables)
+        .enumerate()
+        .map(|(s, (seq, tables))| {
+            if !described || tables.is_none() {
+                return Ok(None);
+            }
+            let tasks: Vec<Vec<f64>> = seq.tasks.iter().map(|t| t.features.clone()).collect();
+            let rows = (0..tasks.len())
+                .map(|j| match skills.learned_skill(s, j) {
+                    None => Ok(vec![None; tasks.len()]),
+                    Some(skill) => {
+                        let row =
+                            tables::learned_row(model, &tasks, j, &domain.skill_features(skill))?;
+                        Ok(row
+                            .into_iter()
+                            .enumerate()
+                            .map(|(i, p)| (i != j).then_some(p))
+                            .collect())
+                    }
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Ok(Some(rows))
+        })
+        .collect()
 }
 
 /// What the simulator did for each evaluated sequence, over every cost setting.

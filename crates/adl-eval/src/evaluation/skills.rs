@@ -114,6 +114,11 @@ impl<'a, D: Domain> TaskSkills<'a, D> {
         self.cache[&(s, i)].get_or_init(|| self.learn_one(s, i))
     }
 
+    /// The skill of task `i` of sequence `s` if it has been learned (never learns it).
+    pub fn learned_skill(&self, s: usize, i: usize) -> Option<&D::Skill> {
+        self.cache.get(&(s, i)).and_then(OnceLock::get)
+    }
+
     /// How many of sequence `s`'s task skills have been learned.
     pub fn learned(&self, s: usize) -> usize {
         (0..self.sequences[s].tasks.len())

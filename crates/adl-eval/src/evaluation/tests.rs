@@ -125,6 +125,64 @@ fn evaluation_executes_plans_and_accounts_costs() {
 }
 
 #[test]
+fn a_skill_aware_model_predicts_learned_skills_once_known_and_the_replan_plans_on_that() {
+    let toy = Toy::described();
+    let model = crate::testing::toy_model_of(&toy);
+    assert_eq!(model.skill_features(), 2);
+    let config = EvaluationConfig {
+        pretrained_levels: vec![0, 2],
+        sequences: 3,
+        n_tasks: 6,
+        policies: ["adl", "adl-replan-fixed", ORACLE]
+            .map(String::from)
+            .to_vec(),
+        oracle_rollouts: 4,
+        ..config()
+    };
+    let r = evaluate(&toy, &model, &config, &|_, _, _| {}).unwrap();
+    for seq in &r.trace {
+        // The oracle learned every task's skill: each is known, but on its own task.
+        let known = seq
+            .model_transfer_known
+            .as_ref()
+            .expect("a skill-aware model");
+        for (j, row) in known.iter().enumerate() {
+            for (i, cell) in row.iter().enumerate() {
+                assert_eq!(cell.is_some(), i != j, "cell ({j}, {i})");
+            }
+        }
+        let json = serde_json::to_value(seq.named()).unwrap();
+        assert_eq!(json["model_transfer_known"][2][2], serde_json::Value::Null);
+        for t in &seq.executions {
+            for x in t.steps.iter().filter(|x| x.action == Action::Act) {
+                let Some(SkillRef::Learned(j)) = x.skill else {
+                    continue;
+                };
+                let predicted = x.predicted.unwrap();
+                let (before, after) = (seq.model_transfer[j][x.index], known[j][x.index].unwrap());
+                // The open-loop plan acts on what the model said before the skill existed;
+                // the re-plan (without updates) on what it says once the skill is known.
+                match t.policy.as_str() {
+                    "adl" => assert_eq!(predicted, before),
+                    "adl-replan-fixed" => assert_eq!(predicted, after),
+                    _ => {}
+                }
+            }
+        }
+    }
+    // Described or not changes what the model predicts of a skill.
+    let seq = &r.trace[0];
+    let known = seq.model_transfer_known.as_ref().unwrap();
+    assert!(
+        (0..6).any(|j| (0..6).any(|i| known[j][i].is_some_and(|k| k != seq.model_transfer[j][i]))),
+        "the descriptions change nothing"
+    );
+    // A model of the tasks only writes no such table.
+    let plain = evaluate(&Toy::default(), &toy_model(), &config, &|_, _, _| {}).unwrap();
+    assert!(plain.trace.iter().all(|s| s.model_transfer_known.is_none()));
+}
+
+#[test]
 fn the_oracle_plans_on_measured_rates_and_adl_on_the_model() {
     let model = toy_model();
     let config = EvaluationConfig {

@@ -83,6 +83,13 @@ pub struct SequenceTraceOf<S> {
     /// `None` (`null` in `trace.json`) on the diagonal and for j > i, which it never measured, so
     /// a reader cannot take them for a measured 0.
     pub measured_transfer: Option<Vec<Vec<Option<f64>>>>,
+    /// A skill-aware model's `model_transfer` once each skill is known:
+    /// `model_transfer_known[j][i]` predicts the skill learned on task j, given its
+    /// description, on task i (what a re-planning session plans on after learning it); `None`
+    /// (`null`) on the diagonal and where this run never learned the skill. Absent for a model
+    /// of the tasks only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_transfer_known: Option<Vec<Vec<Option<f64>>>>,
     /// Every plan executed on this sequence, by level then policy (the order of
     /// [`super::EvaluationReport::executions`]).
     pub executions: Vec<ExecutionTraceOf<S>>,
@@ -145,6 +152,7 @@ impl SequenceTrace {
             model_transfer: self.model_transfer.clone(),
             measured_pool: self.measured_pool.clone(),
             measured_transfer: self.measured_transfer.clone(),
+            model_transfer_known: self.model_transfer_known.clone(),
             executions,
         }
     }
@@ -184,6 +192,7 @@ mod tests {
             model_transfer: vec![vec![0.2; 3]; 3],
             measured_pool: None,
             measured_transfer: None,
+            model_transfer_known: None,
             executions: vec![ExecutionTraceOf {
                 pretrained: 2,
                 policy: "adl".into(),

@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""The model's calibration on a figure's oracle tables: expected calibration error (10
+equal-width bins, weighted by pairs) and the reliability table of the model's predictions against
+the rates the oracle measured, on the pool skills' pairs and the learned skills' pairs (j < i).
+
+Run it on the trace of a figure whose oracle measured every pair in full, for example
+`cargo xtask figure --oracle-screen 0 --sequences 12 --out out/calib`:
+
+    python3 crates/adl-eval/tools/calibration.py out/calib/trace.json
+
+It reports the predictions a plan makes (`model_pool`, `model_transfer`: a learned skill not
+known yet) and, for a skill-aware model, those once the learned skills are known
+(`model_transfer_known`). With the default screen the measured rates of stopped pairs are 0 or
+1, which biases them toward the ends: the script says so when the trace's config screened.
+Plain Python (json only)."""
+
+import json
+import sys
+
+BINS = 10
+
+
+def pairs(trace, transfer_key):
+    out = []
+    for seq in trace:
+        mp, mt = seq.get("measured_pool"), seq.get("measured_transfer")
+        if mp is None or mt is None:
+            sys.exit("the trace has no measured rates (run the figure with the oracle)")
+        for p, row in enumerate(seq["model_pool"]):
+            out += [(row[i], mp[p][i]) for i in range(len(row))]
+        table = seq.get(transfer_key)
+        if table is None:
+            return None
+        for j, row in enumerate(table):
+            for i, pred in enumerate(row):
+                if j < i and pred is not None and mt[j][i] is not None:
+                    out.append((pred, mt[j][i]))
+    return out
+
+
+def reliability(ps):
+    bins = [[] for _ in range(BINS)]
+    for pred, rate in ps:
+        bins[min(int(pred * BINS), BINS - 1)].append((pred, rate))
+    rows, ece = [], 0.0
+    for b, items in enumerate(bins):
+        if not items:
+            continue
+        mp = sum(p for p, _ in items) / len(items)
+        mr = sum(r for _, r in items) / len(items)
+        ece += len(items) / len(ps) * abs(mp - mr)
+        rows.append((b / BINS, (b + 1) / BINS, len(items), mp, mr))
+    return ece, rows
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    with open(sys.argv[1]) as f:
+        doc = json.load(f)
+    trace = doc["sequences"]
+    screened = doc["config"].get("oracle_screen", 0) != 0
+    for key, what in [
+        ("model_transfer", "pool skills and learned skills not known yet"),
+        ("model_transfer_known", "pool skills and learned skills once known"),
+    ]:
+        ps = pairs(trace, key)
+        if ps is None:
+            continue
+        ece, rows = reliability(ps)
+        print(f"{what}: {len(ps)} pairs, ECE {ece:.4f}")
+        print("  bin          pairs  predicted  measured")
+        for lo, hi, n, mp, mr in rows:
+            print(f"  [{lo:.1f}, {hi:.1f})  {n:6d}  {mp:9.3f}  {mr:8.3f}")
+    if screened:
+        print("note: the oracle screened pairs (0 or 1 after equal outcomes): run the figure with --oracle-screen 0")
+
+
+if __name__ == "__main__":
+    main()
