@@ -14,7 +14,8 @@ Plus the calibration (Brier against rates, ECE in 10 bins) of the same pairs.
 Usage (numpy; the `adl` package for `pairs` and `heldout`):
   skill_offsets.py trace out/figure/trace.json [ROLLOUTS]
       the oracle's tables of a figure (run it with --oracle-screen 0 so every pair holds
-      ROLLOUTS (default 20) rollouts; a screened pair holds the 0 or 1 of its screen)
+      ROLLOUTS (default 20) rollouts; a screened pair holds the 0 or 1 of its screen); with a
+      skill-aware model also the learned skills as predicted once known
   skill_offsets.py pairs out/gen-data/pairs.csv models/precond
       a data set's pairs against a model
   skill_offsets.py selftest
@@ -91,7 +92,7 @@ def analyse(groups, label):
     print(f"   posterior-mean offsets under the normal fit: sd {pm.std():.3f}; raw ML offsets: sd {ds.std():.3f}")
     return tau
 
-def from_trace(path, rollouts):
+def from_trace(path, rollouts, transfer_key='model_transfer'):
     t = json.load(open(path))
     pool, seq = {}, {}
     for s in t['sequences']:
@@ -101,12 +102,12 @@ def from_trace(path, rollouts):
                 g = pool.setdefault(s['pool'][p], ([], [], []))
                 for i, m in enumerate(row):
                     g[0].append(s['model_pool'][p][i]); g[1].append(m)
-        if s.get('measured_transfer'):
+        if s.get('measured_transfer') and s.get(transfer_key):
             for j in range(n):
                 for i in range(j + 1, n):
                     m = s['measured_transfer'][j][i]
                     g = seq.setdefault((s['sequence'], j), ([], [], []))
-                    g[0].append(s['model_transfer'][j][i]); g[1].append(m)
+                    g[0].append(s[transfer_key][j][i]); g[1].append(m)
     def fin(groups):
         out = {}
         for key, (p, r, _) in groups.items():
@@ -172,6 +173,10 @@ if __name__ == '__main__':
         pool, seq = from_trace(sys.argv[2], rollouts)
         analyse(seq, 'figure: learned skills on later tasks (j < i)'); calibration(seq, 'calibration')
         analyse(pool, 'figure: pool skills on sequence tasks'); calibration(pool, 'calibration')
+        _, known = from_trace(sys.argv[2], rollouts, 'model_transfer_known')
+        if known:
+            analyse(known, 'figure: learned skills once known (a skill-aware model)')
+            calibration(known, 'calibration')
     elif mode == 'pairs':
         import adl
         rows = list(csv.DictReader(open(sys.argv[2])))
