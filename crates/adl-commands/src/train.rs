@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use adl_data::dataset::{SkillDescriptions, skill_descriptions};
 use adl_data::model::{self, Inputs, MetricsFile, SplitBy, TrainEvent, TrainOverrides};
 use adl_data::own_data::{resolve_schema, train_own};
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 
 use crate::domains::{self, Registered, WithDomain};
 use crate::or_default;
@@ -129,7 +129,13 @@ impl WithDomain for Describe<'_> {
     type Out = Option<SkillDescriptions>;
 
     fn run<R: Registered>(self, entry: &R) -> Result<Option<SkillDescriptions>> {
-        let (domain, _) = entry.load(self.scenes)?;
+        let (domain, _) = entry.load(self.scenes).with_context(|| {
+            format!(
+                "the skills' descriptions need the {} domain's files in {} (run from the repository root, or train on the tasks only with --inputs tasks)",
+                entry.defaults().name,
+                self.scenes.display()
+            )
+        })?;
         skill_descriptions(&domain, self.data)
     }
 }
