@@ -45,6 +45,10 @@ pub struct Args {
     /// tasks only (the paper's model)
     #[arg(long, default_value = "skill")]
     inputs: Inputs,
+    /// After training, fit an isotonic map from the network's probability to the validation
+    /// skills' success rates and predict through it (its validation metrics are then in-sample)
+    #[arg(long)]
+    calibrate: bool,
     /// Own data: a CSV of (train task, test task, outcome) pairs (format in crates/adl-data's
     /// README, "Own data"); needs --features, --schema or a schema file beside the CSV
     /// (`<stem>.schema.toml|json` or `schema.toml|json`)
@@ -77,6 +81,7 @@ pub fn run(args: Args) -> Result<()> {
             epochs: args.epochs,
             lr: args.lr,
             inputs: args.inputs,
+            calibrate: args.calibrate,
             ..TrainOverrides::default()
         },
         split: args.split_by,

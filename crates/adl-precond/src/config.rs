@@ -64,6 +64,10 @@ pub struct PrecondConfig {
     pub validation_fraction: f64,
     /// Seed of weight initialisation, the split and the batch order.
     pub seed: u64,
+    /// After training, fit a monotone (isotonic) map from the network's probability to the
+    /// validation split's success rates, and predict through it.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub calibrate: bool,
 }
 
 impl PrecondConfig {
@@ -81,6 +85,7 @@ impl PrecondConfig {
             patience: 25,
             validation_fraction: 0.2,
             seed: 0,
+            calibrate: false,
         }
     }
 

@@ -18,6 +18,7 @@
 //! directories.
 
 pub mod baselines;
+mod calibration;
 mod config;
 mod error;
 pub mod metrics;
@@ -25,6 +26,7 @@ mod model;
 mod predictor;
 mod training;
 
+pub use calibration::Isotonic;
 pub use config::{InputLayout, PrecondConfig};
 pub use error::PrecondError;
 pub use model::{InputEncoder, MAX_NORMALISED, PrecondMlp};

@@ -43,6 +43,10 @@ pub struct ModelInfo {
     /// `(min, max)` range of each skill feature, used to normalise them.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub skill_feature_ranges: Vec<(f64, f64)>,
+    /// The map every prediction goes through (`config.calibrate`), fitted on the validation
+    /// split after training.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<crate::Isotonic>,
 }
 
 impl ModelInfo {
@@ -63,6 +67,11 @@ impl ModelInfo {
                 self.feature_names.len(),
                 self.feature_ranges.len()
             )));
+        }
+        if self.calibration.as_ref().is_some_and(|c| !c.is_valid()) {
+            return Err(PrecondError::CorruptConfig(
+                "calibration: knots must increase, rates be non-decreasing in [0, 1]".into(),
+            ));
         }
         let s = self.config.skill_features;
         if self.skill_feature_names.len() != s || self.skill_feature_ranges.len() != s {
@@ -272,7 +281,13 @@ impl Predictor {
         }
         let input = Tensor::<2>::from_data(TensorData::new(rows, [n, width]), &self.device);
         let probs = self.model.forward(input).into_data();
-        probs.iter::<f32>().map(|p| p as f64).collect()
+        let raw = probs.iter::<f32>().map(|p| p as f64);
+        match &self.info.calibration {
+            Some(c) => raw
+                .map(|p| if p.is_nan() { p } else { c.apply(p) })
+                .collect(),
+            None => raw.collect(),
+        }
     }
 
     /// Serialize: `config.json` text (pretty JSON, trailing newline) and the weights (a burn

@@ -384,3 +384,45 @@ fn the_input_of_an_unknown_skill_is_zeros_and_a_zero_flag() {
     let unknown = enc.encode(&[0.0, 1.0], &[1.0, 1.0]).unwrap();
     assert_eq!(unknown, [-1.0, 1.0, 1.0, 1.0, 2.0, 0.0, 0.0, 0.0, 0.0]);
 }
+
+#[test]
+fn a_calibrated_model_predicts_through_its_map_and_a_broken_map_is_refused() {
+    let set = synthetic_set(20, 20, 4);
+    let config = PrecondConfig {
+        calibrate: true,
+        ..quick_config()
+    };
+    let trained = train(&config, &set, &mut |_| {}).unwrap();
+    let map = trained
+        .predictor
+        .info()
+        .calibration
+        .clone()
+        .expect("fitted");
+    assert!(map.is_valid());
+    let plain = train(
+        &PrecondConfig {
+            calibrate: false,
+            ..config.clone()
+        },
+        &set,
+        &mut |_| {},
+    )
+    .unwrap();
+    // The same network (same seed), its predictions mapped.
+    let q = queries(&set);
+    let raw = plain.predictor.predict(&q).unwrap();
+    let calibrated = trained.predictor.predict(&q).unwrap();
+    for (r, c) in raw.iter().zip(&calibrated) {
+        assert!((map.apply(*r) - c).abs() < 1e-12, "{r} -> {c}");
+    }
+    let (json, weights) = trained.predictor.to_bytes().unwrap();
+    let back = Predictor::from_bytes(&json, &weights).unwrap();
+    assert_eq!(back.predict(&q).unwrap(), calibrated);
+    let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    v["calibration"]["y"][0] = serde_json::json!(1.5);
+    let err = Predictor::from_bytes(&v.to_string(), &weights)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("calibration: knots must increase"), "{err}");
+}

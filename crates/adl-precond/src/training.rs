@@ -356,8 +356,40 @@ pub fn train(
         } else {
             Vec::new()
         },
+        calibration: None,
     };
-    let predictor = Predictor::new(info, best_model)?;
+    let mut predictor = Predictor::new(info.clone(), best_model.clone())?;
+    if config.calibrate {
+        // The validation pairs as the model predicts them, described and (with skill features)
+        // not: one map for both.
+        let val: Vec<&Sample> = split.validation.iter().map(|&i| &set.samples[i]).collect();
+        let described: Vec<crate::Described<'_>> = val
+            .iter()
+            .map(|s| (s.a.as_slice(), s.b.as_slice(), Some(s.skill.as_slice())))
+            .collect();
+        let mut pairs: Vec<(f64, f64)> = predictor
+            .predict_described(&described)?
+            .into_iter()
+            .zip(val.iter().map(|s| s.target))
+            .collect();
+        if config.skill_features > 0 {
+            let plain: Vec<(&[f64], &[f64])> = described.iter().map(|&(a, b, _)| (a, b)).collect();
+            pairs.extend(
+                predictor
+                    .predict(&plain)?
+                    .into_iter()
+                    .zip(val.iter().map(|s| s.target)),
+            );
+        }
+        let calibration = crate::Isotonic::fit(&pairs);
+        predictor = Predictor::new(
+            ModelInfo {
+                calibration,
+                ..info
+            },
+            best_model,
+        )?;
+    }
     Ok(Trained {
         predictor,
         split,

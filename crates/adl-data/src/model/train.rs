@@ -29,6 +29,8 @@ pub struct TrainOverrides {
     /// What the model sees (default: the tasks and, where the domain describes its skills,
     /// the skill).
     pub inputs: Inputs,
+    /// Fit an isotonic calibration on the validation split after training.
+    pub calibrate: bool,
 }
 
 /// What the precondition model is given.
@@ -89,6 +91,7 @@ impl TrainOverrides {
         if let Some(v) = self.lr {
             c.learning_rate = v;
         }
+        c.calibrate = self.calibrate;
         c
     }
 }
