@@ -217,15 +217,20 @@ pub fn train(
     set.validate(config)?;
     let start = Instant::now();
     let described = config.skill_features > 0;
-    let encoder = if described {
-        InputEncoder::with_skill(
-            set.feature_ranges.clone(),
+    // A model of the tasks only records (and encodes) no skill features.
+    let (skill_names, skill_ranges) = if described {
+        (
+            set.skill_feature_names.clone(),
             set.skill_feature_ranges.clone(),
-            config.input_layout,
         )
     } else {
-        InputEncoder::new(set.feature_ranges.clone(), config.input_layout)
+        (Vec::new(), Vec::new())
     };
+    let encoder = InputEncoder::with_skill(
+        set.feature_ranges.clone(),
+        skill_ranges.clone(),
+        config.input_layout,
+    );
     let width = encoder.width();
     // With skill features every sample is two rows: described, then with the skill unknown
     // (the prediction before a demonstration teaches it); both rows of a sample are on the
@@ -346,16 +351,8 @@ pub fn train(
         feature_names: set.feature_names.clone(),
         feature_ranges: set.feature_ranges.clone(),
         dataset_hash: set.dataset_hash.clone(),
-        skill_feature_names: if described {
-            set.skill_feature_names.clone()
-        } else {
-            Vec::new()
-        },
-        skill_feature_ranges: if described {
-            set.skill_feature_ranges.clone()
-        } else {
-            Vec::new()
-        },
+        skill_feature_names: skill_names,
+        skill_feature_ranges: skill_ranges,
         calibration: None,
     };
     let mut predictor = Predictor::new(info.clone(), best_model.clone())?;
