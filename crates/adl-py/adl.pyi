@@ -154,16 +154,42 @@ class Predictor:
     @property
     def schema(self) -> dict[str, Any] | None:
         """The own-data schema the model was trained with (``schema.json``), or None."""
+    @overload
     def predict(
         self,
         train_features: _ArrayLike,
         test_features: _ArrayLike,
         skill_features: _ArrayLike | None = None,
-    ) -> npt.NDArray[np.float64]:
+        spread: Literal[False] = False,
+    ) -> npt.NDArray[np.float64]: ...
+    @overload
+    def predict(
+        self,
+        train_features: _ArrayLike,
+        test_features: _ArrayLike,
+        skill_features: _ArrayLike | None = None,
+        *,
+        spread: Literal[True],
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def predict(
+        self,
+        train_features: _ArrayLike,
+        test_features: _ArrayLike,
+        skill_features: _ArrayLike | None = None,
+        spread: bool = False,
+    ) -> npt.NDArray[np.float64] | tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Success of the skill learned on each row of ``train_features`` run on the same row of
         ``test_features``: arrays (n, k), or one of them (k,); returns (n,). ``skill_features``:
         the skills' descriptions, (n, s) or (s,), for a model that takes them
-        (``skill_feature_names``); without them the skills are not known yet."""
+        (``skill_feature_names``); without them the skills are not known yet. With
+        ``spread=True``: (predictions, spreads), each spread the standard deviation of that
+        prediction's error in logits (an error for a model without a fitted spread)."""
+    @property
+    def spread(self) -> dict[str, Any] | None:
+        """The fitted spread {"scale", "floor", "dof", "skills"}, or None."""
+    @property
+    def ensemble(self) -> int:
+        """Members of the deep ensemble (1: one network)."""
     def transfer_matrix(self, train_features: _ArrayLike, test_features: _ArrayLike) -> npt.NDArray[np.float64]:
         """Entry [i, j]: the skill learned on row i of (m, k) run on row j of (n, k); (m, n)."""
     def problem(self, tasks: _Tasks, library: _Tasks | None = None, costs: _Costs | None = None) -> Problem:

@@ -49,6 +49,15 @@ pub struct Args {
     /// skills' success rates and predict through it (its validation metrics are then in-sample)
     #[arg(long)]
     calibrate: bool,
+    /// Members of the deep ensemble: networks trained alike from different seeds, whose mean
+    /// is the prediction and whose disagreement its spread (1: one network, as in the paper)
+    #[arg(long, default_value_t = adl_data::model::DEFAULT_ENSEMBLE)]
+    ensemble: usize,
+    /// Fraction of the distinct test tasks held out of training, so the validation skills are
+    /// also measured on tasks never trained on (as a plan's are) and the spread fitted there
+    /// (0: none held out, as in the paper)
+    #[arg(long, default_value_t = adl_data::model::DEFAULT_HELD_OUT_TEST_TASKS)]
+    held_out_test_tasks: f64,
     /// Own data: a CSV of (train task, test task, outcome) pairs (format in crates/adl-data's
     /// README, "Own data"); needs --features, --schema or a schema file beside the CSV
     /// (`<stem>.schema.toml|json` or `schema.toml|json`)
@@ -82,6 +91,8 @@ pub fn run(args: Args) -> Result<()> {
             lr: args.lr,
             inputs: args.inputs,
             calibrate: args.calibrate,
+            ensemble: Some(args.ensemble),
+            held_out_test_tasks: Some(args.held_out_test_tasks),
             ..TrainOverrides::default()
         },
         split: args.split_by,

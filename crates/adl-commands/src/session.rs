@@ -122,8 +122,10 @@ fn tables(request: &SessionRequest) -> Result<(Tables, UpdatePrior)> {
                 .transpose()?;
             let tables = feature_tables(&model, &value, library_value.as_ref(), request.costs)
                 .map_err(|e| crate::plan::in_files(e, tasks, library.as_deref()))?;
-            let prior = adl_data::model::skill_offset_sd(&model_dir)?
-                .map_or(UpdatePrior::DEFAULT, UpdatePrior::from_skill_sd);
+            let prior = UpdatePrior::of_model(
+                model.info().spread.as_ref(),
+                adl_data::model::skill_offset_sd(&model_dir)?,
+            );
             Ok((tables, prior))
         }
     }

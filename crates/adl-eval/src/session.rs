@@ -242,7 +242,8 @@ impl Session {
 
     /// The estimated success of skill `s` on task `i`.
     pub fn estimate(&self, s: SkillRef, i: usize) -> f64 {
-        self.beliefs.estimate(s, self.tables.predicted(s, i))
+        self.beliefs
+            .estimate(s, self.tables.predicted(s, i), self.tables.sd(s, i))
     }
 
     /// The decision for task `i` with `action`, acting (when it does) with skill `skill` or
@@ -351,9 +352,11 @@ impl Session {
 
     /// The skill a demonstration on task `j` taught is now known, and with it its predicted
     /// success on every task (`row`: the tables' `transfer[j]` anew, from the model given the
-    /// skill's description, [`crate::tables::learned_row`]); later plans and estimates use it.
-    /// A row of the wrong length or outside [0, 1] is an error and changes nothing.
-    pub fn skill_learned(&mut self, j: usize, row: Vec<f64>) -> Result<()> {
+    /// skill's description, [`crate::tables::learned_row`]; `sd`: their spreads, where the
+    /// tables hold spreads); later plans and estimates use it. A row of the wrong length or
+    /// outside [0, 1], or a spread that is not a standard deviation, is an error and changes
+    /// nothing.
+    pub fn skill_learned(&mut self, j: usize, row: Vec<f64>, sd: Option<Vec<f64>>) -> Result<()> {
         let n = self.tables.n();
         ensure!(j < n, "task {j} is not one of the session's {n} tasks");
         ensure!(
@@ -367,6 +370,21 @@ impl Session {
             .find(|(_, p)| !(0.0..=1.0).contains(*p))
         {
             bail!("the learned skill's success on task {i} is {p}, outside [0, 1]");
+        }
+        if let Some(sd) = &sd {
+            ensure!(
+                sd.len() == n,
+                "the learned skill's spreads have {} entries for {n} tasks",
+                sd.len()
+            );
+            if let Some(v) = sd.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                bail!("the learned skill's spread {v} is not a standard deviation");
+            }
+        }
+        // A skill's outcomes so far were observed on the predictions before its description
+        // was known; they keep those (each outcome holds its prediction and spread).
+        if let (Some(spread), Some(sd)) = (self.tables.spread.as_mut(), sd) {
+            spread.transfer[j] = sd;
         }
         self.tables.transfer[j] = row;
         Ok(())
@@ -406,6 +424,7 @@ impl Session {
                 skill: s,
                 predicted: self.tables.predicted(s, pending.index),
                 success: ok,
+                sd: self.tables.sd(s, pending.index),
             });
         }
         let step = Step {
@@ -676,6 +695,7 @@ mod tests {
             transfer: (0..n)
                 .map(|j| (0..n).map(|i| if i > j { 0.95 } else { 0.0 }).collect())
                 .collect(),
+            spread: None,
         }
     }
 
@@ -737,7 +757,7 @@ mod tests {
             s.estimate(skill0, 1) > 0.9,
             "the model's prediction before the skill is known"
         );
-        told.skill_learned(0, vec![0.0; n + 1]).unwrap();
+        told.skill_learned(0, vec![0.0; n + 1], None).unwrap();
         assert_eq!(told.estimate(skill0, 1), 0.0);
         let untold = run(&mut s, &|_, _| true);
         let after = run(&mut told, &|_, _| true);
@@ -769,7 +789,20 @@ mod tests {
                 "task 9 is not one of the session's 6 tasks",
             ),
         ] {
-            assert_eq!(u.skill_learned(j, row).unwrap_err().to_string(), msg);
+            assert_eq!(u.skill_learned(j, row, None).unwrap_err().to_string(), msg);
+        }
+        for (sd, msg) in [
+            (
+                vec![0.5; 2],
+                "the learned skill's spreads have 2 entries for 6 tasks",
+            ),
+            (
+                vec![-1.0; 6],
+                "the learned skill's spread -1 is not a standard deviation",
+            ),
+        ] {
+            let err = u.skill_learned(0, vec![0.5; 6], Some(sd)).unwrap_err();
+            assert_eq!(err.to_string(), msg);
         }
         assert_eq!(u, before);
     }
@@ -900,6 +933,7 @@ mod tests {
                         skill: LIB,
                         predicted: 0.5,
                         success: true,
+                        sd: None,
                     });
                 }
             }),

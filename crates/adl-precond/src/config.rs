@@ -35,6 +35,17 @@ fn is_zero(v: &usize) -> bool {
     *v == 0
 }
 
+fn one() -> usize {
+    1
+}
+
+fn is_one(v: &usize) -> bool {
+    *v == 1
+}
+
+/// The most members an ensemble may have.
+pub const MAX_ENSEMBLE: usize = 64;
+
 /// Model shape and training settings. Serialized as part of a model's `config.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -68,6 +79,20 @@ pub struct PrecondConfig {
     /// validation split's success rates, and predict through it.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub calibrate: bool,
+    /// Members of the deep ensemble: networks trained alike from different seeds (member 0
+    /// from `seed`, as a model of one member), on the same split. Their mean probability is
+    /// the prediction, the spread of their logits its uncertainty (see `Predictor::spread`).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub ensemble: usize,
+    /// Fraction of the distinct test tasks (by feature vector) held out of training, so that
+    /// the validation skills are also tested on tasks no training pair ran on, as every plan's
+    /// tasks are; the spread is fitted on those pairs. 0: none held out (as before spreads).
+    #[serde(default, skip_serializing_if = "is_zero_f64")]
+    pub held_out_test_tasks: f64,
+}
+
+fn is_zero_f64(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl PrecondConfig {
@@ -86,6 +111,8 @@ impl PrecondConfig {
             validation_fraction: 0.2,
             seed: 0,
             calibrate: false,
+            ensemble: 1,
+            held_out_test_tasks: 0.0,
         }
     }
 
@@ -111,6 +138,18 @@ impl PrecondConfig {
         }
         if self.batch_size == 0 {
             return bad("batch_size must be at least 1".into());
+        }
+        if !(0.0..1.0).contains(&self.held_out_test_tasks) {
+            return bad(format!(
+                "held_out_test_tasks {} must be in [0, 1)",
+                self.held_out_test_tasks
+            ));
+        }
+        if !(1..=MAX_ENSEMBLE).contains(&self.ensemble) {
+            return bad(format!(
+                "ensemble {} must be from 1 to {MAX_ENSEMBLE} members",
+                self.ensemble
+            ));
         }
         if self.max_epochs == 0 {
             return bad("max_epochs must be at least 1".into());

@@ -241,20 +241,38 @@ pub const MAX_SKILL_OFFSET: f64 = 4.0;
 /// skill. `None` with fewer than two skills. The prior of the per-skill offset with which
 /// `adl-eval` updates the model from what the robot sees.
 pub fn skill_offset_sd(predicted: &[f64], rates: &[f64], groups: &[usize]) -> Option<f64> {
+    let mut offsets: Vec<f64> = skill_offsets(predicted, rates, groups)
+        .into_iter()
+        .map(|(_, d)| d.abs())
+        .collect();
+    if offsets.len() < 2 {
+        return None;
+    }
+    offsets.sort_by(f64::total_cmp);
+    let n = offsets.len();
+    let mad = if n % 2 == 1 {
+        offsets[n / 2]
+    } else {
+        (offsets[n / 2 - 1] + offsets[n / 2]) / 2.0
+    };
+    Some(1.4826 * mad)
+}
+
+/// Each skill's maximum-likelihood logit offset: the `d` with which `sigmoid(logit(p) + d)`
+/// best fits the rates of that skill's pairs (Newton's method, within
+/// +-`MAX_SKILL_OFFSET`), by group in increasing order.
+pub fn skill_offsets(predicted: &[f64], rates: &[f64], groups: &[usize]) -> Vec<(usize, f64)> {
     let mut by_skill: std::collections::BTreeMap<usize, Vec<(f64, f64)>> = Default::default();
     for ((&p, &r), &g) in predicted.iter().zip(rates).zip(groups) {
         by_skill.entry(g).or_default().push((logit(p), r));
     }
-    if by_skill.len() < 2 {
-        return None;
-    }
-    let mut offsets: Vec<f64> = by_skill
-        .values()
-        .map(|pairs| {
+    by_skill
+        .into_iter()
+        .map(|(g, pairs)| {
             let mut d = 0.0f64;
             for _ in 0..50 {
                 let (mut grad, mut curv) = (0.0, 0.0);
-                for &(z, r) in pairs {
+                for &(z, r) in &pairs {
                     let q = sigmoid(z + d);
                     grad += r - q;
                     curv += q * (1.0 - q);
@@ -265,17 +283,9 @@ pub fn skill_offset_sd(predicted: &[f64], rates: &[f64], groups: &[usize]) -> Op
                     break;
                 }
             }
-            d.abs()
+            (g, d)
         })
-        .collect();
-    offsets.sort_by(f64::total_cmp);
-    let n = offsets.len();
-    let mad = if n % 2 == 1 {
-        offsets[n / 2]
-    } else {
-        (offsets[n / 2 - 1] + offsets[n / 2]) / 2.0
-    };
-    Some(1.4826 * mad)
+        .collect()
 }
 
 /// `ln(p / (1 - p))` with `p` kept within `[1e-4, 1 - 1e-4]`.

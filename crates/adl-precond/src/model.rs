@@ -60,8 +60,13 @@ impl PrecondMlp {
 
     /// The same network with fixed parameter ids (1 to 4), so that the serialized weights depend
     /// only on the weight values (burn records store each parameter's id).
-    pub fn with_fixed_ids(mut self) -> Self {
-        let mut next = 1u64;
+    pub fn with_fixed_ids(self) -> Self {
+        self.with_fixed_ids_from(1)
+    }
+
+    /// The same network with fixed parameter ids `first` to `first + 3`.
+    pub(crate) fn with_fixed_ids_from(mut self, first: u64) -> Self {
+        let mut next = first;
         for layer in [&mut self.hidden, &mut self.output] {
             layer.weight.id = ParamId::from(next);
             if let Some(bias) = layer.bias.as_mut() {
@@ -103,6 +108,46 @@ impl PrecondMlp {
     /// Success probabilities, `[batch, input_width] -> [batch, 1]`.
     pub fn forward(&self, input: Tensor<2>) -> Tensor<2> {
         sigmoid(self.forward_logits(input))
+    }
+}
+
+/// A deep ensemble: networks of one shape trained from different seeds (their weights one burn
+/// record, `members.0.hidden.weight`, ...). A model of one member is saved as that member's
+/// record alone, as before ensembles existed.
+#[derive(Module, Debug)]
+pub struct PrecondEnsemble {
+    members: Vec<PrecondMlp>,
+}
+
+impl PrecondEnsemble {
+    /// `n` freshly initialised members of one shape (their weights are replaced on loading).
+    pub fn new(n: usize, input_width: usize, hidden: usize, device: &Device) -> Self {
+        Self {
+            members: (0..n as u64)
+                .map(|m| PrecondMlp::new(input_width, hidden, m, device))
+                .collect(),
+        }
+    }
+
+    /// The ensemble of these members.
+    pub fn of(members: Vec<PrecondMlp>) -> Self {
+        Self { members }
+    }
+
+    /// The members, with fixed parameter ids (member m: ids 4m + 1 to 4m + 4).
+    pub fn into_members(self) -> Vec<PrecondMlp> {
+        self.members
+            .into_iter()
+            .enumerate()
+            .map(|(m, member)| member.with_fixed_ids_from(4 * m as u64 + 1))
+            .collect()
+    }
+
+    /// The members with fixed parameter ids, as one module to serialize.
+    pub fn with_fixed_ids(self) -> Self {
+        Self {
+            members: self.into_members(),
+        }
     }
 }
 

@@ -6,7 +6,8 @@ use burn::store::ModuleRecord;
 use burn::tensor::{Bytes, Device, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 
-use crate::{InputEncoder, PrecondConfig, PrecondError, PrecondMlp};
+use crate::model::PrecondEnsemble;
+use crate::{InputEncoder, PrecondConfig, PrecondError, PrecondMlp, Spread};
 
 /// Version of the model directory layout (`config.json` + weights); bumped on incompatible
 /// changes.
@@ -47,6 +48,22 @@ pub struct ModelInfo {
     /// split after training.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibration: Option<crate::Isotonic>,
+    /// How sure a prediction is ([`Spread`]): fitted on the validation skills after training;
+    /// `None` in a model file from before spreads were fitted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spread: Option<Spread>,
+}
+
+/// One prediction with how sure it is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prediction {
+    /// The predicted success probability (the members' mean, through the calibration map).
+    pub p: f64,
+    /// Standard deviation of the ensemble members' logits (0 for a model of one member).
+    pub member_sd: f64,
+    /// The spread of the prediction's error, in logits ([`Spread::sd`] of `member_sd`);
+    /// `None` for a model without a fitted spread.
+    pub sd: Option<f64>,
 }
 
 impl ModelInfo {
@@ -67,6 +84,11 @@ impl ModelInfo {
                 self.feature_names.len(),
                 self.feature_ranges.len()
             )));
+        }
+        if self.spread.as_ref().is_some_and(|c| !c.is_valid()) {
+            return Err(PrecondError::CorruptConfig(
+                "spread: scale and floor must be finite and >= 0, not both 0, dof > 0".into(),
+            ));
         }
         if self.calibration.as_ref().is_some_and(|c| !c.is_valid()) {
             return Err(PrecondError::CorruptConfig(
@@ -100,7 +122,7 @@ impl ModelInfo {
 pub struct Predictor {
     info: ModelInfo,
     encoder: InputEncoder,
-    model: PrecondMlp,
+    members: Vec<PrecondMlp>,
     device: Device,
 }
 
@@ -112,15 +134,27 @@ pub(crate) fn cpu_device() -> Device {
 
 impl Predictor {
     /// Build a predictor from its description and a network (moved to the CPU device).
-    pub(crate) fn new(info: ModelInfo, model: PrecondMlp) -> Result<Self, PrecondError> {
+    pub(crate) fn new(info: ModelInfo, members: Vec<PrecondMlp>) -> Result<Self, PrecondError> {
         info.validate()?;
+        if members.len() != info.config.ensemble {
+            return Err(PrecondError::WeightsDoNotFit(format!(
+                "{} networks for an ensemble of {}",
+                members.len(),
+                info.config.ensemble
+            )));
+        }
         let device = cpu_device();
-        let record = model.into_record();
-        let model = PrecondMlp::new(info.config.input_width(), info.config.hidden, 0, &device)
-            .try_load_record(record)
-            .map_err(|e| PrecondError::CorruptWeights(e.to_string()))?
-            .with_fixed_ids();
-        if !model.all_finite() {
+        let members = members
+            .into_iter()
+            .map(|model| {
+                let record = model.into_record();
+                PrecondMlp::new(info.config.input_width(), info.config.hidden, 0, &device)
+                    .try_load_record(record)
+                    .map_err(|e| PrecondError::CorruptWeights(e.to_string()))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let members = PrecondEnsemble::of(members).into_members();
+        if !members.iter().all(PrecondMlp::all_finite) {
             return Err(PrecondError::CorruptWeights(
                 "a weight is NaN or infinite".to_string(),
             ));
@@ -129,7 +163,7 @@ impl Predictor {
         Ok(Self {
             info,
             encoder,
-            model,
+            members,
             device,
         })
     }
@@ -139,9 +173,14 @@ impl Predictor {
         &self.info
     }
 
-    /// The network.
+    /// The first network of the ensemble (the only one of a model of one member).
     pub fn model(&self) -> &PrecondMlp {
-        &self.model
+        &self.members[0]
+    }
+
+    /// The ensemble's networks (one for a model of one member).
+    pub fn members(&self) -> &[PrecondMlp] {
+        &self.members
     }
 
     /// The input encoder (normalisation and layout).
@@ -195,6 +234,15 @@ impl Predictor {
     /// yet. A description is ignored by a model of the tasks only; one of the wrong length,
     /// or with a NaN or infinite entry, is an error naming the pair.
     pub fn predict_described(&self, pairs: &[Described<'_>]) -> Result<Vec<f64>, PrecondError> {
+        Ok(self
+            .predict_spread(pairs)?
+            .into_iter()
+            .map(|p| p.p)
+            .collect())
+    }
+
+    /// [`Predictor::predict_described`] with how sure each prediction is ([`Prediction`]).
+    pub fn predict_spread(&self, pairs: &[Described<'_>]) -> Result<Vec<Prediction>, PrecondError> {
         for (i, (a, b, skill)) in pairs.iter().enumerate() {
             for (task, values) in [("training", a), ("test", b)] {
                 if let Some(j) = values.iter().position(|v| !v.is_finite()) {
@@ -227,7 +275,10 @@ impl Predictor {
         }
         // Finite weights and inputs can still overflow f32 (weights of 1e38, say) and sum
         // infinities of both signs to NaN: such weights are corrupt, never a probability.
-        if let Some(i) = out.iter().position(|p| p.is_nan()) {
+        if let Some(i) = out
+            .iter()
+            .position(|p| p.p.is_nan() || p.member_sd.is_nan())
+        {
             return Err(PrecondError::CorruptWeights(format!(
                 "the weights predict NaN for pair {i}"
             )));
@@ -274,20 +325,44 @@ impl Predictor {
         Ok(self.predict(&[(a, b)])?[0])
     }
 
-    /// Forward already-encoded rows (row-major `[n, width]`).
-    pub(crate) fn forward_rows(&self, rows: Vec<f32>, n: usize, width: usize) -> Vec<f64> {
+    /// Forward already-encoded rows (row-major `[n, width]`) through every member: the mean
+    /// of their probabilities (through the calibration map) and the spread of their logits.
+    pub(crate) fn forward_rows(&self, rows: Vec<f32>, n: usize, width: usize) -> Vec<Prediction> {
         if n == 0 {
             return Vec::new();
         }
         let input = Tensor::<2>::from_data(TensorData::new(rows, [n, width]), &self.device);
-        let probs = self.model.forward(input).into_data();
-        let raw = probs.iter::<f32>().map(|p| p as f64);
-        match &self.info.calibration {
-            Some(c) => raw
-                .map(|p| if p.is_nan() { p } else { c.apply(p) })
-                .collect(),
-            None => raw.collect(),
+        let to_vec =
+            |t: Tensor<2>| -> Vec<f64> { t.into_data().iter::<f32>().map(|z| z as f64).collect() };
+        let (mut logits, mut probs) = (Vec::new(), Vec::new());
+        for m in &self.members {
+            let z = m.forward_logits(input.clone());
+            // The probability as the network's own output computes it (burn's sigmoid, in
+            // f32), so a model of one member predicts exactly what it did before ensembles.
+            probs.push(to_vec(burn::tensor::activation::sigmoid(z.clone())));
+            logits.push(to_vec(z));
         }
+        let k = logits.len() as f64;
+        (0..n)
+            .map(|i| {
+                let p = probs.iter().map(|q| q[i]).sum::<f64>() / k;
+                let member_sd = if logits.len() < 2 {
+                    0.0
+                } else {
+                    let mean = logits.iter().map(|z| z[i]).sum::<f64>() / k;
+                    (logits.iter().map(|z| (z[i] - mean).powi(2)).sum::<f64>() / (k - 1.0)).sqrt()
+                };
+                let p = match &self.info.calibration {
+                    Some(c) if !p.is_nan() => c.apply(p),
+                    _ => p,
+                };
+                Prediction {
+                    p,
+                    member_sd,
+                    sd: self.info.spread.map(|s| s.sd(member_sd)),
+                }
+            })
+            .collect()
     }
 
     /// Serialize: `config.json` text (pretty JSON, trailing newline) and the weights (a burn
@@ -296,10 +371,12 @@ impl Predictor {
         let mut json = serde_json::to_string_pretty(&self.info)
             .map_err(|e| PrecondError::CorruptConfig(format!("cannot serialize: {e}")))?;
         json.push('\n');
-        let weights = self
-            .model
-            .clone()
-            .into_record()
+        let record = if self.members.len() == 1 {
+            self.members[0].clone().into_record()
+        } else {
+            PrecondEnsemble::of(self.members.clone()).into_record()
+        };
+        let weights = record
             .into_bytes()
             .map_err(|e| PrecondError::CorruptWeights(format!("cannot serialize: {e}")))?;
         Ok((json, weights.to_vec()))
@@ -330,28 +407,37 @@ impl Predictor {
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(weights.to_vec()))
             .map_err(|e| PrecondError::CorruptWeights(adl_text::collapse(&e.to_string())))?;
         let device = cpu_device();
-        let fresh = PrecondMlp::new(info.config.input_width(), info.config.hidden, 0, &device);
-        let model = fresh.try_load_record(record).map_err(|e| {
+        let (width, hidden) = (info.config.input_width(), info.config.hidden);
+        let misfit = |e: burn::store::RecordError| {
             PrecondError::WeightsDoNotFit(format!(
-                "weights do not fit input width {} and hidden width {}: {}",
-                info.config.input_width(),
-                info.config.hidden,
+                "weights do not fit input width {width}, hidden width {hidden} and {} member(s): {}",
+                info.config.ensemble,
                 adl_text::collapse(&e.to_string())
             ))
-        })?;
+        };
+        let members = if info.config.ensemble == 1 {
+            vec![
+                PrecondMlp::new(width, hidden, 0, &device)
+                    .try_load_record(record)
+                    .map_err(misfit)?,
+            ]
+        } else {
+            PrecondEnsemble::new(info.config.ensemble, width, hidden, &device)
+                .try_load_record(record)
+                .map_err(misfit)?
+                .into_members()
+        };
         // Shapes are validated by the record, but check explicitly: a wrong width must never load.
-        if model.input_width() != info.config.input_width()
-            || model.hidden_width() != info.config.hidden
-        {
-            return Err(PrecondError::WeightsDoNotFit(format!(
-                "weights have input width {} and hidden width {}, config says {} and {}",
-                model.input_width(),
-                model.hidden_width(),
-                info.config.input_width(),
-                info.config.hidden
-            )));
+        for model in &members {
+            if model.input_width() != width || model.hidden_width() != hidden {
+                return Err(PrecondError::WeightsDoNotFit(format!(
+                    "weights have input width {} and hidden width {}, config says {width} and {hidden}",
+                    model.input_width(),
+                    model.hidden_width(),
+                )));
+            }
         }
-        if !model.all_finite() {
+        if !members.iter().all(PrecondMlp::all_finite) {
             return Err(PrecondError::CorruptWeights(
                 "a weight is NaN or infinite".to_string(),
             ));
@@ -360,7 +446,7 @@ impl Predictor {
         Ok(Self {
             info,
             encoder,
-            model: model.with_fixed_ids(),
+            members: PrecondEnsemble::of(members).into_members(),
             device,
         })
     }

@@ -225,11 +225,10 @@ fn predictor_can_be_shared_between_threads() {
 fn tasks_only_config(root: &std::path::Path) -> String {
     let text = std::fs::read_to_string(root.join("models/precond/config.json")).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    v["config"]
-        .as_object_mut()
-        .unwrap()
-        .remove("skill_features");
-    for key in ["skill_feature_names", "skill_feature_ranges"] {
+    for key in ["skill_features", "ensemble"] {
+        v["config"].as_object_mut().unwrap().remove(key);
+    }
+    for key in ["skill_feature_names", "skill_feature_ranges", "spread"] {
         v.as_object_mut().unwrap().remove(key);
     }
     v.to_string()
@@ -425,4 +424,131 @@ fn a_calibrated_model_predicts_through_its_map_and_a_broken_map_is_refused() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("calibration: knots must increase"), "{err}");
+}
+
+#[test]
+fn an_ensemble_predicts_its_members_mean_with_their_spread_and_round_trips() {
+    let set = synthetic_set(30, 30, 4);
+    let config = PrecondConfig {
+        ensemble: 3,
+        held_out_test_tasks: 0.2,
+        ..quick_config()
+    };
+    let trained = train(&config, &set, &mut |_| {}).unwrap();
+    assert_eq!(trained.member_epochs.len(), 3);
+    let p = &trained.predictor;
+    assert_eq!(p.members().len(), 3);
+    // The members differ (their own seeds), and the prediction is their mean probability.
+    let described: Vec<Described<'_>> = queries(&set).iter().map(|&(a, b)| (a, b, None)).collect();
+    let spread = p.predict_spread(&described).unwrap();
+    let fitted = p
+        .info()
+        .spread
+        .expect("a spread fitted on the validation skills");
+    assert!(fitted.is_valid() && fitted.skills >= 2, "{fitted:?}");
+    assert!(
+        spread.iter().any(|x| x.member_sd > 1e-3),
+        "members that never disagree"
+    );
+    let encoded = p.encoder().encode_batch(&described[..1]).unwrap();
+    let width = p.encoder().width();
+    let mean = p
+        .members()
+        .iter()
+        .map(|m| {
+            let x = burn::tensor::Tensor::<2>::from_data(
+                burn::tensor::TensorData::new(encoded.clone(), [1, width]),
+                &crate::predictor::cpu_device(),
+            );
+            m.forward(x).into_data().iter::<f32>().next().unwrap() as f64
+        })
+        .sum::<f64>()
+        / 3.0;
+    assert!(
+        (spread[0].p - mean).abs() < 1e-12,
+        "{} vs {mean}",
+        spread[0].p
+    );
+    for x in &spread {
+        assert_eq!(x.sd, Some(fitted.sd(x.member_sd)));
+    }
+    // Held-out test tasks: no training pair runs on one; their validation pairs are a subset.
+    let split = &trained.split;
+    assert!(!split.unseen_tasks.is_empty());
+    let held: Vec<&Vec<f64>> = split
+        .unseen_tasks
+        .iter()
+        .map(|&i| &set.samples[i].b)
+        .collect();
+    assert!(
+        split
+            .unseen_tasks
+            .iter()
+            .all(|i| split.validation.contains(i))
+    );
+    assert!(
+        split
+            .train
+            .iter()
+            .all(|&i| !held.contains(&&set.samples[i].b))
+    );
+    // Saved and loaded: the same predictions, the same bytes; the same config and set train
+    // the same ensemble (threads do not matter).
+    let (json, weights) = p.to_bytes().unwrap();
+    let back = Predictor::from_bytes(&json, &weights).unwrap();
+    assert_eq!(back.predict_spread(&described).unwrap(), spread);
+    assert_eq!(back.to_bytes().unwrap(), (json.clone(), weights.clone()));
+    let again = train(&config, &set, &mut |_| {}).unwrap();
+    assert_eq!(again.predictor.to_bytes().unwrap().1, weights);
+    // Weights of three members under a config of two (or of one) do not fit.
+    for members in [1, 2] {
+        let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        v["config"]["ensemble"] = serde_json::json!(members);
+        let err = Predictor::from_bytes(&v.to_string(), &weights).unwrap_err();
+        assert!(matches!(err, PrecondError::WeightsDoNotFit(_)), "{err}");
+    }
+    let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    v["spread"]["scale"] = serde_json::json!(-1.0);
+    let err = Predictor::from_bytes(&v.to_string(), &weights).unwrap_err();
+    assert!(err.to_string().contains("spread: scale and floor"), "{err}");
+    v["config"]["ensemble"] = serde_json::json!(0);
+    let err = Predictor::from_bytes(&v.to_string(), &weights).unwrap_err();
+    assert!(
+        err.to_string().contains("ensemble 0 must be from 1 to 64"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_model_of_one_member_trains_as_before_ensembles() {
+    // Member 0 is the config's own seed and a one-member model is saved as that network
+    // alone: an ensemble's first member is the one-member model, weight for weight.
+    let set = synthetic_set(20, 20, 6);
+    let one = train(&quick_config(), &set, &mut |_| {}).unwrap();
+    let three = train(
+        &PrecondConfig {
+            ensemble: 3,
+            ..quick_config()
+        },
+        &set,
+        &mut |_| {},
+    )
+    .unwrap();
+    use burn::module::Module;
+    let record = |m: &PrecondMlp| m.clone().into_record().into_bytes().unwrap().to_vec();
+    assert_eq!(
+        record(&one.predictor.members()[0]),
+        record(&three.predictor.members()[0])
+    );
+    assert_eq!(
+        one.predictor.to_bytes().unwrap().1,
+        record(one.predictor.model())
+    );
+    assert_eq!(
+        one.predictor
+            .predict_spread(&[(&set.samples[0].a, &set.samples[0].b, None)])
+            .unwrap()[0]
+            .member_sd,
+        0.0
+    );
 }

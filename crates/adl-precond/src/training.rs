@@ -131,6 +131,10 @@ pub struct Split {
     pub validation_groups: Vec<usize>,
     /// Number of groups in the training split.
     pub train_groups: usize,
+    /// The validation samples whose test task is held out of training too
+    /// (`PrecondConfig::held_out_test_tasks`), a subset of `validation`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unseen_tasks: Vec<usize>,
 }
 
 /// Hold out `round(fraction * groups)` groups (at least one, and at least one left for
@@ -158,6 +162,7 @@ pub fn split_by_group(groups: &[usize], fraction: f64, seed: u64) -> Result<Spli
         validation,
         validation_groups: val.into_iter().collect(),
         train_groups: unique.len() - n_val,
+        unseen_tasks: Vec::new(),
     })
 }
 
@@ -188,10 +193,12 @@ pub struct Trained {
     pub predictor: Predictor,
     /// The split that was used.
     pub split: Split,
-    /// One report per epoch run.
+    /// One report per epoch run (of member 0; the others train alike).
     pub history: Vec<EpochReport>,
-    /// Epoch whose weights were kept (lowest validation loss).
+    /// Epoch whose weights were kept (lowest validation loss), of member 0.
     pub best_epoch: usize,
+    /// Each ensemble member's kept epoch.
+    pub member_epochs: Vec<usize>,
     /// Whether training stopped before `max_epochs` because of the patience.
     pub stopped_early: bool,
     /// Wall-clock seconds of the training loop.
@@ -254,7 +261,8 @@ pub fn train(
         .flat_map(|s| std::iter::repeat_n(s.target as f32, copies))
         .collect();
     let groups: Vec<usize> = set.samples.iter().map(|s| s.group).collect();
-    let split = split_by_group(&groups, config.validation_fraction, config.seed)?;
+    let mut split = split_by_group(&groups, config.validation_fraction, config.seed)?;
+    hold_out_test_tasks(&mut split, set, config.held_out_test_tasks, config.seed)?;
     let rows_of = |idx: &[usize]| -> Vec<usize> {
         idx.iter()
             .flat_map(|&i| (0..copies).map(move |c| i * copies + c))
@@ -262,8 +270,6 @@ pub fn train(
     };
     let val_rows = rows_of(&split.validation);
 
-    let plain = cpu_device();
-    let device = plain.clone().autodiff();
     let gather = |idx: &[usize]| -> (Vec<f32>, Vec<f32>) {
         let mut x = Vec::with_capacity(idx.len() * width);
         let mut y = Vec::with_capacity(idx.len());
@@ -274,14 +280,213 @@ pub fn train(
         (x, y)
     };
     let (val_x, val_y) = gather(&val_rows);
-    let val_input = Tensor::<2>::from_data(TensorData::new(val_x, [val_rows.len(), width]), &plain);
+    let data = MemberData {
+        rows: &rows,
+        targets: &targets,
+        width,
+        copies,
+        train: &split.train,
+        val_x: &val_x,
+        val_y: &val_y,
+    };
+    // Member 0 reports its epochs on this thread; the others train beside it, each on its own
+    // thread (every member is a pure function of its seed, so threads change nothing).
+    let results: Vec<Result<Member, PrecondError>> = std::thread::scope(|scope| {
+        let others: Vec<_> = (1..config.ensemble)
+            .map(|m| {
+                let data = &data;
+                scope.spawn(move || {
+                    train_member(config, member_seed(config.seed, m), data, &mut |_| {})
+                })
+            })
+            .collect();
+        let first = train_member(config, config.seed, &data, progress);
+        std::iter::once(first)
+            .chain(others.into_iter().map(|h| {
+                h.join().unwrap_or_else(|_| {
+                    Err(PrecondError::InvalidConfig(
+                        "an ensemble member's training panicked".into(),
+                    ))
+                })
+            }))
+            .collect()
+    });
+    let members = results.into_iter().collect::<Result<Vec<Member>, _>>()?;
+    let (history, best_epoch, stopped_early) = (
+        members[0].history.clone(),
+        members[0].best_epoch,
+        members[0].stopped_early,
+    );
+    let member_epochs: Vec<usize> = members.iter().map(|m| m.best_epoch).collect();
+    let best_models: Vec<PrecondMlp> = members.into_iter().map(|m| m.model).collect();
+    let info = ModelInfo {
+        format_version: MODEL_FORMAT_VERSION,
+        config: config.clone(),
+        domain: set.domain.clone(),
+        feature_names: set.feature_names.clone(),
+        feature_ranges: set.feature_ranges.clone(),
+        dataset_hash: set.dataset_hash.clone(),
+        skill_feature_names: skill_names,
+        skill_feature_ranges: skill_ranges,
+        calibration: None,
+        spread: None,
+    };
+    let mut predictor = Predictor::new(info.clone(), best_models.clone())?;
+    if config.calibrate {
+        // The validation pairs as the model predicts them, described and (with skill features)
+        // not: one map for both.
+        let val: Vec<&Sample> = split.validation.iter().map(|&i| &set.samples[i]).collect();
+        let described: Vec<crate::Described<'_>> = val
+            .iter()
+            .map(|s| (s.a.as_slice(), s.b.as_slice(), Some(s.skill.as_slice())))
+            .collect();
+        let mut pairs: Vec<(f64, f64)> = predictor
+            .predict_described(&described)?
+            .into_iter()
+            .zip(val.iter().map(|s| s.target))
+            .collect();
+        if config.skill_features > 0 {
+            let plain: Vec<(&[f64], &[f64])> = described.iter().map(|&(a, b, _)| (a, b)).collect();
+            pairs.extend(
+                predictor
+                    .predict(&plain)?
+                    .into_iter()
+                    .zip(val.iter().map(|s| s.target)),
+            );
+        }
+        let calibration = crate::Isotonic::fit(&pairs);
+        predictor = Predictor::new(
+            ModelInfo {
+                calibration,
+                ..info
+            },
+            best_models.clone(),
+        )?;
+    }
+    // How sure the model is: fitted on the validation skills as the model now predicts them.
+    let mut info = predictor.info().clone();
+    let spread_pairs = if split.unseen_tasks.is_empty() {
+        &split.validation
+    } else {
+        &split.unseen_tasks
+    };
+    info.spread = fit_spread(&predictor, set, spread_pairs)?;
+    let predictor = Predictor::new(info, best_models)?;
+    Ok(Trained {
+        predictor,
+        split,
+        history,
+        best_epoch,
+        member_epochs,
+        stopped_early,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
 
-    let mut model = PrecondMlp::new(width, config.hidden, config.seed, &device);
+/// Hold `fraction` of the distinct test tasks (by feature vector, chosen by a seeded shuffle)
+/// out of training: their pairs leave `split.train`, and the validation pairs on them are
+/// `split.unseen_tasks`. Nothing with fraction 0.
+fn hold_out_test_tasks(
+    split: &mut Split,
+    set: &TrainingSet,
+    fraction: f64,
+    seed: u64,
+) -> Result<(), PrecondError> {
+    if fraction == 0.0 {
+        return Ok(());
+    }
+    let key = |s: &Sample| -> Vec<u64> { s.b.iter().map(|v| v.to_bits()).collect() };
+    let mut tasks: Vec<Vec<u64>> = set
+        .samples
+        .iter()
+        .map(key)
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    if tasks.len() < 2 {
+        return Ok(());
+    }
+    let n_held = ((fraction * tasks.len() as f64).round() as usize).clamp(1, tasks.len() - 1);
+    tasks.shuffle(&mut ChaCha8Rng::seed_from_u64(seed ^ 0x7e57_7a5c));
+    let held: BTreeSet<Vec<u64>> = tasks.into_iter().take(n_held).collect();
+    split
+        .train
+        .retain(|&i| !held.contains(&key(&set.samples[i])));
+    split.unseen_tasks = split
+        .validation
+        .iter()
+        .copied()
+        .filter(|&i| held.contains(&key(&set.samples[i])))
+        .collect();
+    if split.train.is_empty() {
+        return Err(PrecondError::InvalidTrainingSet(
+            "holding test tasks out left no training pair (lower held_out_test_tasks)".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The seed of ensemble member `m` (member 0: the config's own seed).
+fn member_seed(seed: u64, m: usize) -> u64 {
+    if m == 0 {
+        seed
+    } else {
+        seed ^ (m as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+    }
+}
+
+/// The encoded data every member trains on.
+struct MemberData<'a> {
+    /// Row-major encoded rows, `copies` per sample.
+    rows: &'a [f32],
+    /// One target per row.
+    targets: &'a [f32],
+    width: usize,
+    copies: usize,
+    /// The training split's sample indices.
+    train: &'a [usize],
+    /// The validation rows and their targets.
+    val_x: &'a [f32],
+    val_y: &'a [f32],
+}
+
+/// One trained member.
+struct Member {
+    model: PrecondMlp,
+    history: Vec<EpochReport>,
+    best_epoch: usize,
+    stopped_early: bool,
+}
+
+/// Train one member from `seed` (its initial weights and batch order; the split is shared).
+fn train_member(
+    config: &PrecondConfig,
+    seed: u64,
+    data: &MemberData<'_>,
+    progress: &mut dyn FnMut(&EpochReport),
+) -> Result<Member, PrecondError> {
+    let plain = cpu_device();
+    let device = plain.clone().autodiff();
+    let (width, copies) = (data.width, data.copies);
+    let gather = |idx: &[usize]| -> (Vec<f32>, Vec<f32>) {
+        let mut x = Vec::with_capacity(idx.len() * width);
+        let mut y = Vec::with_capacity(idx.len());
+        for &i in idx {
+            x.extend_from_slice(&data.rows[i * width..(i + 1) * width]);
+            y.push(data.targets[i]);
+        }
+        (x, y)
+    };
+    let val_n = data.val_y.len();
+    let val_input =
+        Tensor::<2>::from_data(TensorData::new(data.val_x.to_vec(), [val_n, width]), &plain);
+    let val_y = data.val_y;
+    let mut model = PrecondMlp::new(width, config.hidden, seed, &device);
     let mut optim = AdamConfig::new().init();
-    let mut rng = ChaCha8Rng::seed_from_u64(config.seed.wrapping_add(0xba7c_0000));
+    let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_add(0xba7c_0000));
     // Each epoch sees every training sample once: with skill features, as one of its two rows
     // at random (skill dropout with rate 1/2), so an epoch costs what it costs without them.
-    let mut order = split.train.clone();
+    let mut order = data.train.to_vec();
     let mut epoch_rows = Vec::with_capacity(order.len());
     let mut history = Vec::new();
     let (mut best_epoch, mut best_val, mut best_model) = (0, f64::INFINITY, model.valid());
@@ -317,10 +522,10 @@ pub fn train(
         let logits = snapshot.forward_logits(val_input.clone()).into_data();
         let val_loss = logits
             .iter::<f32>()
-            .zip(&val_y)
+            .zip(val_y)
             .map(|(z, &t)| bce_from_logit(z as f64, t as f64))
             .sum::<f64>()
-            / val_rows.len() as f64;
+            / val_n as f64;
         if !val_loss.is_finite() || !train_loss.is_finite() {
             return Err(PrecondError::InvalidConfig(format!(
                 "training diverged at epoch {epoch} (loss {train_loss}, validation loss {val_loss}); lower the learning rate"
@@ -344,57 +549,44 @@ pub fn train(
             break;
         }
     }
-    let info = ModelInfo {
-        format_version: MODEL_FORMAT_VERSION,
-        config: config.clone(),
-        domain: set.domain.clone(),
-        feature_names: set.feature_names.clone(),
-        feature_ranges: set.feature_ranges.clone(),
-        dataset_hash: set.dataset_hash.clone(),
-        skill_feature_names: skill_names,
-        skill_feature_ranges: skill_ranges,
-        calibration: None,
-    };
-    let mut predictor = Predictor::new(info.clone(), best_model.clone())?;
-    if config.calibrate {
-        // The validation pairs as the model predicts them, described and (with skill features)
-        // not: one map for both.
-        let val: Vec<&Sample> = split.validation.iter().map(|&i| &set.samples[i]).collect();
-        let described: Vec<crate::Described<'_>> = val
-            .iter()
-            .map(|s| (s.a.as_slice(), s.b.as_slice(), Some(s.skill.as_slice())))
-            .collect();
-        let mut pairs: Vec<(f64, f64)> = predictor
-            .predict_described(&described)?
-            .into_iter()
-            .zip(val.iter().map(|s| s.target))
-            .collect();
-        if config.skill_features > 0 {
-            let plain: Vec<(&[f64], &[f64])> = described.iter().map(|&(a, b, _)| (a, b)).collect();
-            pairs.extend(
-                predictor
-                    .predict(&plain)?
-                    .into_iter()
-                    .zip(val.iter().map(|s| s.target)),
-            );
-        }
-        let calibration = crate::Isotonic::fit(&pairs);
-        predictor = Predictor::new(
-            ModelInfo {
-                calibration,
-                ..info
-            },
-            best_model,
-        )?;
-    }
-    Ok(Trained {
-        predictor,
-        split,
+    Ok(Member {
+        model: best_model,
         history,
         best_epoch,
         stopped_early,
-        seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The [`crate::Spread`] of `predictor` on the validation samples: each skill's offset with
+/// its members' spread, the skills described where the model takes descriptions.
+fn fit_spread(
+    predictor: &Predictor,
+    set: &TrainingSet,
+    validation: &[usize],
+) -> Result<Option<crate::Spread>, PrecondError> {
+    let val: Vec<&Sample> = validation.iter().map(|&i| &set.samples[i]).collect();
+    let pairs: Vec<crate::Described<'_>> = val
+        .iter()
+        .map(|s| (s.a.as_slice(), s.b.as_slice(), Some(s.skill.as_slice())))
+        .collect();
+    let predicted = predictor.predict_spread(&pairs)?;
+    let probs: Vec<f64> = predicted.iter().map(|p| p.p).collect();
+    let rates: Vec<f64> = val.iter().map(|s| s.target).collect();
+    let groups: Vec<usize> = val.iter().map(|s| s.group).collect();
+    let mut spread_of: std::collections::BTreeMap<usize, (f64, usize)> = Default::default();
+    for (p, &g) in predicted.iter().zip(&groups) {
+        let e = spread_of.entry(g).or_default();
+        e.0 += p.member_sd * p.member_sd;
+        e.1 += 1;
+    }
+    let skills: Vec<(f64, f64)> = crate::metrics::skill_offsets(&probs, &rates, &groups)
+        .into_iter()
+        .map(|(g, e)| {
+            let (sum, n) = spread_of[&g];
+            (e, (sum / n as f64).sqrt())
+        })
+        .collect();
+    Ok(crate::Spread::fit(&skills))
 }
 
 /// Reliability bins of the three predictors on the validation split.
@@ -425,6 +617,14 @@ pub struct Comparison {
     /// teaches a skill); only for a model with skill features.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mlp_undescribed: Option<Metrics>,
+    /// The MLP on the validation pairs whose test task no training pair ran on either (the
+    /// situation of every plan's tasks), skills described; only when test tasks were held out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mlp_unseen_tasks: Option<Metrics>,
+    /// The spread of the MLP's per-skill offsets on those pairs, in logits (as
+    /// `skill_offset_sd`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unseen_tasks_skill_offset_sd: Option<f64>,
     /// Logistic regression on the same inputs ([`LogisticRegression`]).
     pub logistic: Metrics,
     /// k-nearest neighbours ([`KNearestNeighbours`]).
@@ -495,6 +695,22 @@ pub fn compare_on_validation(
         .collect();
     let nearest = nn.predict(&queries);
 
+    let (mlp_unseen_tasks, unseen_tasks_skill_offset_sd) = if split.unseen_tasks.is_empty() {
+        (None, None)
+    } else {
+        let unseen = pick(&split.unseen_tasks);
+        let pairs: Vec<crate::Described<'_>> = unseen
+            .iter()
+            .map(|s| (s.a.as_slice(), s.b.as_slice(), Some(s.skill.as_slice())))
+            .collect();
+        let p = trained.predictor.predict_described(&pairs)?;
+        let r: Vec<f64> = unseen.iter().map(|s| s.target).collect();
+        let g: Vec<usize> = unseen.iter().map(|s| s.group).collect();
+        (
+            Some(Metrics::compute(&p, &r)),
+            crate::metrics::skill_offset_sd(&p, &r, &g),
+        )
+    };
     Ok(Comparison {
         train_pairs: train.len(),
         validation_pairs: val.len(),
@@ -502,6 +718,8 @@ pub fn compare_on_validation(
         validation_skills: split.validation_groups.len(),
         mlp: Metrics::compute(&mlp, &rates),
         mlp_undescribed,
+        mlp_unseen_tasks,
+        unseen_tasks_skill_offset_sd,
         logistic: Metrics::compute(&logistic, &rates),
         knn: Metrics::compute(&nearest, &rates),
         knn_k: nn.k,

@@ -444,12 +444,10 @@ impl PyPredictor {
     fn load(path: PathBuf) -> PyResult<Self> {
         let predictor = adl_data::model::load_model_unchecked(&path).map_err(err)?;
         let schema = adl_data::own_data::recorded_schema(&path).map_err(err)?;
-        let update = adl_data::model::skill_offset_sd(&path)
-            .map_err(err)?
-            .map_or(
-                adl_eval::beliefs::UpdatePrior::DEFAULT,
-                adl_eval::beliefs::UpdatePrior::from_skill_sd,
-            );
+        let update = adl_eval::beliefs::UpdatePrior::of_model(
+            predictor.info().spread.as_ref(),
+            adl_data::model::skill_offset_sd(&path).map_err(err)?,
+        );
         Ok(Self {
             predictor: Box::new(predictor),
             schema,
@@ -491,15 +489,22 @@ impl PyPredictor {
     /// row of `test_features`: arrays (n, k), or one of them (k,) paired with every row of the
     /// other; returns shape (n,). `skill_features`: the skills' descriptions, (n, s) or (s,),
     /// for a model that takes them (`skill_feature_names`); without them the skills are not
-    /// known (a skill a demonstration would teach).
-    #[pyo3(signature = (train_features, test_features, skill_features=None))]
+    /// known (a skill a demonstration would teach). With `spread=True`, a pair of arrays:
+    /// the predictions and each one's spread (the standard deviation of its error, logits).
+    #[pyo3(signature = (train_features, test_features, skill_features=None, spread=false))]
     fn predict<'py>(
         &self,
         py: Python<'py>,
         train_features: &Bound<'py, PyAny>,
         test_features: &Bound<'py, PyAny>,
         skill_features: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        spread: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if spread && self.predictor.info().spread.is_none() {
+            return Err(AdlError::new_err(
+                "spread: the model has no fitted spread (it was trained before spreads were; train it anew)",
+            ));
+        }
         let k = self.predictor.features();
         let a_arr = as_f64_array(py, train_features, "train_features")?;
         let b_arr = as_f64_array(py, test_features, "test_features")?;
@@ -568,9 +573,39 @@ impl PyPredictor {
             .collect();
         let predictor = &self.predictor;
         let out = py
-            .detach(|| predictor.predict_described(&pairs))
+            .detach(|| predictor.predict_spread(&pairs))
             .map_err(err)?;
-        Ok(PyArray1::from_vec(py, out))
+        let p = PyArray1::from_vec(py, out.iter().map(|x| x.p).collect());
+        if spread {
+            let sd = PyArray1::from_vec(py, out.iter().map(|x| x.sd.unwrap_or(f64::NAN)).collect());
+            Ok((p, sd).into_pyobject(py)?.into_any())
+        } else {
+            Ok(p.into_any())
+        }
+    }
+
+    /// How sure the model is ({"scale", "floor", "dof", "skills"}: the spread of a prediction
+    /// is sqrt((scale m)^2 + floor^2) logits, m the ensemble members' logit standard
+    /// deviation; its skill's standardised offset a Student t with dof degrees of freedom, a
+    /// normal for None), or None for a model without a fitted spread.
+    #[getter]
+    fn spread<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.predictor
+            .info()
+            .spread
+            .as_ref()
+            .map(|s| {
+                let text =
+                    serde_json::to_string(s).map_err(|e| AdlError::new_err(e.to_string()))?;
+                from_json(py, &text)
+            })
+            .transpose()
+    }
+
+    /// Members of the model's deep ensemble (1: one network).
+    #[getter]
+    fn ensemble(&self) -> usize {
+        self.predictor.info().config.ensemble
     }
 
     /// The transfer table: entry [i, j] is the predicted success of the skill learned on row i

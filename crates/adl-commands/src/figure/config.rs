@@ -155,10 +155,10 @@ impl FigureRequest {
             )
         };
         let model = or_default(&self.model, d.model);
-        let update = match adl_data::model::skill_offset_sd(&model)? {
-            Some(sd) => UpdatePrior::from_skill_sd(sd),
-            None => UpdatePrior::DEFAULT,
-        };
+        let update = UpdatePrior::of_model(
+            adl_data::model::spread(&model)?.as_ref(),
+            adl_data::model::skill_offset_sd(&model)?,
+        );
         let shift = self
             .shift
             .as_deref()

@@ -28,8 +28,11 @@ pub struct MetricsFile {
     /// How the validation split held pairs out.
     #[serde(default)]
     pub split_by: SplitBy,
-    /// Epoch whose weights were kept.
+    /// Epoch whose weights were kept (of the ensemble's first member).
     pub best_epoch: usize,
+    /// Each ensemble member's kept epoch (absent for a model of one member).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub member_epochs: Vec<usize>,
     /// Epochs run.
     pub epochs_run: usize,
     /// Whether early stopping ended training.
@@ -66,6 +69,11 @@ impl MetricsFile {
             label_note: LABEL_NOTE.into(),
             split_by: split,
             best_epoch: trained.best_epoch,
+            member_epochs: if trained.member_epochs.len() > 1 {
+                trained.member_epochs.clone()
+            } else {
+                Vec::new()
+            },
             epochs_run: trained.history.len(),
             stopped_early: trained.stopped_early,
             train_seconds: trained.seconds,
@@ -95,6 +103,21 @@ pub fn skill_offset_sd(dir: &Path) -> Result<Option<f64>> {
             "{}: validation.skill_offset_sd: {sd} is not a spread in logits (a number from 0 to {MAX_SKILL_OFFSET_SD})",
             path.display()
         ),
+    }
+}
+
+/// How sure the model in `dir` is of its predictions ([`adl_precond::Spread`]), as its
+/// `config.json` records it (`None` for a model trained before spreads were fitted). A file
+/// that is not a model's config, or a spread that is not one, is an error naming the file.
+pub fn spread(dir: &Path) -> Result<Option<adl_precond::Spread>> {
+    let path = dir.join(super::CONFIG_FILE);
+    let info: adl_precond::ModelInfo = fsutil::read_json(&path)?;
+    match info.spread {
+        Some(s) if !s.is_valid() => bail!(
+            "{}: spread: scale and floor must be finite and >= 0, not both 0, dof > 0",
+            path.display()
+        ),
+        other => Ok(other),
     }
 }
 

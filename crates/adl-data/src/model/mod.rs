@@ -39,11 +39,11 @@ pub use bench::{BenchReport, bench};
 pub use calibration::{calibration_chart, calibration_csv};
 pub use dir::{write_model_dir, write_model_dir_with};
 pub use load::{load_model, load_model_unchecked};
-pub use metrics::{LABEL_NOTE, MAX_SKILL_OFFSET_SD, MetricsFile, skill_offset_sd};
+pub use metrics::{LABEL_NOTE, MAX_SKILL_OFFSET_SD, MetricsFile, skill_offset_sd, spread};
 pub use table::metrics_table;
 pub use train::{
-    Inputs, SplitBy, TrainEvent, TrainOutcome, TrainOverrides, held_out, train_model, train_set,
-    training_set,
+    DEFAULT_ENSEMBLE, DEFAULT_HELD_OUT_TEST_TASKS, Inputs, SplitBy, TrainEvent, TrainOutcome,
+    TrainOverrides, held_out, train_model, train_set, training_set,
 };
 
 /// Default data set directory (`cargo xtask gen-data` output).

@@ -31,7 +31,20 @@ pub struct TrainOverrides {
     pub inputs: Inputs,
     /// Fit an isotonic calibration on the validation split after training.
     pub calibrate: bool,
+    /// Members of the deep ensemble (default [`DEFAULT_ENSEMBLE`]).
+    pub ensemble: Option<usize>,
+    /// Fraction of the test tasks held out of training (default
+    /// [`DEFAULT_HELD_OUT_TEST_TASKS`]).
+    pub held_out_test_tasks: Option<f64>,
 }
+
+/// Fraction of the test tasks `train` holds out unless told otherwise: as many as skills
+/// (0.2), so the spread is fitted where skills and test tasks are both new, as in every plan.
+pub const DEFAULT_HELD_OUT_TEST_TASKS: f64 = 0.2;
+
+/// Members of the deep ensemble `train` fits unless told otherwise: five, the usual choice
+/// (Lakshminarayanan et al. 2017), enough for a spread and a mean steadier than one network's.
+pub const DEFAULT_ENSEMBLE: usize = 5;
 
 /// What the precondition model is given.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -92,6 +105,10 @@ impl TrainOverrides {
             c.learning_rate = v;
         }
         c.calibrate = self.calibrate;
+        c.ensemble = self.ensemble.unwrap_or(DEFAULT_ENSEMBLE);
+        c.held_out_test_tasks = self
+            .held_out_test_tasks
+            .unwrap_or(DEFAULT_HELD_OUT_TEST_TASKS);
         c
     }
 }
@@ -240,11 +257,20 @@ impl TrainEvent<'_> {
             )),
             TrainEvent::Epoch(_) => None,
             TrainEvent::Done(t) => Some(format!(
-                "train: {} epochs in {:.1} s, kept epoch {}{}",
+                "train: {} epochs in {:.1} s, kept epoch {}{}{}",
                 t.history.len(),
                 t.seconds,
                 t.best_epoch,
-                if t.stopped_early { " (early stop)" } else { "" }
+                if t.stopped_early { " (early stop)" } else { "" },
+                if t.member_epochs.len() > 1 {
+                    format!(
+                        "; {} members, kept epochs {:?}",
+                        t.member_epochs.len(),
+                        t.member_epochs
+                    )
+                } else {
+                    String::new()
+                }
             )),
         }
     }

@@ -18,6 +18,12 @@ pub const ORACLE: &str = "adl-oracle";
 /// run beside [`ORACLE`], both see the same rollouts (the screened one a prefix of them).
 pub const ORACLE_FULL: &str = "adl-oracle-full";
 
+/// Prefix of the policy name of ADL planned at a quantile of each prediction:
+/// `adl-quantile:0.25` plans on `sigmoid(logit(p) + z sd)`, `z` the quantile of the standard
+/// normal and `sd` the prediction's spread ([`crate::tables::Tables::at_quantile`]); a plan
+/// cautious (below 0.5) or bold (above) about acts, made once and followed.
+pub const QUANTILE_PREFIX: &str = "adl-quantile:";
+
 /// Policy name of receding-horizon ADL whose estimates never move (re-planned as the library
 /// grows, with the model's predictions throughout).
 pub const REPLAN_FIXED: &str = "adl-replan-fixed";
@@ -157,6 +163,8 @@ pub(crate) enum Runs {
     },
     /// A re-planning session with this session policy and update.
     Replanning(&'static str, Option<UpdatePrior>),
+    /// ADL planned once on the tables at this quantile of each prediction.
+    Quantile(f64),
 }
 
 /// The policies an evaluation runs, in the order of its reports: the compared ones, then the
@@ -184,6 +192,13 @@ impl Policies {
                     Runs::Oracle {
                         full: name == ORACLE_FULL,
                     }
+                } else if let Some(q) = name.strip_prefix(QUANTILE_PREFIX) {
+                    let q: f64 = q.parse().ok().filter(|q| *q > 0.0 && *q < 1.0).ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "policy {name:?}: the quantile must be a number in (0, 1), as in {QUANTILE_PREFIX}0.25"
+                        )
+                    })?;
+                    Runs::Quantile(q)
                 } else if let Some((policy, update)) = replanning(&name, config.update) {
                     Runs::Replanning(policy, update)
                 } else {

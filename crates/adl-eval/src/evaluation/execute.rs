@@ -136,7 +136,8 @@ fn execute<D: Domain>(
             let description = domain.skill_features(skills.get(s, i));
             if !description.is_empty() {
                 let tasks: Vec<Vec<f64>> = seq.tasks.iter().map(|t| t.features.clone()).collect();
-                session.skill_learned(i, learned_row(model, &tasks, i, &description)?)?;
+                let (row, sd) = learned_row(model, &tasks, i, &description)?;
+                session.skill_learned(i, row, sd)?;
             }
         }
         total += step.cost;

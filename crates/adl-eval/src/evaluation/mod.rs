@@ -193,13 +193,17 @@ fn sequence_traces<D: Domain>(
     measured: &[Measured],
     executions: &[Execution],
     traces: Vec<ExecutionTrace>,
-    mut known: Vec<Option<KnownTable>>,
+    mut known: Vec<Option<Known>>,
 ) -> Vec<SequenceTrace> {
     let mut traces = executions.iter().zip(traces).peekable();
     let mut out = Vec::new();
     for (s, (seq, tables)) in sequences.iter().zip(pool_tables).enumerate() {
         let Some(tables) = tables else { continue };
-        let model_transfer_known = known.get_mut(s).and_then(Option::take);
+        let (model_transfer_known, model_transfer_known_sd) =
+            match known.get_mut(s).and_then(Option::take) {
+                Some((table, sd)) => (Some(table), sd),
+                None => (None, None),
+            };
         let mut mine = Vec::new();
         while let Some((_, t)) = traces.next_if(|(e, _)| e.sequence == s) {
             mine.push(t);
@@ -215,6 +219,8 @@ fn sequence_traces<D: Domain>(
                 .get(s)
                 .map(|m| trace::measured_transfer(&m.screened.seq)),
             model_transfer_known,
+            model_spread: tables.spread.clone(),
+            model_transfer_known_sd,
             executions: mine,
         });
     }
@@ -223,6 +229,9 @@ fn sequence_traces<D: Domain>(
 
 /// A transfer table with its unknown cells (`None`).
 type KnownTable = Vec<Vec<Option<f64>>>;
+
+/// The known transfer table and its spreads (where the model has them).
+type Known = (KnownTable, Option<KnownTable>);
 
 /// For a skill-aware model, each evaluated sequence's transfer table as the model predicts it
 /// once each learned skill is known (`None` where this run did not learn the skill, and on the
@@ -233,7 +242,7 @@ fn known_transfer<D: Domain>(
     sequences: &[Sequence<D>],
     pool_tables: &[Option<Tables>],
     skills: &TaskSkills<D>,
-) -> Result<Vec<Option<KnownTable>>> {
+) -> Result<Vec<Option<Known>>> {
     let described = model.skill_features() > 0 && !domain.skill_feature_names().is_empty();
     sequences
         .iter()
@@ -248,17 +257,23 @@ fn known_transfer<D: Domain>(
                 .map(|j| match skills.learned_skill(s, j) {
                     None => Ok(vec![None; tasks.len()]),
                     Some(skill) => {
-                        let row =
+                        let (row, sd) =
                             tables::learned_row(model, &tasks, j, &domain.skill_features(skill))?;
                         Ok(row
                             .into_iter()
                             .enumerate()
-                            .map(|(i, p)| (i != j).then_some(p))
+                            .map(|(i, p)| (i != j).then(|| (p, sd.as_ref().map(|sd| sd[i]))))
                             .collect())
                     }
                 })
-                .collect::<Result<Vec<_>>>()?;
-            Ok(Some(rows))
+                .collect::<Result<Vec<Vec<Option<(f64, Option<f64>)>>>>>()?;
+            let table = |f: &dyn Fn(&(f64, Option<f64>)) -> Option<f64>| -> KnownTable {
+                rows.iter()
+                    .map(|row| row.iter().map(|c| c.as_ref().and_then(f)).collect())
+                    .collect()
+            };
+            let sd = (model.info().spread.is_some()).then(|| table(&|c| c.1));
+            Ok(Some((table(&|c| Some(c.0)), sd)))
         })
         .collect()
 }

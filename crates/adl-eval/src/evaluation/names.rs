@@ -26,7 +26,10 @@ pub fn display_name(policy: &str) -> String {
         "exact-free-order" => "exact (free order)".to_string(),
         other => match other.strip_prefix("cba:") {
             Some(theta) => format!("CBA (θ={theta})"),
-            None => other.to_string(),
+            None => match other.strip_prefix(super::config::QUANTILE_PREFIX) {
+                Some(q) => format!("ADL (quantile {q})"),
+                None => other.to_string(),
+            },
         },
     }
 }

@@ -99,6 +99,16 @@ pub(crate) fn plan_runs<D: Domain>(
                         let learns = learns(&p);
                         run(name.clone(), Session::following(oracle, &p)?, learns)
                     }
+                    Runs::Quantile(q) => {
+                        let shifted = tables
+                            .at_quantile(*q)
+                            .with_context(|| format!("{name} on sequence {s}, level {k}"))?;
+                        let mut p = plan(&shifted.problem_of_all()?, &Policy::Adl, &options)
+                            .with_context(|| format!("{name} plan of sequence {s}, level {k}"))?;
+                        p.policy = name.clone();
+                        let learns = learns(&p);
+                        run(name.clone(), Session::following(shifted, &p)?, learns)
+                    }
                     Runs::Replanning(policy, update) => {
                         let session = Session::new(tables.clone(), policy, *update, options)
                             .with_context(|| format!("{name} on sequence {s}, level {k}"))?;

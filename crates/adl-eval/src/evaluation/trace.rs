@@ -90,6 +90,13 @@ pub struct SequenceTraceOf<S> {
     /// of the tasks only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub model_transfer_known: Option<Vec<Vec<Option<f64>>>>,
+    /// The spreads of `model_pool` and `model_transfer` (`pre` and `transfer`), in logits,
+    /// where the model has them ([`crate::tables::Spreads`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_spread: Option<crate::tables::Spreads>,
+    /// The spreads of `model_transfer_known`, where the model has them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_transfer_known_sd: Option<Vec<Vec<Option<f64>>>>,
     /// Every plan executed on this sequence, by level then policy (the order of
     /// [`super::EvaluationReport::executions`]).
     pub executions: Vec<ExecutionTraceOf<S>>,
@@ -153,6 +160,8 @@ impl SequenceTrace {
             measured_pool: self.measured_pool.clone(),
             measured_transfer: self.measured_transfer.clone(),
             model_transfer_known: self.model_transfer_known.clone(),
+            model_spread: self.model_spread.clone(),
+            model_transfer_known_sd: self.model_transfer_known_sd.clone(),
             executions,
         }
     }
@@ -193,6 +202,8 @@ mod tests {
             measured_pool: None,
             measured_transfer: None,
             model_transfer_known: None,
+            model_spread: None,
+            model_transfer_known_sd: None,
             executions: vec![ExecutionTraceOf {
                 pretrained: 2,
                 policy: "adl".into(),
