@@ -3,21 +3,27 @@
 //! tasks still to come.
 //!
 //! # The update
-//! A skill's true success on a task is taken to be `sigmoid(logit(p) + g + e_s)`, where `p` is
-//! the model's prediction, `e_s` an offset of that skill (the model's error about it) and `g`
-//! an offset shared by every skill (the world as a whole differing from the simulator that
-//! trained the model: other slot noise, other friction). A priori `e_s ~ N(0, skill_sd^2)`,
-//! independently per skill, and `g ~ N(0, world_sd^2)`. Given the outcomes seen so far, the
+//! A skill's true success on a task is taken to be `sigmoid(logit(p) + g + sd u_s)`, where `p`
+//! is the model's prediction, `sd` that prediction's spread (`adl_precond::Prediction::sd`,
+//! [`crate::tables::Tables::sd`]; `skill_sd` where the tables hold none), `u_s` a standardised
+//! offset of that skill (the model's error about it, larger where the model is less sure) and
+//! `g` an offset shared by every skill (the world as a whole differing from the simulator that
+//! trained the model: other slot noise, other friction). A priori `u_s` is a standard normal,
+//! or a Student t with `dof` degrees of freedom where the model's spread says its errors are
+//! heavy-tailed, independently per skill, and `g ~ N(0, world_sd^2)`. An outcome of a skill
+//! moves its estimates on every task, each by that task's spread. Given the outcomes seen so far, the
 //! offsets are set to their posterior mode (Newton's method on the log posterior, which is
-//! concave; its Hessian gives the Laplace approximation's standard deviations, reported by
+//! concave for the normal; for the t, the step's curvature is the t's scale-mixture weight and
+//! a halving line search keeps every step uphill; its Hessian gives the Laplace approximation's standard deviations, reported by
 //! [`Beliefs::world_offset`]), and every estimate is `sigmoid(logit(p) + g + e_s)` at that mode.
 //! A failure of one skill lowers that skill's estimates most, and everyone's a little through
 //! `g`; a skill never seen acting keeps `e_s = 0`.
 //!
 //! # The parameters
-//! `skill_sd` is measured on training data: the spread of the model's per-skill offsets over
-//! the skills of its validation split (`adl_precond::metrics::skill_offset_sd`, recorded in a
-//! model's `metrics.json`; 0.35 for the committed block-insertion model, 0.89 for Lego).
+//! The spreads and the shape are measured on training data: the model's `Spread`, fitted on the
+//! skills of its validation split on test tasks held out of training ([`UpdatePrior::of_model`]).
+//! A model without one falls back on `skill_sd`, the spread of its per-skill offsets over the
+//! validation skills (`adl_precond::metrics::skill_offset_sd`, in its `metrics.json`).
 //! `world_sd` cannot be: the training data come from one world, the simulator, so nothing in
 //! them measures how far another world may be. It is set by the usual argument for a weakly
 //! informative prior on a logistic model's intercept: one logit ([`WORLD_SD`]), every skill's

@@ -149,3 +149,28 @@ def test_a_skill_aware_model_takes_the_skills_descriptions_and_a_tasks_model_ref
     assert own.skill_feature_names == []
     with pytest.raises(adl.AdlError, match="the model takes none"):
         own.predict(np.ones(3) * 10, np.ones(3) * 10, np.zeros(2))
+
+
+def test_predict_with_spread_gives_each_predictions_spread_and_a_model_without_one_says_so(root, tmp_path):
+    import json
+    import shutil
+
+    p = adl.Predictor.load(root / "models" / "precond")
+    assert p.ensemble == 5
+    spread = p.spread
+    assert set(spread) >= {"scale", "floor", "skills"}
+    a = np.array([[0.1, 0.02, 0.1, 0.1], [0.1, 0.1, 0.1, 0.1]])
+    b = np.array([[0.1, 0.03, 0.1, 0.1], [0.1, 0.1, 0.02, 0.1]])
+    mean, sd = p.predict(a, b, spread=True)
+    assert (mean == p.predict(a, b)).all()
+    assert sd.shape == (2,) and np.isfinite(sd).all() and (sd >= spread["floor"]).all()
+    old = tmp_path / "old"
+    shutil.copytree(root / "models" / "precond", old)
+    config = json.loads((old / "config.json").read_text())
+    del config["spread"]
+    (old / "config.json").write_text(json.dumps(config))
+    without = adl.Predictor.load(old)
+    assert without.spread is None
+    assert (without.predict(a, b) == mean).all()
+    with pytest.raises(adl.AdlError, match="the model has no fitted spread"):
+        without.predict(a, b, spread=True)
