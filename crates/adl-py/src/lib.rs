@@ -594,11 +594,7 @@ impl PyPredictor {
             .info()
             .spread
             .as_ref()
-            .map(|s| {
-                let text =
-                    serde_json::to_string(s).map_err(|e| AdlError::new_err(e.to_string()))?;
-                from_json(py, &text)
-            })
+            .map(|s| from_json(py, s))
             .transpose()
     }
 

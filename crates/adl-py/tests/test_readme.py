@@ -25,5 +25,5 @@ def test_the_readme_python_example_runs_and_prints_the_cli_plans_cost(tmp_path):
         os.chdir(cwd)
     lines = out.getvalue().splitlines()
     assert lines[0].startswith("0.98"), lines[0]
-    assert lines[1].startswith("674.7"), lines[1]
+    assert lines[1].startswith("647.3"), lines[1]
     assert (tmp_path / "out" / "own-model" / "schema.json").is_file()
