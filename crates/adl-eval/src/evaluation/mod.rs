@@ -230,6 +230,9 @@ fn sequence_traces<D: Domain>(
 /// A transfer table with its unknown cells (`None`).
 type KnownTable = Vec<Vec<Option<f64>>>;
 
+/// A known transfer cell: the prediction and its spread (where the model has one).
+type KnownCell = (f64, Option<f64>);
+
 /// The known transfer table and its spreads (where the model has them).
 type Known = (KnownTable, Option<KnownTable>);
 
@@ -266,8 +269,8 @@ fn known_transfer<D: Domain>(
                             .collect())
                     }
                 })
-                .collect::<Result<Vec<Vec<Option<(f64, Option<f64>)>>>>>()?;
-            let table = |f: &dyn Fn(&(f64, Option<f64>)) -> Option<f64>| -> KnownTable {
+                .collect::<Result<Vec<Vec<Option<KnownCell>>>>>()?;
+            let table = |f: &dyn Fn(&KnownCell) -> Option<f64>| -> KnownTable {
                 rows.iter()
                     .map(|row| row.iter().map(|c| c.as_ref().and_then(f)).collect())
                     .collect()
