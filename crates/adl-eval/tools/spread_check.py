@@ -1,9 +1,31 @@
 #!/usr/bin/env python3
 """Standardised per-skill offsets on a figure's oracle tables: e_s / sd_s, where e_s is the skill's
 ML logit offset of the measured rates from the model's predictions and sd_s the RMS of the
-model's spreads on those pairs. Usage: zcheck.py trace.json"""
+model's spreads on those pairs. If the spread is right, the z's follow the spread's own shape
+(a Student t with the model's dof, or a normal): the share beyond 2 and 3 and the robust spread
+are printed beside what that shape expects. Use the rates of `figure --oracle-screen 0` (the
+screen records 0 or 1 for a stopped pair, which inflates offsets).
+Usage: spread_check.py trace.json [model_dir (default models/precond)]"""
 import json, sys, math
 tr=json.load(open(sys.argv[1]))
+model=sys.argv[2] if len(sys.argv)>2 else 'models/precond'
+dof=json.load(open(model+'/config.json')).get('spread',{}).get('dof')
+def tail(x):
+    """P(|U| > x) for the spread's shape (numerical integration of the density)."""
+    if dof is None:
+        return math.erfc(x/math.sqrt(2))
+    v=dof
+    c=math.exp(math.lgamma((v+1)/2)-math.lgamma(v/2))/math.sqrt(v*math.pi)
+    h=1e-3; n=int(x/h)
+    inside=sum(c*(1+((i+0.5)*h)**2/v)**(-(v+1)/2)*h for i in range(n))
+    return 1-2*inside
+def median_abs():
+    lo,hi=0.0,50.0
+    for _ in range(60):
+        mid=(lo+hi)/2
+        if tail(mid)>0.5: lo=mid
+        else: hi=mid
+    return lo
 seqs=tr['sequences'] if isinstance(tr,dict) and 'sequences' in tr else tr
 def logit(p):
     p=min(max(p,1e-4),1-1e-4); return math.log(p/(1-p))
@@ -41,6 +63,8 @@ def corr(a,b):
     ma=sum(a)/len(a); mb=sum(b)/len(b)
     sa=math.sqrt(sum((x-ma)**2 for x in a)); sb=math.sqrt(sum((x-mb)**2 for x in b))
     return sum((x-ma)*(y-mb) for x,y in zip(a,b))/(sa*sb)
+print('expected under the spread (%s): z MAD-sd %.2f  |z|>2 %.1f%%  |z|>3 %.1f%%' % (
+    'normal' if dof is None else 't, dof %g' % dof, 1.4826*median_abs(), 100*tail(2), 100*tail(3)))
 for k,v in rows.items():
     if not v: continue
     z=[e/s for e,s in v if s>0]
