@@ -176,6 +176,7 @@ fn plan_from_sampled_tasks_uses_the_model_and_its_emitted_problem_replans_identi
     let tmp = tempfile::tempdir().unwrap();
     let problem = tmp.path().join("problem.json");
     let p = problem.display().to_string();
+    let tables = tmp.path().join("tables.json");
     let from_tasks = adl(&[
         "plan",
         "--sample",
@@ -185,8 +186,28 @@ fn plan_from_sampled_tasks_uses_the_model_and_its_emitted_problem_replans_identi
         "--json",
         "--emit-problem",
         &p,
+        "--emit-tables",
+        &tables.display().to_string(),
     ]);
     assert!(from_tasks.status.success(), "{}", stderr(&from_tasks));
+    // The tables hold the problem's transfer table and, the committed model being an ensemble
+    // with a fitted spread, a spread for every prediction (0 on the diagonal, no skill there).
+    let t: serde_json::Value = serde_json::from_slice(&std::fs::read(&tables).unwrap()).unwrap();
+    let sd = t["spread"]["transfer"].as_array().unwrap();
+    assert_eq!(sd.len(), 12);
+    for (j, row) in sd.iter().enumerate() {
+        for (i, v) in row.as_array().unwrap().iter().enumerate() {
+            let v = v.as_f64().unwrap();
+            assert!(
+                if i == j {
+                    v == 0.0
+                } else {
+                    v.is_finite() && v > 0.0
+                },
+                "{j} {i} {v}"
+            );
+        }
+    }
     let replanned = adl(&["plan", "--problem", &p, "--json"]);
     assert!(replanned.status.success(), "{}", stderr(&replanned));
     let (a, b): (serde_json::Value, serde_json::Value) = (

@@ -73,6 +73,10 @@ pub struct Args {
     /// Write the problem the model produced to this file (`--problem FILE` replans it exactly)
     #[arg(long)]
     pub emit_problem: Option<PathBuf>,
+    /// Write the model's tables to this file (JSON: `pre`, `transfer` and, for a model with a
+    /// fitted spread, `spread`, each prediction's standard deviation of error in logits)
+    #[arg(long)]
+    pub emit_tables: Option<PathBuf>,
     /// adl | ad | cba:THETA | alm | delegate | greedy | lagrange | exact | all (the free-order
     /// versions adl-free-order, greedy-free-order, lagrange-free-order and exact-free-order can
     /// also be named directly)
@@ -180,6 +184,7 @@ pub fn run(args: Args) -> Result<()> {
         gap: args.gap,
         max_assignments: args.max_assignments,
         emit_problem: args.emit_problem.clone(),
+        emit_tables: args.emit_tables.clone(),
     };
     let report = adl_commands::plan::plan(&request)?;
     if let Some((path, n)) = &report.saved_library {

@@ -7,6 +7,7 @@ use adl_data::fsutil;
 use adl_domain::Domain;
 use adl_eval::features::{FeatureError, FeatureInput, feature_tables, is_feature_task_list};
 use adl_eval::plan::{TaskPlans, learn_library, plan_tasks, read_library};
+use adl_eval::tables::Tables;
 use adl_planner::bench::{BenchConfig, BenchRow, MemoryProbe};
 use adl_planner::{Costs, Order, Plan, Policy, Problem, SolverOptions, plan_all};
 use anyhow::{Context, Result, bail};
@@ -60,6 +61,8 @@ pub struct PlanRequest {
     pub max_assignments: usize,
     /// Write the problem the plans were made for here.
     pub emit_problem: Option<PathBuf>,
+    /// Write the model's tables (predictions and their spreads) here.
+    pub emit_tables: Option<PathBuf>,
 }
 
 /// What was planned.
@@ -142,14 +145,15 @@ impl PlanReport {
 /// Run `plan`.
 pub fn plan(request: &PlanRequest) -> Result<PlanReport> {
     let options = solver_options(request.time_limit, request.gap, request.max_assignments)?;
-    let (planned, problem, plans, saved_library) = match &request.source {
+    let (planned, problem, plans, saved_library, tables) = match &request.source {
         PlanSource::Problem(path) => {
             let name = path.display().to_string();
             let text =
                 std::fs::read_to_string(path).with_context(|| format!("cannot read {name}"))?;
             let problem = Problem::from_json_str(&text).with_context(|| name.clone())?;
             let plans = plan_problem(&problem, &request.policy, request.order, &options)?;
-            (Planned::ProblemFile, problem, plans, None)
+            let tables = Tables::from_problem(&problem);
+            (Planned::ProblemFile, problem, plans, None, tables)
         }
         PlanSource::TasksFile(file) => {
             let value: serde_json::Value = fsutil::read_json(file)?;
@@ -170,6 +174,9 @@ pub fn plan(request: &PlanRequest) -> Result<PlanReport> {
     if let Some(path) = &request.emit_problem {
         fsutil::write_json(path, &problem)?;
     }
+    if let Some(path) = &request.emit_tables {
+        fsutil::write_json(path, &tables)?;
+    }
     Ok(PlanReport {
         planned,
         problem,
@@ -179,7 +186,13 @@ pub fn plan(request: &PlanRequest) -> Result<PlanReport> {
     })
 }
 
-type Planning = (Planned, Problem, Vec<Plan>, Option<(PathBuf, usize)>);
+type Planning = (
+    Planned,
+    Problem,
+    Vec<Plan>,
+    Option<(PathBuf, usize)>,
+    Tables,
+);
 
 /// The tasks of a plan of the domain's tasks.
 #[derive(Clone, Debug)]
@@ -212,6 +225,7 @@ fn domain_plans(
         r.problem,
         r.plans,
         saved,
+        r.tables,
     ))
 }
 
@@ -331,6 +345,7 @@ fn feature_plans(
         problem,
         plans,
         None,
+        tables,
     ))
 }
 

@@ -61,6 +61,9 @@ pub struct TaskPlans {
     /// One plan per policy. A decision that acts with the library holds the library skill
     /// with the highest predicted success; as text, `pretrained:<task id>`.
     pub plans: Vec<Plan>,
+    /// The model's tables the problem was made from, with each prediction's spread where
+    /// the model has one.
+    pub tables: Tables,
 }
 
 /// Plan `tasks` (in order) for a robot whose library was learned on `library`, with `model`
@@ -84,6 +87,7 @@ pub fn plan_tasks<D: Domain>(
         problem,
         library: library.into_iter().map(|(id, _)| id).collect(),
         plans,
+        tables,
     })
 }
 

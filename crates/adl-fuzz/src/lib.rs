@@ -318,6 +318,7 @@ fn problem_json(data: &[u8]) {
         gap: 0.0,
         max_assignments: 0,
         emit_problem: None,
+        emit_tables: None,
     };
     match adl_commands::plan::plan(&request) {
         Ok(report) => plan_small(&report.problem),
