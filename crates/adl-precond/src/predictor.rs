@@ -52,6 +52,11 @@ pub struct ModelInfo {
     /// `None` in a model file from before spreads were fitted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spread: Option<Spread>,
+    /// For a model with skill features, the spread of a prediction whose skill is not known
+    /// yet (fitted the same way on the same pairs, undescribed); `None`: `spread` for every
+    /// prediction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spread_unknown: Option<Spread>,
 }
 
 /// One prediction with how sure it is.
@@ -85,7 +90,12 @@ impl ModelInfo {
                 self.feature_ranges.len()
             )));
         }
-        if self.spread.as_ref().is_some_and(|c| !c.is_valid()) {
+        if self
+            .spread
+            .iter()
+            .chain(&self.spread_unknown)
+            .any(|c| !c.is_valid())
+        {
             return Err(PrecondError::CorruptConfig(
                 "spread: scale and floor must be finite and >= 0, not both 0, dof > 0".into(),
             ));
@@ -271,7 +281,8 @@ impl Predictor {
         let mut out = Vec::with_capacity(pairs.len());
         for chunk in pairs.chunks(CHUNK_ROWS) {
             let rows = self.encoder.encode_batch(chunk)?;
-            out.extend(self.forward_rows(rows, chunk.len(), width));
+            let known: Vec<bool> = chunk.iter().map(|(_, _, d)| d.is_some()).collect();
+            out.extend(self.forward_rows(rows, &known, width));
         }
         // Finite weights and inputs can still overflow f32 (weights of 1e38, say) and sum
         // infinities of both signs to NaN: such weights are corrupt, never a probability.
@@ -327,7 +338,14 @@ impl Predictor {
 
     /// Forward already-encoded rows (row-major `[n, width]`) through every member: the mean
     /// of their probabilities (through the calibration map) and the spread of their logits.
-    pub(crate) fn forward_rows(&self, rows: Vec<f32>, n: usize, width: usize) -> Vec<Prediction> {
+    /// `known[i]`: whether row i's skill is described (which spread applies).
+    pub(crate) fn forward_rows(
+        &self,
+        rows: Vec<f32>,
+        known: &[bool],
+        width: usize,
+    ) -> Vec<Prediction> {
+        let n = known.len();
         if n == 0 {
             return Vec::new();
         }
@@ -359,10 +377,19 @@ impl Predictor {
                 Prediction {
                     p,
                     member_sd,
-                    sd: self.info.spread.map(|s| s.sd(member_sd)),
+                    sd: self.spread_of(known[i]).map(|s| s.sd(member_sd)),
                 }
             })
             .collect()
+    }
+
+    /// The spread of a prediction whose skill is described (`known`) or not.
+    fn spread_of(&self, known: bool) -> Option<Spread> {
+        if known || self.info.config.skill_features == 0 {
+            self.info.spread
+        } else {
+            self.info.spread_unknown.or(self.info.spread)
+        }
     }
 
     /// Serialize: `config.json` text (pretty JSON, trailing newline) and the weights (a burn

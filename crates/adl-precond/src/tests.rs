@@ -330,6 +330,22 @@ fn a_model_given_the_skills_description_predicts_what_the_tasks_cannot_show() {
     let plain = compare_on_validation(&tasks_only, &set).unwrap();
     assert!(plain.mlp_undescribed.is_none());
     assert!(cmp.mlp.brier_rate < 0.6 * plain.mlp.brier_rate);
+    // Each kind of prediction has its own spread, fitted on the same skills: an undescribed
+    // prediction (the skills' mixture) is less sure than a described one.
+    let info = trained.predictor.info();
+    let (known, unknown) = (info.spread.unwrap(), info.spread_unknown.unwrap());
+    assert!(unknown.sd(0.0) > known.sd(0.0), "{known:?} {unknown:?}");
+    let s0 = &set.samples[0];
+    let both = trained
+        .predictor
+        .predict_spread(&[
+            (s0.a.as_slice(), s0.b.as_slice(), Some(s0.skill.as_slice())),
+            (s0.a.as_slice(), s0.b.as_slice(), None),
+        ])
+        .unwrap();
+    assert_eq!(both[0].sd, Some(known.sd(both[0].member_sd)));
+    assert_eq!(both[1].sd, Some(unknown.sd(both[1].member_sd)));
+    assert!(tasks_only.predictor.info().spread_unknown.is_none());
 
     // The description survives saving, and a description of the wrong length or with a NaN
     // is an error naming it.

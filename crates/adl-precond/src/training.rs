@@ -330,6 +330,7 @@ pub fn train(
         skill_feature_ranges: skill_ranges,
         calibration: None,
         spread: None,
+        spread_unknown: None,
     };
     let mut predictor = Predictor::new(info.clone(), best_models.clone())?;
     if config.calibrate {
@@ -370,7 +371,10 @@ pub fn train(
     } else {
         &split.unseen_tasks
     };
-    info.spread = fit_spread(&predictor, set, spread_pairs)?;
+    info.spread = fit_spread(&predictor, set, spread_pairs, true)?;
+    if config.skill_features > 0 {
+        info.spread_unknown = fit_spread(&predictor, set, spread_pairs, false)?;
+    }
     let predictor = Predictor::new(info, best_models)?;
     Ok(Trained {
         predictor,
@@ -558,16 +562,21 @@ fn train_member(
 }
 
 /// The [`crate::Spread`] of `predictor` on the validation samples: each skill's offset with
-/// its members' spread, the skills described where the model takes descriptions.
+/// its members' spread, the skills described (`described`, where the model takes
+/// descriptions) or not.
 fn fit_spread(
     predictor: &Predictor,
     set: &TrainingSet,
     validation: &[usize],
+    described: bool,
 ) -> Result<Option<crate::Spread>, PrecondError> {
     let val: Vec<&Sample> = validation.iter().map(|&i| &set.samples[i]).collect();
     let pairs: Vec<crate::Described<'_>> = val
         .iter()
-        .map(|s| (s.a.as_slice(), s.b.as_slice(), Some(s.skill.as_slice())))
+        .map(|s| {
+            let skill = described.then_some(s.skill.as_slice());
+            (s.a.as_slice(), s.b.as_slice(), skill)
+        })
         .collect();
     let predicted = predictor.predict_spread(&pairs)?;
     let probs: Vec<f64> = predicted.iter().map(|p| p.p).collect();
