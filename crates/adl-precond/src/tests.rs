@@ -568,3 +568,92 @@ fn a_model_of_one_member_trains_as_before_ensembles() {
         0.0
     );
 }
+
+/// Skills whose success is `sigmoid(2 - 6 |a - b|_1 + e_s)` on tasks in `[0, 1]^2`, each skill
+/// off by its own `e_s ~ N(0, offset_sd^2)` that no feature shows; rates over 20 trials.
+fn offset_set(skills: usize, tests: usize, offset_sd: f64, seed: u64) -> TrainingSet {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let point = |rng: &mut ChaCha8Rng| vec![rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)];
+    let test_tasks: Vec<Vec<f64>> = (0..tests).map(|_| point(&mut rng)).collect();
+    let mut samples = Vec::new();
+    for g in 0..skills {
+        let a = point(&mut rng);
+        // Box-Muller from two uniforms.
+        let (u1, u2): (f64, f64) = (rng.random_range(1e-12..1.0), rng.random_range(0.0..1.0));
+        let e = offset_sd * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+        for b in &test_tasks {
+            let d = (a[0] - b[0]).abs() + (a[1] - b[1]).abs();
+            let p = metrics::sigmoid(2.0 - 6.0 * d + e);
+            let successes = (0..20).filter(|_| rng.random_bool(p)).count();
+            samples.push(Sample {
+                a: a.clone(),
+                b: b.clone(),
+                skill: Vec::new(),
+                target: successes as f64 / 20.0,
+                group: g,
+            });
+        }
+    }
+    TrainingSet {
+        domain: "offsets".into(),
+        dataset_hash: "0".into(),
+        feature_names: vec!["x".into(), "y".into()],
+        feature_ranges: vec![(0.0, 1.0); 2],
+        skill_feature_names: Vec::new(),
+        skill_feature_ranges: Vec::new(),
+        samples,
+    }
+}
+
+#[test]
+fn the_fitted_spread_matches_the_offsets_of_skills_and_tasks_never_seen() {
+    // Trained on one world's skills, the spread is checked on 60 new skills on 30 new test
+    // tasks: each skill's offset divided by its pairs' spread should be distributed as the
+    // spread's own shape says (a share beyond 2 within a factor 1.6 of its tail's).
+    let set = offset_set(60, 30, 0.8, 11);
+    let config = PrecondConfig {
+        held_out_test_tasks: 0.2,
+        max_epochs: 80,
+        patience: 15,
+        ..PrecondConfig::new(2)
+    };
+    let trained = train(&config, &set, &mut |_| {}).unwrap();
+    let spread = trained.predictor.info().spread.unwrap();
+    let fresh = offset_set(60, 30, 0.8, 12);
+    let pairs: Vec<Described<'_>> = fresh
+        .samples
+        .iter()
+        .map(|s| (s.a.as_slice(), s.b.as_slice(), None))
+        .collect();
+    let predicted = trained.predictor.predict_spread(&pairs).unwrap();
+    let probs: Vec<f64> = predicted.iter().map(|p| p.p).collect();
+    let rates: Vec<f64> = fresh.samples.iter().map(|s| s.target).collect();
+    let groups: Vec<usize> = fresh.samples.iter().map(|s| s.group).collect();
+    let z: Vec<f64> = metrics::skill_offsets(&probs, &rates, &groups)
+        .into_iter()
+        .map(|(g, e)| {
+            let sds: Vec<f64> = predicted
+                .iter()
+                .zip(&groups)
+                .filter(|(_, h)| **h == g)
+                .map(|(p, _)| p.sd.unwrap())
+                .collect();
+            e / (sds.iter().map(|s| s * s).sum::<f64>() / sds.len() as f64).sqrt()
+        })
+        .collect();
+    // P(|U| > 2) under the fitted shape, by the midpoint rule on its density.
+    let h = 1e-3;
+    let inside: f64 = (0..2000)
+        .map(|i| spread.log_density((i as f64 + 0.5) * h).exp() * h)
+        .sum::<f64>()
+        * 2.0;
+    let expected = 1.0 - inside;
+    let beyond = z.iter().filter(|z| z.abs() > 2.0).count() as f64 / z.len() as f64;
+    eprintln!("{spread:?}: beyond 2 {beyond:.3}, expected {expected:.3}");
+    assert!(
+        beyond < 1.6 * expected + 0.03 && beyond > expected / 1.6 - 0.03,
+        "{spread:?}: {beyond} of the new skills beyond 2, the spread expects {expected}"
+    );
+    let rms = (z.iter().map(|z| z * z).sum::<f64>() / z.len() as f64).sqrt();
+    assert!(rms > 0.5, "a spread far too wide: rms {rms}");
+}
