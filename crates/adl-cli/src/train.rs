@@ -55,9 +55,10 @@ pub struct Args {
     ensemble: usize,
     /// Fraction of the distinct test tasks held out of training, so the validation skills are
     /// also measured on tasks never trained on (as a plan's are) and the spread fitted there
-    /// (0: none held out, as in the paper)
-    #[arg(long, default_value_t = adl_data::model::DEFAULT_HELD_OUT_TEST_TASKS)]
-    held_out_test_tasks: f64,
+    /// (0: none held out, as in the paper) [default: 0.2; Lego, whose test tasks are all its
+    /// part images: 0]
+    #[arg(long)]
+    held_out_test_tasks: Option<f64>,
     /// Own data: a CSV of (train task, test task, outcome) pairs (format in crates/adl-data's
     /// README, "Own data"); needs --features, --schema or a schema file beside the CSV
     /// (`<stem>.schema.toml|json` or `schema.toml|json`)
@@ -92,7 +93,7 @@ pub fn run(args: Args) -> Result<()> {
             inputs: args.inputs,
             calibrate: args.calibrate,
             ensemble: Some(args.ensemble),
-            held_out_test_tasks: Some(args.held_out_test_tasks),
+            held_out_test_tasks: args.held_out_test_tasks,
             ..TrainOverrides::default()
         },
         split: args.split_by,

@@ -65,6 +65,10 @@ pub struct Defaults {
     pub trials: u32,
     /// How training holds validation pairs out.
     pub split: SplitBy,
+    /// Fraction of the test tasks training holds out (`train --held-out-test-tasks`): where a
+    /// plan's tasks are new (a continuous task distribution) a share, so the spread is fitted
+    /// on new tasks; where gen-data's test tasks are the whole ground set, none.
+    pub held_out_test_tasks: f64,
     /// The figure.
     pub figure: FigureDefaults,
 }
@@ -174,6 +178,7 @@ pub static BLOCK_INSERTION: Defaults = Defaults {
     n: Some(96),
     trials: 10,
     split: SplitBy::Skill,
+    held_out_test_tasks: adl_data::model::DEFAULT_HELD_OUT_TEST_TASKS,
     figure: FigureDefaults {
         chart: ChartKind::Lines,
         levels: &[0, 2, 4, 6, 8, 10],
@@ -271,6 +276,8 @@ pub static LEGO: Defaults = Defaults {
     n: None,
     trials: 10,
     split: SplitBy::Family,
+    // Every part image is one of gen-data's test tasks: a plan's tasks are never new.
+    held_out_test_tasks: 0.0,
     figure: FigureDefaults {
         chart: ChartKind::Bars,
         levels: &[0],

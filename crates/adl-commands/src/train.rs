@@ -96,6 +96,12 @@ pub fn train(request: &TrainRequest, on_event: &mut dyn FnMut(TrainEvent)) -> Re
     }
     let overrides = TrainOverrides {
         split: request.split.unwrap_or(d.split),
+        held_out_test_tasks: Some(
+            request
+                .overrides
+                .held_out_test_tasks
+                .unwrap_or(d.held_out_test_tasks),
+        ),
         ..request.overrides.clone()
     };
     let skills = if overrides.inputs == Inputs::Skill {
