@@ -142,13 +142,6 @@ impl PrecondEnsemble {
             .map(|(m, member)| member.with_fixed_ids_from(4 * m as u64 + 1))
             .collect()
     }
-
-    /// The members with fixed parameter ids, as one module to serialize.
-    pub fn with_fixed_ids(self) -> Self {
-        Self {
-            members: self.into_members(),
-        }
-    }
 }
 
 /// The largest magnitude of a normalised feature (half a million ranges beyond the training

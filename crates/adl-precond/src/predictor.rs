@@ -72,6 +72,26 @@ pub struct Prediction {
 }
 
 impl ModelInfo {
+    /// Parse and check `config.json` text: a malformed or inconsistent config is an error
+    /// whose message is one line (a control character quoted from the config is escaped).
+    pub fn from_json(config_json: &str) -> Result<Self, PrecondError> {
+        let info: ModelInfo = serde_json::from_str(config_json)
+            .map_err(|e| PrecondError::CorruptConfig(adl_text::escape_controls(&e.to_string())))?;
+        info.validate().map_err(|e| match e {
+            PrecondError::InvalidConfig(m) => {
+                PrecondError::InvalidConfig(adl_text::escape_controls(&m))
+            }
+            PrecondError::CorruptConfig(m) => {
+                PrecondError::CorruptConfig(adl_text::escape_controls(&m))
+            }
+            PrecondError::FeatureMismatch(m) => {
+                PrecondError::FeatureMismatch(adl_text::escape_controls(&m))
+            }
+            other => other,
+        })?;
+        Ok(info)
+    }
+
     fn validate(&self) -> Result<(), PrecondError> {
         if self.format_version != MODEL_FORMAT_VERSION {
             return Err(PrecondError::CorruptConfig(format!(
@@ -176,6 +196,15 @@ impl Predictor {
             members,
             device,
         })
+    }
+
+    /// The same networks with another description (checked), whose shape and feature
+    /// ranges are this one's: what training does when it fits a calibration or a spread.
+    pub(crate) fn with_info(self, info: ModelInfo) -> Result<Self, PrecondError> {
+        info.validate()?;
+        debug_assert_eq!(info.config.input_width(), self.info.config.input_width());
+        debug_assert_eq!(InputEncoder::of(&info), self.encoder);
+        Ok(Self { info, ..self })
     }
 
     /// The model's description (`config.json`).
@@ -416,20 +445,7 @@ impl Predictor {
     /// or infinite ([`PrecondError::CorruptWeights`]). Every message is one line (a control
     /// character quoted from the config, in a field name say, is escaped).
     pub fn from_bytes(config_json: &str, weights: &[u8]) -> Result<Self, PrecondError> {
-        let info: ModelInfo = serde_json::from_str(config_json)
-            .map_err(|e| PrecondError::CorruptConfig(adl_text::escape_controls(&e.to_string())))?;
-        info.validate().map_err(|e| match e {
-            PrecondError::InvalidConfig(m) => {
-                PrecondError::InvalidConfig(adl_text::escape_controls(&m))
-            }
-            PrecondError::CorruptConfig(m) => {
-                PrecondError::CorruptConfig(adl_text::escape_controls(&m))
-            }
-            PrecondError::FeatureMismatch(m) => {
-                PrecondError::FeatureMismatch(adl_text::escape_controls(&m))
-            }
-            other => other,
-        })?;
+        let info = ModelInfo::from_json(config_json)?;
         check_weight_dtypes(weights)?;
         let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(weights.to_vec()))
             .map_err(|e| PrecondError::CorruptWeights(adl_text::collapse(&e.to_string())))?;

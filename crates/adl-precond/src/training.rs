@@ -270,16 +270,7 @@ pub fn train(
     };
     let val_rows = rows_of(&split.validation);
 
-    let gather = |idx: &[usize]| -> (Vec<f32>, Vec<f32>) {
-        let mut x = Vec::with_capacity(idx.len() * width);
-        let mut y = Vec::with_capacity(idx.len());
-        for &i in idx {
-            x.extend_from_slice(&rows[i * width..(i + 1) * width]);
-            y.push(targets[i]);
-        }
-        (x, y)
-    };
-    let (val_x, val_y) = gather(&val_rows);
+    let (val_x, val_y) = gather(&rows, &targets, width, &val_rows);
     let data = MemberData {
         rows: &rows,
         targets: &targets,
@@ -332,7 +323,7 @@ pub fn train(
         spread: None,
         spread_unknown: None,
     };
-    let mut predictor = Predictor::new(info.clone(), best_models.clone())?;
+    let mut predictor = Predictor::new(info.clone(), best_models)?;
     if config.calibrate {
         // The validation pairs as the model predicts them, described and (with skill features)
         // not: one map for both.
@@ -356,13 +347,10 @@ pub fn train(
             );
         }
         let calibration = crate::Isotonic::fit(&pairs);
-        predictor = Predictor::new(
-            ModelInfo {
-                calibration,
-                ..info
-            },
-            best_models.clone(),
-        )?;
+        predictor = predictor.with_info(ModelInfo {
+            calibration,
+            ..info
+        })?;
     }
     // How sure the model is: fitted on the validation skills as the model now predicts them.
     let mut info = predictor.info().clone();
@@ -375,7 +363,7 @@ pub fn train(
     if config.skill_features > 0 {
         info.spread_unknown = fit_spread(&predictor, set, spread_pairs, false)?;
     }
-    let predictor = Predictor::new(info, best_models)?;
+    let predictor = predictor.with_info(info)?;
     Ok(Trained {
         predictor,
         split,
@@ -430,6 +418,17 @@ fn hold_out_test_tasks(
     Ok(())
 }
 
+/// The rows `idx` of row-major `rows` (each `width` wide) and their targets.
+fn gather(rows: &[f32], targets: &[f32], width: usize, idx: &[usize]) -> (Vec<f32>, Vec<f32>) {
+    let mut x = Vec::with_capacity(idx.len() * width);
+    let mut y = Vec::with_capacity(idx.len());
+    for &i in idx {
+        x.extend_from_slice(&rows[i * width..(i + 1) * width]);
+        y.push(targets[i]);
+    }
+    (x, y)
+}
+
 /// The seed of ensemble member `m` (member 0: the config's own seed).
 fn member_seed(seed: u64, m: usize) -> u64 {
     if m == 0 {
@@ -472,15 +471,7 @@ fn train_member(
     let plain = cpu_device();
     let device = plain.clone().autodiff();
     let (width, copies) = (data.width, data.copies);
-    let gather = |idx: &[usize]| -> (Vec<f32>, Vec<f32>) {
-        let mut x = Vec::with_capacity(idx.len() * width);
-        let mut y = Vec::with_capacity(idx.len());
-        for &i in idx {
-            x.extend_from_slice(&data.rows[i * width..(i + 1) * width]);
-            y.push(data.targets[i]);
-        }
-        (x, y)
-    };
+    let gather = |idx: &[usize]| gather(data.rows, data.targets, width, idx);
     let val_n = data.val_y.len();
     let val_input =
         Tensor::<2>::from_data(TensorData::new(data.val_x.to_vec(), [val_n, width]), &plain);

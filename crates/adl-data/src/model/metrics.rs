@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use adl_precond::{Comparison, EpochReport, Trained, TrainingSet};
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
 use super::{METRICS_FILE, SplitBy};
@@ -111,14 +111,10 @@ pub fn skill_offset_sd(dir: &Path) -> Result<Option<f64>> {
 /// that is not a model's config, or a spread that is not one, is an error naming the file.
 pub fn spread(dir: &Path) -> Result<Option<adl_precond::Spread>> {
     let path = dir.join(super::CONFIG_FILE);
-    let info: adl_precond::ModelInfo = fsutil::read_json(&path)?;
-    match info.spread {
-        Some(s) if !s.is_valid() => bail!(
-            "{}: spread: scale and floor must be finite and >= 0, not both 0, dof > 0",
-            path.display()
-        ),
-        other => Ok(other),
-    }
+    let text = fsutil::read_to_string(&path)?;
+    let info =
+        adl_precond::ModelInfo::from_json(&text).with_context(|| path.display().to_string())?;
+    Ok(info.spread)
 }
 
 /// The largest per-skill spread a `metrics.json` may record, logits (an offset of 100 logits
