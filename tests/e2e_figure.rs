@@ -1,5 +1,6 @@
 //! End-to-end test of `adl figure` with the committed scenes and model: a small run writes the
-//! figure files and its numbers add up; bad flags are one-line errors.
+//! figure files and its numbers add up, and its trace's acts become a CSV of outcomes
+//! (`adl outcomes`); bad flags are one-line errors.
 //!
 //! The binary runs through `adl_e2e::adl` (see `tests/lib.rs`).
 
@@ -42,6 +43,50 @@ fn small_figure_writes_files_and_adl_is_never_worse_in_expectation() {
             );
         }
     }
+
+    // `adl outcomes`: ADL's acts in the trace, one row each, in the trace's order.
+    let trace: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("trace.json")).unwrap()).unwrap();
+    let mut acts = Vec::new();
+    for seq in trace["sequences"].as_array().unwrap() {
+        for exec in seq["executions"].as_array().unwrap() {
+            if exec["policy"] != "adl" {
+                continue;
+            }
+            for step in exec["steps"].as_array().unwrap() {
+                if step["action"] == "act" && step["success"].is_boolean() {
+                    acts.push(step["success"].as_bool().unwrap());
+                }
+            }
+        }
+    }
+    assert!(!acts.is_empty(), "the quick figure's ADL acts");
+    let csv = tmp.path().join("outcomes.csv");
+    let trace = out.join("trace.json");
+    let args = [
+        "outcomes",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--out",
+        csv.to_str().unwrap(),
+    ];
+    let o = adl(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "success").unwrap();
+    let got: Vec<bool> = lines
+        .map(|l| l.split(',').nth(col).unwrap() == "1")
+        .collect();
+    assert_eq!(got, acts);
+    let o = adl(&[&args[..], &["--limit", "1"]].concat());
+    assert!(o.status.success());
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 2);
+    adl_e2e::assert_one_line_error(
+        &[&args[..], &["--policy", "nope"]].concat(),
+        "has no executions of policy \"nope\"",
+    );
 }
 
 #[test]

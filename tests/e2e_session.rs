@@ -1,7 +1,8 @@
 //! End-to-end test of `adl session`: a robot controller (this test, with the block-insertion
 //! simulator standing in for the robot) drives a 20-task session over JSON lines; killed
 //! midway and resumed from `--state`, it gives the same decisions and total as an
-//! uninterrupted run; protocol errors are one line and change nothing.
+//! uninterrupted run and records the same outcomes (`--record`), which patch the model
+//! (`train --base`); protocol errors are one line and change nothing.
 //!
 //! `cargo test -p adl-e2e --test e2e_session -- --nocapture` prints the transcript.
 
@@ -59,6 +60,8 @@ impl Process {
             &s("library.json"),
             "--state",
             &s("state.json"),
+            "--record",
+            &s("outcomes.csv"),
         ])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -236,4 +239,62 @@ fn a_robot_drives_a_session_killed_midway_and_resumed_to_the_same_decisions() {
         "the same decisions and answers as the uninterrupted run"
     );
     assert_eq!(status["total_cost"].as_f64().unwrap(), total);
+
+    // The outcomes recorded: one row per act, as the robot reported it, the same after the
+    // kill and resume; the file patches the model.
+    let recorded = std::fs::read_to_string(whole.join("outcomes.csv")).unwrap();
+    assert_eq!(
+        recorded,
+        std::fs::read_to_string(tmp.path().join("outcomes.csv")).unwrap(),
+        "the resumed session records what the uninterrupted one did"
+    );
+    let acts: Vec<bool> = transcript
+        .iter()
+        .filter_map(|t| {
+            let request: Value =
+                serde_json::from_str(t.lines().next()?.strip_prefix("> ")?).ok()?;
+            request["success"].as_bool()
+        })
+        .collect();
+    let mut lines = recorded.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let success = header.iter().position(|h| *h == "success").unwrap();
+    let outcomes: Vec<bool> = lines
+        .map(|l| l.split(',').nth(success).unwrap() == "1")
+        .collect();
+    assert_eq!(outcomes, acts, "{recorded}");
+    assert!(header.contains(&"train_task") && header.iter().any(|h| h.starts_with("skill_")));
+    let out = tmp.path().join("patched");
+    let o = adl_e2e::adl(&[
+        "train",
+        "--base",
+        "models/precond",
+        "--pairs",
+        &whole.join("outcomes.csv").display().to_string(),
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains(&format!("patched on {} outcomes", acts.len())),
+        "{said}"
+    );
+    let report: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("patch.json")).unwrap()).unwrap();
+    assert_eq!(report["outcomes"].as_f64().unwrap(), acts.len() as f64);
+    let config: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["patch"], report["patch"]);
+    // A problem file has no features to record.
+    adl_e2e::assert_one_line_error(
+        &[
+            "session",
+            "--problem",
+            "scenes/example-problem.json",
+            "--record",
+            &tmp.path().join("x.csv").display().to_string(),
+        ],
+        "--record needs tasks given by feature vectors",
+    );
 }

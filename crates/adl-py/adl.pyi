@@ -223,6 +223,24 @@ def train(
     """Train on an own-data CSV (as ``cargo xtask train --pairs``), write the model directory
     ``out`` and return its ``metrics.json``."""
 
+def patch(
+    base: _Path,
+    pairs: _Path,
+    out: _Path,
+    *,
+    features: Sequence[str] | None = None,
+    schema: _Path | None = None,
+) -> dict[str, Any]:
+    """Patch the trained model ``base`` with a CSV of outcomes (as ``cargo xtask train --base
+    BASE --pairs PAIRS``: a logit ``shift`` and ``slope`` fitted on them, applied to every
+    prediction last), write the patched model directory ``out`` (it may be ``base``) and return
+    its ``patch.json``: ``fitted`` (``shift``, ``slope``, ``outcomes``), ``patch`` (composed with
+    the base's own), ``observed_rate``, ``predicted_before``/``_after`` and the log loss of the
+    outcomes before and after, in sample and cross-validated by skill. The CSV: columns
+    ``train_<f>`` and ``test_<f>`` of the base's features, ``success`` (or ``successes`` and
+    ``trials``), ``train_task`` naming the skill, and ``skill_<name>`` where the skill's
+    description is known (``adl session --record`` writes it)."""
+
 def domains() -> list[dict[str, Any]]:
     """The domains the commands run (``cargo xtask <command> --domain NAME``), the default
     first, each with its defaults: ``name``, ``title``, ``about``, the directories ``scenes``,

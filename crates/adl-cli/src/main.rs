@@ -18,6 +18,7 @@ use clap::{Parser, Subcommand};
 mod figure;
 mod flags;
 mod gen_data;
+mod outcomes;
 mod plan;
 mod progress;
 mod session;
@@ -62,6 +63,9 @@ enum Command {
     /// Reproduce the paper's figure: total cost against pre-trained skills, plans executed in
     /// the simulator.
     Figure(figure::Args),
+    /// A figure's executed acts (its trace.json) as a CSV of outcomes, the file
+    /// `train --base MODEL --pairs` patches a model with.
+    Outcomes(outcomes::Args),
     /// A planning session a robot drives over JSON lines (stdin, stdout): the next decision,
     /// its outcome, re-planned after every outcome.
     Session(session::Args),
@@ -133,6 +137,7 @@ fn main() -> ExitCode {
         Command::Train(args) => train::run(args),
         Command::BenchTrain(args) => train::bench(args),
         Command::Figure(args) => figure::run(args),
+        Command::Outcomes(args) => outcomes::run(args),
         Command::Session(args) => session::run(args),
         Command::View(command) => view::run(command),
     };

@@ -51,6 +51,11 @@ pub struct Args {
     /// file is resumed
     #[arg(long)]
     state: Option<PathBuf>,
+    /// With --tasks-file: append every act's outcome to this CSV (the skill's and the task's
+    /// features, the outcome; created when missing), the file `train --base MODEL --pairs`
+    /// patches a model with
+    #[arg(long)]
+    record: Option<PathBuf>,
 }
 
 /// Run `adl session`: answer every line of stdin until it ends.
@@ -73,9 +78,11 @@ pub fn run(args: Args) -> Result<()> {
         time_limit: args.time_limit,
         gap: args.gap,
         state: args.state,
+        record: args.record,
     };
     let _lock = adl_commands::session::lock_state(&request)?;
     let mut session = adl_commands::session::open(&request)?;
+    let recorder = adl_commands::session::recorder(&request)?;
     let stdin = std::io::stdin();
     let mut out = std::io::stdout().lock();
     for (k, line) in stdin.lock().lines().enumerate() {
@@ -83,7 +90,8 @@ pub fn run(args: Args) -> Result<()> {
         if line.trim().is_empty() {
             continue;
         }
-        let (answer, changed) = adl_commands::session::answer(&mut session, &line, k + 1);
+        let (answer, changed) =
+            adl_commands::session::answer(&mut session, &line, k + 1, recorder.as_ref());
         if changed && let Some(path) = &request.state {
             adl_commands::session::save(&session, path)?;
         }

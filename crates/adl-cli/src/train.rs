@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use adl_commands::train::{OwnData, TrainRequest};
+use adl_commands::train::{OwnData, PatchRequest, TrainRequest};
 use adl_data::model::{self, Inputs, SplitBy, TrainEvent, TrainOverrides};
 use anyhow::Result;
 
@@ -77,10 +77,34 @@ pub struct Args {
     /// the outcome and the group column [default: the schema file beside the CSV]
     #[arg(long, requires = "pairs")]
     schema: Option<PathBuf>,
+    /// With --pairs: do not train a model, patch this trained one with the outcomes of the
+    /// CSV (a logit shift and slope fitted on them; columns train_<f>, test_<f> of its
+    /// features, and skill_<name> of its skill features where known, as `session --record`
+    /// writes them) into --out [default: out/patched-model; it may be the base itself]
+    #[arg(
+        long,
+        requires = "pairs",
+        conflicts_with_all = ["seed", "hidden", "epochs", "lr", "calibrate", "held_out_test_tasks"]
+    )]
+    base: Option<PathBuf>,
 }
 
 /// Run `adl train`.
 pub fn run(args: Args) -> Result<()> {
+    if let (Some(base), Some(pairs)) = (&args.base, &args.pairs) {
+        let (out, report) = adl_commands::train::patch(&PatchRequest {
+            base: base.clone(),
+            own: OwnData {
+                pairs: pairs.clone(),
+                features: args.features,
+                schema: args.schema,
+            },
+            out: args.out,
+        })?;
+        println!("{}", report.describe());
+        println!("wrote {}", out.display());
+        return Ok(());
+    }
     let request = TrainRequest {
         domain: args.domain.name,
         data: args.data,

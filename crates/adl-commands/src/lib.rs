@@ -7,7 +7,9 @@
 //! - [`domains`]: the registry; each domain's defaults, constructors and optional hooks in one
 //!   place, and the one way to run a command's generic body on the domain a name selects;
 //! - [`gen_data`]: `gen-data`, `merge`, `slurm gen-data`;
-//! - [`train`]: `train` (a gen-data data set, or a lab's own CSV);
+//! - [`train`]: `train` (a gen-data data set, or a lab's own CSV; with a base model, the
+//!   base patched with the CSV's outcomes);
+//! - [`outcomes`]: `outcomes` (a figure's executed acts as a CSV of outcomes);
 //! - [`figure`]: `figure` (the paper's figures and the cost study; its settings resolved once
 //!   in [`figure::config`]), `merge-figure`, `slurm figure`;
 //! - [`plan`]: `plan` (a problem file, a domain's tasks, or feature vectors) and `bench-plan`;
@@ -25,6 +27,7 @@
 pub mod domains;
 pub mod figure;
 pub mod gen_data;
+pub mod outcomes;
 pub mod plan;
 pub mod scenes;
 pub mod session;

@@ -12,6 +12,12 @@
 //! - `{"op": "status"}`: `{"op": "status", "done": K, "remaining": N, "total_cost": C,
 //!   "pending": ID | null, "world_offset": G}` (the shared logit offset the outcomes imply).
 //!
+//! With `--record FILE` (tasks given by feature vectors), every act's outcome is appended to
+//! FILE, a CSV of outcomes (`adl_data::own_data::outcomes_csv`: the skill's task and the task's
+//! features, the outcome) that `train --base MODEL --pairs FILE` patches a model with. The row
+//! is written before the state file, so a session killed between the two and resumed may
+//! record that outcome twice.
+//!
 //! A malformed line, an unknown `op`, an outcome for another task than the one waiting or
 //! before any decision: `{"error": "line L: ..."}` on the same channel; nothing changes. With a
 //! state file the session is written (atomically) after every line that changed it, and a
@@ -21,11 +27,12 @@
 use std::path::{Path, PathBuf};
 
 use adl_data::fsutil;
+use adl_data::own_data::{OutcomeRow, append_outcomes};
 use adl_eval::beliefs::UpdatePrior;
-use adl_eval::features::feature_tables;
+use adl_eval::features::{feature_tables, parse_task_list};
 use adl_eval::session::Session;
 use adl_eval::tables::Tables;
-use adl_planner::{Costs, Problem};
+use adl_planner::{Costs, Problem, SkillRef};
 use anyhow::{Context, Result, bail};
 use serde_json::{Value, json};
 
@@ -68,6 +75,86 @@ pub struct SessionRequest {
     pub gap: f64,
     /// Where the session is kept (resumed from when it exists).
     pub state: Option<PathBuf>,
+    /// The CSV every act's outcome is appended to (tasks given by feature vectors only).
+    pub record: Option<PathBuf>,
+}
+
+/// Where a session's outcomes go (`--record`) and what a row needs: the model's feature
+/// names, and the features of the tasks and the library's skills.
+#[derive(Clone, Debug)]
+pub struct Recorder {
+    path: PathBuf,
+    features: Vec<String>,
+    skill_features: Vec<String>,
+    tasks: Vec<Vec<f64>>,
+    library: Vec<Vec<f64>>,
+}
+
+impl Recorder {
+    /// The row of an act's outcome (`None` for a step that is not an act or has no skill).
+    fn row(&self, session: &Session, step: &adl_eval::session::Step) -> Option<OutcomeRow> {
+        let d = &step.decision;
+        let (Some(skill), Some(success)) = (d.skill, step.success) else {
+            return None;
+        };
+        let train = match skill {
+            SkillRef::Learned(j) => self.tasks.get(j)?,
+            SkillRef::Pretrained(Some(l)) => self.library.get(l)?,
+            SkillRef::Pretrained(None) => return None,
+        };
+        Some(OutcomeRow {
+            train: train.clone(),
+            test: self.tasks.get(d.index)?.clone(),
+            skill: None,
+            success,
+            train_task: session.tables.skill_name(skill),
+            test_task: d.task.clone(),
+        })
+    }
+
+    /// Append rows to the file.
+    fn append(&self, rows: &[OutcomeRow]) -> Result<()> {
+        append_outcomes(&self.path, &self.features, &self.skill_features, rows)
+    }
+}
+
+/// The recorder of `request` (`None` without `--record`); an existing file must have the
+/// columns this model's outcomes have.
+pub fn recorder(request: &SessionRequest) -> Result<Option<Recorder>> {
+    let Some(path) = &request.record else {
+        return Ok(None);
+    };
+    let SessionSource::Features { tasks, library } = &request.source else {
+        bail!(
+            "--record needs tasks given by feature vectors (--tasks-file): a problem file has no features to record"
+        );
+    };
+    let model_dir = or_default(&request.model, domains::get(&request.domain)?.model);
+    let model = adl_data::model::load_model_unchecked(&model_dir)?;
+    let info = model.info();
+    let read = |path: &Path, what: &str| -> Result<Vec<Vec<f64>>> {
+        let value: Value = fsutil::read_json(path)?;
+        Ok(parse_task_list(&value, &info.feature_names, what)
+            .with_context(|| path.display().to_string())?
+            .tasks
+            .into_iter()
+            .map(|t| t.features)
+            .collect())
+    };
+    let recorder = Recorder {
+        path: path.clone(),
+        features: info.feature_names.clone(),
+        skill_features: info.skill_feature_names.clone(),
+        tasks: read(tasks, "tasks")?,
+        library: match library {
+            Some(l) => read(l, "library")?,
+            None => Vec::new(),
+        },
+    };
+    if path.exists() {
+        recorder.append(&[])?;
+    }
+    Ok(Some(recorder))
 }
 
 /// Open the session `request` asks for: from its state file when that exists (it must be of
@@ -133,14 +220,21 @@ fn tables(request: &SessionRequest) -> Result<(Tables, UpdatePrior)> {
 
 /// Answer one line of the protocol (`line_no` counts from 1); the session changes only when
 /// the answer is not an error. Returns the answer and whether the session changed.
-pub fn answer(session: &mut Session, line: &str, line_no: usize) -> (Value, bool) {
-    match step(session, line) {
+/// With a [`Recorder`], an act's outcome is appended to its file before the session changes
+/// (a failed append is an error answer and changes nothing).
+pub fn answer(
+    session: &mut Session,
+    line: &str,
+    line_no: usize,
+    recorder: Option<&Recorder>,
+) -> (Value, bool) {
+    match step(session, line, recorder) {
         Ok(answer) => answer,
         Err(e) => (json!({"error": format!("line {line_no}: {e:#}")}), false),
     }
 }
 
-fn step(session: &mut Session, line: &str) -> Result<(Value, bool)> {
+fn step(session: &mut Session, line: &str, recorder: Option<&Recorder>) -> Result<(Value, bool)> {
     let request: Value =
         serde_json::from_str(line).map_err(|e| anyhow::anyhow!("not a JSON object ({e})"))?;
     let Some(fields) = request.as_object() else {
@@ -190,7 +284,18 @@ fn step(session: &mut Session, line: &str) -> Result<(Value, bool)> {
                 Some(Value::Bool(b)) => Some(*b),
                 Some(other) => bail!("observe: \"success\" is {other}, not true or false"),
             };
-            let step = session.observe(task, success)?;
+            let step = match recorder {
+                None => session.observe(task, success)?,
+                Some(r) => {
+                    let mut next = session.clone();
+                    let step = next.observe(task, success)?;
+                    if let Some(row) = r.row(&next, &step) {
+                        r.append(&[row])?;
+                    }
+                    *session = next;
+                    step
+                }
+            };
             Ok((
                 json!({
                     "op": "observe",

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use adl_data::dataset::{SkillDescriptions, skill_descriptions};
 use adl_data::model::{self, Inputs, MetricsFile, SplitBy, TrainEvent, TrainOverrides};
 use adl_data::own_data::{resolve_schema, train_own};
+use adl_data::patch::{PatchReport, patch_model};
 use anyhow::{Context, Result, bail};
 
 use crate::domains::{self, Registered, WithDomain};
@@ -53,6 +54,34 @@ pub struct TrainReport {
     pub schema_beside: Option<PathBuf>,
     /// Own data: the column the split grouped pairs by (`None`: the training task's features).
     pub group: Option<String>,
+}
+
+/// `train --base`'s arguments: a trained model patched with a lab's own outcomes.
+#[derive(Clone, Debug, Default)]
+pub struct PatchRequest {
+    /// The model directory to patch.
+    pub base: PathBuf,
+    /// The outcomes: the CSV, and its feature names or schema (default: the base's).
+    pub own: OwnData,
+    /// The model directory to write (default: [`DEFAULT_PATCHED_MODEL_DIR`]; it may be `base`).
+    pub out: Option<PathBuf>,
+}
+
+/// Default model directory of a patched model.
+pub const DEFAULT_PATCHED_MODEL_DIR: &str = "out/patched-model";
+
+/// Run `train --base`: the base model patched with the outcomes
+/// ([`adl_data::patch::patch_model`]), written to its directory (locked while it runs).
+pub fn patch(request: &PatchRequest) -> Result<(PathBuf, PatchReport)> {
+    let own = &request.own;
+    let schema = match (&own.features, &own.schema) {
+        (None, None) => None,
+        _ => Some(resolve_schema(&own.pairs, own.features.as_deref(), own.schema.as_deref())?.0),
+    };
+    let out = or_default(&request.out, DEFAULT_PATCHED_MODEL_DIR);
+    let _lock = adl_data::lock::DirLock::acquire(&out)?;
+    let report = patch_model(&request.base, &own.pairs, schema.as_ref(), &out)?;
+    Ok((out, report))
 }
 
 /// Run `train`; `on_event` hears of the start, every epoch and the end of training. The model

@@ -6,6 +6,7 @@
 //! - [`dataset`]: the data set format (pairs CSV, tasks, skills, manifest);
 //! - [`slurm`]: the shard of a job-array task and the `sbatch` scripts of a sharded run;
 //! - [`own_data`]: a lab's own CSV of outcomes read against a schema;
+//! - [`patch`]: a trained model patched with such outcomes (a logit shift and slope);
 //! - [`model`]: training the precondition model and the self-describing model directory
 //!   (writing, loading, its metrics file), a file per job;
 //! - [`fsutil`]: atomic writes of files and whole directories with ordinary permissions,
@@ -25,4 +26,5 @@ pub mod gen_data;
 pub mod lock;
 pub mod model;
 pub mod own_data;
+pub mod patch;
 pub mod slurm;

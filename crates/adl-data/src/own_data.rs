@@ -211,6 +211,8 @@ pub struct OwnData {
     pub schema: Schema,
     /// Group values in order of group index.
     pub groups: Vec<String>,
+    /// Executions behind each sample of `set` (its trials; 1 for a row of one `success`).
+    pub trials: Vec<f64>,
 }
 
 /// Parse a number cell, naming its place on error.
@@ -293,6 +295,7 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
 
     let k = resolved.features.len();
     let mut samples = Vec::new();
+    let mut trial_counts = Vec::new();
     let mut groups: Vec<String> = Vec::new();
     let mut group_index: BTreeMap<String, usize> = BTreeMap::new();
     for record in reader.records() {
@@ -306,7 +309,7 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
             a.push(number(cell(tc), || at(tc))?);
             b.push(number(cell(sc), || at(sc))?);
         }
-        let target = match outcome {
+        let (target, trials) = match outcome {
             Outcome::Counts(s, t) => {
                 let successes = number(cell(s), || at(s))?;
                 let trials = number(cell(t), || at(t))?;
@@ -327,7 +330,7 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
                     at(s),
                     successes / trials
                 );
-                successes / trials
+                (successes / trials, trials)
             }
             Outcome::Rate(c) => {
                 let v = number(cell(c), || at(c))?;
@@ -336,7 +339,7 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
                     "{}: {v} is outside [0, 1] (a 0/1 outcome or a success rate)",
                     at(c)
                 );
-                v
+                (v, 1.0)
             }
         };
         for (j, f) in resolved.features.iter().enumerate() {
@@ -367,6 +370,7 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
             target,
             group,
         });
+        trial_counts.push(trials);
     }
     ensure!(!samples.is_empty(), "{name}: no rows after the header");
     ensure!(
@@ -410,6 +414,7 @@ fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<Own
         set,
         schema: resolved,
         groups,
+        trials: trial_counts,
     })
 }
 
@@ -478,6 +483,116 @@ pub fn recorded_schema(model_dir: &Path) -> Result<Option<serde_json::Value>> {
     } else {
         Ok(None)
     }
+}
+
+/// One observed outcome as a row of an outcomes CSV ([`outcomes_csv`]): what a robot's session
+/// records and `train --base` patches a model with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutcomeRow {
+    /// Features of the task the skill was learned on.
+    pub train: Vec<f64>,
+    /// Features of the task it was executed on.
+    pub test: Vec<f64>,
+    /// The skill's description, where it is known.
+    pub skill: Option<Vec<f64>>,
+    /// Whether the execution succeeded.
+    pub success: bool,
+    /// The skill's name (the group column: the task it was learned on).
+    pub train_task: String,
+    /// The id of the task it was executed on.
+    pub test_task: String,
+}
+
+/// The header of an outcomes CSV for a model's feature and skill-feature names.
+pub fn outcomes_header(features: &[String], skill_features: &[String]) -> Vec<String> {
+    let mut h: Vec<String> = features.iter().map(|f| format!("train_{f}")).collect();
+    h.extend(features.iter().map(|f| format!("test_{f}")));
+    h.extend(skill_features.iter().map(|f| format!("skill_{f}")));
+    h.extend(["success", DEFAULT_GROUP, "test_task"].map(String::from));
+    h
+}
+
+/// `rows` as the lines of an outcomes CSV (the header first when `header`): the own-data
+/// format with one `success` (0 or 1) per execution, the group column `train_task`, and
+/// `skill_<name>` columns (empty where the skill is not described).
+pub fn outcomes_csv(
+    features: &[String],
+    skill_features: &[String],
+    rows: &[OutcomeRow],
+    header: bool,
+) -> Result<Vec<u8>> {
+    let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
+    if header {
+        w.write_record(outcomes_header(features, skill_features))?;
+    }
+    for (i, r) in rows.iter().enumerate() {
+        ensure!(
+            r.train.len() == features.len() && r.test.len() == features.len(),
+            "outcome {i}: {} and {} features, the model has {}",
+            r.train.len(),
+            r.test.len(),
+            features.len()
+        );
+        let mut rec: Vec<String> = r.train.iter().chain(&r.test).map(f64::to_string).collect();
+        match &r.skill {
+            Some(d) => {
+                ensure!(
+                    d.len() == skill_features.len(),
+                    "outcome {i}: a description of {} values, the model has {} skill features",
+                    d.len(),
+                    skill_features.len()
+                );
+                rec.extend(d.iter().map(f64::to_string));
+            }
+            None => rec.extend(skill_features.iter().map(|_| String::new())),
+        }
+        rec.push(if r.success { "1" } else { "0" }.into());
+        rec.push(r.train_task.clone());
+        rec.push(r.test_task.clone());
+        w.write_record(rec)?;
+    }
+    w.into_inner()
+        .map_err(|e| anyhow::anyhow!("cannot write CSV: {e}"))
+}
+
+/// Append `rows` to the outcomes CSV `path` (created with its header when missing; an existing
+/// file must have the same header). The file is rewritten atomically, so an interrupted append
+/// leaves it as it was.
+pub fn append_outcomes(
+    path: &Path,
+    features: &[String],
+    skill_features: &[String],
+    rows: &[OutcomeRow],
+) -> Result<()> {
+    let mut bytes = if path.exists() {
+        let old = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let want = outcomes_header(features, skill_features);
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_reader(old.as_slice());
+        let got: Vec<String> = reader
+            .headers()
+            .with_context(|| format!("{}: cannot read the header row", path.display()))?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        ensure!(
+            got == want,
+            "{} holds outcomes of other columns ({}), not this model's; record into another file",
+            path.display(),
+            header_list(&got)
+        );
+        let mut old = old;
+        if !old.is_empty() && !old.ends_with(b"\n") {
+            old.push(b'\n');
+        }
+        old
+    } else {
+        Vec::new()
+    };
+    let header = bytes.is_empty();
+    bytes.extend(outcomes_csv(features, skill_features, rows, header)?);
+    fsutil::write_atomic(path, &bytes)
 }
 
 /// A CSV reader's error as one line that starts with the line it is on (`line L: ...`, as the

@@ -524,6 +524,7 @@ fn example_request(state: Option<PathBuf>) -> SessionRequest {
         time_limit: Some(2.0),
         gap: 0.0,
         state,
+        record: None,
     }
 }
 
@@ -532,7 +533,7 @@ fn example_request(state: Option<PathBuf>) -> SessionRequest {
 /// and a load unchanged.
 fn answer_checked(session: &mut Session, line: &str, k: usize) {
     let before = session.clone();
-    let (answer, changed) = adl_commands::session::answer(session, line, k);
+    let (answer, changed) = adl_commands::session::answer(session, line, k, None);
     let object = answer.as_object().expect("an answer is a JSON object");
     if let Some(error) = object.get("error") {
         let message = error.as_str().expect("an error is a string");
@@ -746,7 +747,7 @@ fn example_sessions() -> (Vec<String>, String) {
                 serde_json::json!({"op": "observe", "task": p.task, "success": success}).to_string()
             }
         };
-        let (_, changed) = adl_commands::session::answer(&mut session, &line, k);
+        let (_, changed) = adl_commands::session::answer(&mut session, &line, k, None);
         if changed {
             states.push(serde_json::to_string_pretty(&session).expect("serializes"));
         }

@@ -15,6 +15,8 @@
 //!   [`Predictor::predict_spread`], how sure each prediction is ([`Prediction`], [`Spread`]:
 //!   the spread of its error in logits, from the members' disagreement, fitted on held-out
 //!   skills).
+//! - [`Patch`]: a trained model adapted to a lab's own outcomes, a logit shift and slope fitted
+//!   on them after training and applied to every prediction last.
 //! - [`metrics`] (ROC AUC, accuracy, Brier, ECE, calibration bins) and [`baselines`] (logistic
 //!   regression and k-nearest neighbours on the same split).
 //!
@@ -27,6 +29,7 @@ mod config;
 mod error;
 pub mod metrics;
 mod model;
+pub mod patch;
 mod predictor;
 mod spread;
 mod training;
@@ -35,6 +38,7 @@ pub use calibration::Isotonic;
 pub use config::{InputLayout, MAX_ENSEMBLE, PrecondConfig};
 pub use error::PrecondError;
 pub use model::{InputEncoder, MAX_NORMALISED, PrecondEnsemble, PrecondMlp};
+pub use patch::Patch;
 pub use predictor::{Described, MODEL_FORMAT_VERSION, ModelInfo, Prediction, Predictor};
 pub use spread::Spread;
 pub use training::{

@@ -57,6 +57,10 @@ pub struct ModelInfo {
     /// prediction.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spread_unknown: Option<Spread>,
+    /// The correction fitted on a lab's own outcomes after training ([`crate::Patch`]),
+    /// applied to every prediction last; `None`: the model as trained.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub patch: Option<crate::Patch>,
 }
 
 /// One prediction with how sure it is.
@@ -118,6 +122,11 @@ impl ModelInfo {
         {
             return Err(PrecondError::CorruptConfig(
                 "spread: scale and floor must be finite and >= 0, not both 0, dof > 0".into(),
+            ));
+        }
+        if self.patch.as_ref().is_some_and(|p| !p.is_valid()) {
+            return Err(PrecondError::CorruptConfig(
+                "patch: shift and slope must be finite, slope > 0, outcomes >= 0".into(),
             ));
         }
         if self.calibration.as_ref().is_some_and(|c| !c.is_valid()) {
@@ -205,6 +214,16 @@ impl Predictor {
         debug_assert_eq!(info.config.input_width(), self.info.config.input_width());
         debug_assert_eq!(InputEncoder::of(&info), self.encoder);
         Ok(Self { info, ..self })
+    }
+
+    /// The same networks with `patch` as their last step ([`crate::Patch`]): it replaces any
+    /// patch the model had (compose them with [`crate::Patch::after`] to keep both).
+    pub fn with_patch(self, patch: Option<crate::Patch>) -> Result<Self, PrecondError> {
+        let info = ModelInfo {
+            patch,
+            ..self.info.clone()
+        };
+        self.with_info(info)
     }
 
     /// The model's description (`config.json`).
@@ -403,10 +422,14 @@ impl Predictor {
                     Some(c) if !p.is_nan() => c.apply(p),
                     _ => p,
                 };
-                Prediction {
-                    p,
-                    member_sd,
-                    sd: self.spread_of(known[i]).map(|s| s.sd(member_sd)),
+                let sd = self.spread_of(known[i]).map(|s| s.sd(member_sd));
+                match &self.info.patch {
+                    Some(patch) if !p.is_nan() => Prediction {
+                        p: patch.apply(p),
+                        member_sd,
+                        sd: sd.map(|s| patch.apply_sd(s)),
+                    },
+                    _ => Prediction { p, member_sd, sd },
                 }
             })
             .collect()

@@ -322,6 +322,7 @@ pub fn train(
         calibration: None,
         spread: None,
         spread_unknown: None,
+        patch: None,
     };
     let mut predictor = Predictor::new(info.clone(), best_models)?;
     if config.calibrate {

@@ -731,6 +731,37 @@ fn train<'py>(
     from_json(py, &metrics)
 }
 
+/// Patch the trained model in `base` with a CSV of outcomes (as `cargo xtask train --base BASE
+/// --pairs PAIRS`: a logit shift and slope fitted on them) and write the patched model
+/// directory `out` (it may be `base`); returns its `patch.json` (what the fit found, the log
+/// loss before and after) as a dict. `features` or `schema` say how to read the CSV (default:
+/// the base's feature names with the default columns, or the schema it was trained with).
+#[pyfunction]
+#[pyo3(signature = (base, pairs, out, *, features=None, schema=None))]
+fn patch<'py>(
+    py: Python<'py>,
+    base: PathBuf,
+    pairs: PathBuf,
+    out: PathBuf,
+    features: Option<Vec<String>>,
+    schema: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use adl_commands::train::{OwnData, PatchRequest};
+    let request = PatchRequest {
+        base,
+        own: OwnData {
+            pairs,
+            features,
+            schema,
+        },
+        out: Some(out),
+    };
+    let (_, report) = py
+        .detach(|| adl_commands::train::patch(&request))
+        .map_err(err)?;
+    from_json(py, &report)
+}
+
 /// A planning session a robot drives: `next()` gives the next decision, `observe(task,
 /// success)` what happened; with a re-planning policy the remaining tasks are planned again
 /// after every outcome, the success estimates updated (`update`).
@@ -851,6 +882,7 @@ fn adl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySession>()?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(train, m)?)?;
+    m.add_function(wrap_pyfunction!(patch, m)?)?;
     m.add_function(wrap_pyfunction!(domains, m)?)?;
     Ok(())
 }

@@ -174,3 +174,38 @@ def test_predict_with_spread_gives_each_predictions_spread_and_a_model_without_o
     assert (without.predict(a, b) == mean).all()
     with pytest.raises(adl.AdlError, match="the model has no fitted spread"):
         without.predict(a, b, spread=True)
+
+
+def test_patch_adapts_a_model_to_a_world_with_fewer_successes(own_model, tmp_path):
+    """adl.patch on the example's pairs with a third of the successes: the fitted shift is
+    negative, the patched predictions lower, the cross-validated log loss better, and the
+    CLI writes the same patch; a bad CSV is one AdlError and writes nothing."""
+    lines = (OWN / "pairs.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    k = header.index("successes")
+    rows = []
+    for line in lines[1:]:
+        cells = line.split(",")
+        cells[k] = str(int(cells[k]) // 3)
+        rows.append(",".join(cells))
+    worse = tmp_path / "outcomes.csv"
+    worse.write_text("\n".join([lines[0], *rows]) + "\n")
+    report = adl.patch(own_model, worse, tmp_path / "patched")
+    assert report["fitted"]["shift"] < 0
+    assert report["observed_rate"] < report["predicted_before"]
+    assert abs(report["predicted_after"] - report["observed_rate"]) < abs(
+        report["predicted_before"] - report["observed_rate"]
+    )
+    assert report["cv_log_loss_after"] < report["cv_log_loss_before"]
+    base, patched = adl.Predictor.load(own_model), adl.Predictor.load(tmp_path / "patched")
+    a = np.array([[12.0, 1.0, 0.5], [20.0, 0.5, 0.3]])
+    assert np.all(patched.predict(a, a) < base.predict(a, a))
+    adl_cli("train", "--base", str(own_model), "--pairs", str(worse), "--out", str(tmp_path / "cli"))
+    assert (tmp_path / "cli" / "config.json").read_bytes() == (
+        tmp_path / "patched" / "config.json"
+    ).read_bytes()
+    bad = tmp_path / "bad.csv"
+    bad.write_text("train_task,success\ns1,1\n")
+    with pytest.raises(adl.AdlError, match="train_peg_diameter_mm"):
+        adl.patch(own_model, bad, tmp_path / "m")
+    assert not (tmp_path / "m").exists()

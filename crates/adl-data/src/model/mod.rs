@@ -29,7 +29,7 @@ mod bench;
 mod calibration;
 mod dir;
 #[cfg(test)]
-mod fixture;
+pub(crate) mod fixture;
 mod load;
 mod metrics;
 mod table;

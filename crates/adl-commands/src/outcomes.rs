@@ -1,0 +1,197 @@
+//! `outcomes`: the acts one policy of a figure executed (its `trace.json`), as a CSV of
+//! outcomes in the format `train --base` patches a model with and `session --record` writes:
+//! every act's skill (the task it was learned on), the task it ran on, and whether it
+//! succeeded. A figure run in a world (`figure --shift ...`) is a stand-in for a robot's
+//! sessions there: the same executor, the same plans.
+
+use std::path::{Path, PathBuf};
+
+use adl_data::fsutil;
+use adl_data::own_data::{OutcomeRow, outcomes_csv};
+use adl_domain::Domain;
+use adl_eval::evaluation::EvaluationTrace;
+use adl_planner::Action;
+use anyhow::{Context, Result, bail, ensure};
+
+use crate::domains::{self, Registered, WithDomain};
+use crate::or_default;
+
+/// `outcomes`' arguments.
+#[derive(Clone, Debug)]
+pub struct OutcomesRequest {
+    /// The domain of the figure (default block insertion).
+    pub domain: String,
+    /// Its directory of files (default: the domain's).
+    pub scenes: Option<PathBuf>,
+    /// The figure's `trace.json`.
+    pub trace: PathBuf,
+    /// The policy whose acts are taken (`adl`, `adl-replan`, ...).
+    pub policy: String,
+    /// At most this many outcomes, the first in the trace's order (sequence by sequence, then
+    /// level by level, then task by task); `None`: all.
+    pub limit: Option<usize>,
+    /// The CSV to write (replaced).
+    pub out: PathBuf,
+}
+
+/// What `outcomes` wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutcomesReport {
+    /// Outcomes written.
+    pub rows: usize,
+    /// Of them, successes.
+    pub successes: usize,
+    /// Distinct skills.
+    pub skills: usize,
+    /// Sequences they came from.
+    pub sequences: usize,
+    /// Acts of the policy in the whole trace.
+    pub available: usize,
+}
+
+/// Run `outcomes`.
+pub fn outcomes(request: &OutcomesRequest) -> Result<OutcomesReport> {
+    domains::with(&request.domain, Body(request))
+}
+
+struct Body<'a>(&'a OutcomesRequest);
+
+impl WithDomain for Body<'_> {
+    type Out = OutcomesReport;
+
+    fn run<R: Registered>(self, entry: &R) -> Result<OutcomesReport> {
+        let request = self.0;
+        let dir = or_default(&request.scenes, entry.defaults().scenes);
+        let (domain, _) = entry.load(&dir)?;
+        let trace: EvaluationTrace = fsutil::read_json(&request.trace)
+            .with_context(|| format!("{} is not a figure's trace.json", request.trace.display()))?;
+        let rows = rows(&domain, entry, &trace, &request.policy, &request.trace)?;
+        let available = rows.len();
+        let taken: Vec<(usize, OutcomeRow)> = rows
+            .into_iter()
+            .take(request.limit.unwrap_or(usize::MAX))
+            .collect();
+        let mut skills: Vec<&str> = taken.iter().map(|(_, r)| r.train_task.as_str()).collect();
+        skills.sort_unstable();
+        skills.dedup();
+        let mut sequences: Vec<usize> = taken.iter().map(|(s, _)| *s).collect();
+        sequences.dedup();
+        let report = OutcomesReport {
+            rows: taken.len(),
+            successes: taken.iter().filter(|(_, r)| r.success).count(),
+            skills: skills.len(),
+            sequences: sequences.len(),
+            available,
+        };
+        let rows: Vec<OutcomeRow> = taken.into_iter().map(|(_, r)| r).collect();
+        let names = domain.feature_names();
+        let csv = outcomes_csv(&names, &domain.skill_feature_names(), &rows, true)?;
+        fsutil::write_atomic(&request.out, &csv)?;
+        Ok(report)
+    }
+}
+
+/// Every act of `policy` in the trace with an outcome, in order, with its sequence.
+fn rows<R: Registered>(
+    domain: &R::D,
+    entry: &R,
+    trace: &EvaluationTrace,
+    policy: &str,
+    path: &Path,
+) -> Result<Vec<(usize, OutcomeRow)>> {
+    let policies: Vec<&str> = {
+        let mut p: Vec<&str> = trace
+            .sequences
+            .iter()
+            .flat_map(|s| s.executions.iter().map(|e| e.policy.as_str()))
+            .collect();
+        p.sort_unstable();
+        p.dedup();
+        p
+    };
+    ensure!(
+        policies.contains(&policy),
+        "{} has no executions of policy {policy:?} (it has {})",
+        path.display(),
+        policies.join(", ")
+    );
+    let features = |id: &str| -> Result<Vec<f64>> {
+        let task = domain.task_from_id(id).with_context(|| {
+            format!(
+                "{}: {id:?} is not a task of the {} domain (expected {})",
+                path.display(),
+                R::DEFAULTS.name,
+                entry.id_form(domain)
+            )
+        })?;
+        Ok(domain.features(&task))
+    };
+    let mut out = Vec::new();
+    for seq in &trace.sequences {
+        for exec in seq.executions.iter().filter(|e| e.policy == policy) {
+            for step in &exec.steps {
+                let (Action::Act, Some(skill), Some(success)) =
+                    (step.action, &step.skill, step.success)
+                else {
+                    continue;
+                };
+                let train_task = skill_task(skill).with_context(|| {
+                    format!(
+                        "{}: sequence {}: skill {skill:?}",
+                        path.display(),
+                        seq.sequence
+                    )
+                })?;
+                let Some(test_task) = seq.tasks.get(step.index) else {
+                    bail!(
+                        "{}: sequence {}: step of task {} of {}",
+                        path.display(),
+                        seq.sequence,
+                        step.index,
+                        seq.tasks.len()
+                    );
+                };
+                out.push((
+                    seq.sequence,
+                    OutcomeRow {
+                        train: features(train_task)?,
+                        test: features(test_task)?,
+                        skill: None,
+                        success,
+                        train_task: train_task.to_string(),
+                        test_task: test_task.clone(),
+                    },
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The id of the task a trace's skill name was learned on: `pretrained:<id>`, or the position
+/// id `NN:<id>` of a sequence task.
+fn skill_task(name: &str) -> Result<&str> {
+    if let Some(id) = name.strip_prefix("pretrained:") {
+        return Ok(id);
+    }
+    match name.split_once(':') {
+        Some((pos, id)) if !pos.is_empty() && pos.bytes().all(|b| b.is_ascii_digit()) => Ok(id),
+        _ => bail!("not a skill name (pretrained:<task id> or NN:<task id>)"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn skill_names_give_their_tasks() {
+        assert_eq!(
+            skill_task("pretrained:env1@0.01,0.02").unwrap(),
+            "env1@0.01,0.02"
+        );
+        assert_eq!(skill_task("03:env2@0.1,0.2").unwrap(), "env2@0.1,0.2");
+        assert!(skill_task("pretrained").is_err());
+        assert!(skill_task("x:y").is_err());
+    }
+}
