@@ -230,11 +230,12 @@ def patch(
     *,
     features: Sequence[str] | None = None,
     schema: _Path | None = None,
+    form: Literal["shift", "affine"] = "shift",
 ) -> dict[str, Any]:
     """Patch the trained model ``base`` with a CSV of outcomes (as ``cargo xtask train --base
-    BASE --pairs PAIRS``: a logit ``shift`` and ``slope`` fitted on them, applied to every
-    prediction last), write the patched model directory ``out`` (it may be ``base``) and return
-    its ``patch.json``: ``fitted`` (``shift``, ``slope``, ``outcomes``), ``patch`` (composed with
+    BASE --pairs PAIRS``: a logit ``shift``, and with ``form="affine"`` a ``slope``, fitted on
+    them, applied to every prediction last), write the patched model directory ``out`` (it may be ``base``) and return
+    its ``patch.json``: ``form``, ``fitted`` (``shift``, ``slope``, ``outcomes``), ``patch`` (composed with
     the base's own), ``observed_rate``, ``predicted_before``/``_after`` and the log loss of the
     outcomes before and after, in sample and cross-validated by skill. The CSV: columns
     ``train_<f>`` and ``test_<f>`` of the base's features, ``success`` (or ``successes`` and

@@ -22,8 +22,9 @@ pub struct Args {
     /// The policy whose acts are taken
     #[arg(long, default_value = "adl")]
     policy: String,
-    /// At most this many outcomes, the first in the trace's order (sequence by sequence,
-    /// level by level, task by task) [default: all]
+    /// At most this many outcomes, the first in session order: each sequence in turn at one
+    /// level, the level rotating from round to round, so the first outcomes come from as many
+    /// sequences as there are [default: all]
     #[arg(long)]
     limit: Option<usize>,
     /// The CSV to write (columns train_<f>, test_<f>, skill_<name>, success, train_task,

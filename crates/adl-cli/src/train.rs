@@ -78,7 +78,7 @@ pub struct Args {
     #[arg(long, requires = "pairs")]
     schema: Option<PathBuf>,
     /// With --pairs: do not train a model, patch this trained one with the outcomes of the
-    /// CSV (a logit shift and slope fitted on them; columns train_<f>, test_<f> of its
+    /// CSV (a logit shift fitted on them, see --patch-form; columns train_<f>, test_<f> of its
     /// features, and skill_<name> of its skill features where known, as `session --record`
     /// writes them) into --out [default: out/patched-model; it may be the base itself]
     #[arg(
@@ -87,6 +87,11 @@ pub struct Args {
         conflicts_with_all = ["seed", "hidden", "epochs", "lr", "calibrate", "held_out_test_tasks"]
     )]
     base: Option<PathBuf>,
+    /// With --base: what the fit adapts, `shift` (the logit shift alone) or `affine` (shift
+    /// and slope; outcomes of a plan's acts cover too narrow a band of predictions to tell
+    /// the slope from the shift, so `shift` is the default)
+    #[arg(long, requires = "base", default_value = "shift", value_parser = ["shift", "affine"])]
+    patch_form: String,
 }
 
 /// Run `adl train`.
@@ -100,6 +105,8 @@ pub fn run(args: Args) -> Result<()> {
                 schema: args.schema,
             },
             out: args.out,
+            form: adl_commands::train::PatchForm::parse(&args.patch_form)
+                .expect("clap allows only the forms' names"),
         })?;
         println!("{}", report.describe());
         println!("wrote {}", out.display());

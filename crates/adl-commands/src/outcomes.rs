@@ -27,8 +27,8 @@ pub struct OutcomesRequest {
     pub trace: PathBuf,
     /// The policy whose acts are taken (`adl`, `adl-replan`, ...).
     pub policy: String,
-    /// At most this many outcomes, the first in the trace's order (sequence by sequence, then
-    /// level by level, then task by task); `None`: all.
+    /// At most this many outcomes, the first in session order ([`session_order`]); `None`:
+    /// all.
     pub limit: Option<usize>,
     /// The CSV to write (replaced).
     pub out: PathBuf,
@@ -75,6 +75,7 @@ impl WithDomain for Body<'_> {
         skills.sort_unstable();
         skills.dedup();
         let mut sequences: Vec<usize> = taken.iter().map(|(s, _)| *s).collect();
+        sequences.sort_unstable();
         sequences.dedup();
         let report = OutcomesReport {
             rows: taken.len(),
@@ -91,7 +92,27 @@ impl WithDomain for Body<'_> {
     }
 }
 
-/// Every act of `policy` in the trace with an outcome, in order, with its sequence.
+/// The order in which the (sequence, level) sessions of a trace are taken: in round `r`, each
+/// sequence `s` in turn at the level `levels[(s + r) % L]`, so the first outcomes come from as
+/// many sequences (task lists) as there are, at every level alike, as a lab's first sessions
+/// would (rather than one sequence at every level first). Returns indices into `sessions`
+/// (pairs of sequence index and level).
+pub fn session_order(sessions: &[(usize, usize)]) -> Vec<usize> {
+    let mut levels: Vec<usize> = sessions.iter().map(|&(_, l)| l).collect();
+    levels.sort_unstable();
+    levels.dedup();
+    let rank = |l: usize| levels.binary_search(&l).unwrap_or(0);
+    let n = levels.len().max(1);
+    let mut order: Vec<usize> = (0..sessions.len()).collect();
+    // Round of a session: how far its level is past the sequence's first level.
+    order.sort_by_key(|&k| {
+        let (s, l) = sessions[k];
+        ((rank(l) + n - s % n) % n, s, k)
+    });
+    order
+}
+
+/// Every act of `policy` in the trace with an outcome, in [`session_order`], with its sequence.
 fn rows<R: Registered>(
     domain: &R::D,
     entry: &R,
@@ -126,9 +147,15 @@ fn rows<R: Registered>(
         })?;
         Ok(domain.features(&task))
     };
-    let mut out = Vec::new();
+    let mut sessions: Vec<(usize, usize)> = Vec::new();
+    let mut rows: Vec<Vec<(usize, OutcomeRow)>> = Vec::new();
     for seq in &trace.sequences {
         for exec in seq.executions.iter().filter(|e| e.policy == policy) {
+            sessions.push((seq.sequence, exec.pretrained));
+            let out = {
+                rows.push(Vec::new());
+                rows.last_mut().expect("just pushed")
+            };
             for step in &exec.steps {
                 let (Action::Act, Some(skill), Some(success)) =
                     (step.action, &step.skill, step.success)
@@ -165,6 +192,10 @@ fn rows<R: Registered>(
             }
         }
     }
+    let mut out = Vec::new();
+    for k in session_order(&sessions) {
+        out.append(&mut rows[k]);
+    }
     Ok(out)
 }
 
@@ -183,6 +214,31 @@ fn skill_task(name: &str) -> Result<&str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sessions_rotate_levels_over_the_sequences() {
+        // 3 sequences x levels 0, 2, 4 in trace order.
+        let sessions: Vec<(usize, usize)> =
+            (0..3).flat_map(|s| [0, 2, 4].map(|l| (s, l))).collect();
+        let got: Vec<(usize, usize)> = session_order(&sessions)
+            .into_iter()
+            .map(|k| sessions[k])
+            .collect();
+        assert_eq!(
+            got,
+            [
+                (0, 0),
+                (1, 2),
+                (2, 4),
+                (0, 2),
+                (1, 4),
+                (2, 0),
+                (0, 4),
+                (1, 0),
+                (2, 2),
+            ]
+        );
+    }
 
     #[test]
     fn skill_names_give_their_tasks() {

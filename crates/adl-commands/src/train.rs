@@ -65,7 +65,11 @@ pub struct PatchRequest {
     pub own: OwnData,
     /// The model directory to write (default: [`DEFAULT_PATCHED_MODEL_DIR`]; it may be `base`).
     pub out: Option<PathBuf>,
+    /// What the fit adapts (default: the shift alone).
+    pub form: PatchForm,
 }
+
+pub use adl_precond::PatchForm;
 
 /// Default model directory of a patched model.
 pub const DEFAULT_PATCHED_MODEL_DIR: &str = "out/patched-model";
@@ -80,7 +84,13 @@ pub fn patch(request: &PatchRequest) -> Result<(PathBuf, PatchReport)> {
     };
     let out = or_default(&request.out, DEFAULT_PATCHED_MODEL_DIR);
     let _lock = adl_data::lock::DirLock::acquire(&out)?;
-    let report = patch_model(&request.base, &own.pairs, schema.as_ref(), &out)?;
+    let report = patch_model(
+        &request.base,
+        &own.pairs,
+        schema.as_ref(),
+        request.form,
+        &out,
+    )?;
     Ok((out, report))
 }
 

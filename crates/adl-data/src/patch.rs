@@ -1,5 +1,5 @@
 //! A model patched with a lab's own outcomes (`train --base MODEL_DIR --pairs outcomes.csv`):
-//! the base model's networks kept as they are, a [`Patch`] (a logit shift and slope) fitted on
+//! the base model's networks kept as they are, a [`Patch`] (a logit shift, and a slope for [`PatchForm::Affine`]) fitted on
 //! the outcomes and applied to every prediction last.
 //!
 //! # The CSV
@@ -20,7 +20,7 @@
 use std::path::Path;
 
 use adl_precond::patch::{Observed, log_loss};
-use adl_precond::{Described, Patch};
+use adl_precond::{Described, Patch, PatchForm};
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 
@@ -49,6 +49,8 @@ pub struct PatchReport {
     pub skills: usize,
     /// Rows whose skill was described (`skill_<name>` columns filled).
     pub described: usize,
+    /// What the fit adapted (`shift`: the shift alone; `affine`: shift and slope).
+    pub form: PatchForm,
     /// The patch these outcomes alone give.
     pub fitted: Patch,
     /// The patch the model now applies (`fitted` after the base's own, if any).
@@ -76,13 +78,14 @@ impl PatchReport {
     /// The report as a few lines of text.
     pub fn describe(&self) -> String {
         format!(
-            "patched on {} outcomes ({} rows, {} skills, {} described): logit shift {:+.3}, slope {:.3}\n\
+            "patched on {} outcomes ({} rows, {} skills, {} described), form {}: logit shift {:+.3}, slope {:.3}\n\
              observed success {:.3}; predicted {:.3} before, {:.3} after\n\
              log loss per execution {:.4} -> {:.4} in sample, {:.4} -> {:.4} cross-validated by skill ({} folds)",
             self.outcomes,
             self.rows,
             self.skills,
             self.described,
+            self.form.name(),
             self.fitted.shift,
             self.fitted.slope,
             self.observed_rate,
@@ -98,12 +101,13 @@ impl PatchReport {
 }
 
 /// Patch the model in `base_dir` with the outcomes of `csv` (read with `schema`, default: the
-/// base's own-data schema, else its feature names with the default columns) and write the
-/// patched model directory `out_dir` (replaced as a whole; it may be `base_dir`).
+/// base's own-data schema, else its feature names with the default columns), fitting `form`,
+/// and write the patched model directory `out_dir` (replaced as a whole; it may be `base_dir`).
 pub fn patch_model(
     base_dir: &Path,
     csv: &Path,
     schema: Option<&Schema>,
+    form: PatchForm,
     out_dir: &Path,
 ) -> Result<PatchReport> {
     let base = load_model_unchecked(base_dir)?;
@@ -152,7 +156,7 @@ pub fn patch_model(
             trials: n,
         })
         .collect();
-    let fitted = Patch::fit(&observed);
+    let fitted = Patch::fit(&observed, form);
     let patch = fitted.after(&info.patch.unwrap_or(Patch::IDENTITY));
 
     // Cross-validation by skill: each fold's outcomes predicted by a patch fitted on the others.
@@ -164,7 +168,7 @@ pub fn patch_model(
         let (train, test): (Vec<usize>, Vec<usize>) =
             (0..samples.len()).partition(|&i| fold(i) != f);
         let part = |ix: &[usize]| ix.iter().map(|&i| observed[i]).collect::<Vec<_>>();
-        let p = Patch::fit(&part(&train));
+        let p = Patch::fit(&part(&train), form);
         let held = part(&test);
         cv_after += log_loss(&held, |o| p.apply(o.p)) * held.iter().map(|o| o.trials).sum::<f64>();
     }
@@ -180,6 +184,7 @@ pub fn patch_model(
         outcomes,
         skills,
         described: descriptions.iter().filter(|d| d.is_some()).count(),
+        form,
         fitted,
         patch,
         observed_rate: mean(&|o| o.successes / o.trials),
@@ -348,7 +353,7 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let (base, csv) = setup(tmp.path(), -1.0);
         let out = tmp.path().join("patched");
-        let r = patch_model(&base, &csv, None, &out).unwrap();
+        let r = patch_model(&base, &csv, None, PatchForm::Shift, &out).unwrap();
         assert_eq!(
             (r.rows, r.outcomes, r.skills, r.described),
             (720, 720.0, 12, 0)
@@ -381,7 +386,7 @@ mod tests {
         assert!((pp - r.patch.apply(pb)).abs() < 1e-12, "{pb} {pp}");
         // Patching the patched model again composes: the world is matched already, so the
         // second fit is near the identity and the total near the first.
-        let again = patch_model(&out, &csv, None, &out).unwrap();
+        let again = patch_model(&out, &csv, None, PatchForm::Shift, &out).unwrap();
         assert!(again.fitted.shift.abs() < 0.1, "{again:?}");
         assert!(
             (again.patch.shift - r.patch.shift).abs() < 0.15,
@@ -411,14 +416,24 @@ mod tests {
         for (i, (body, want)) in cases.iter().enumerate() {
             let bad = tmp.path().join(format!("bad{i}.csv"));
             std::fs::write(&bad, body).unwrap();
-            let e = format!("{:#}", patch_model(&base, &bad, None, &out).unwrap_err());
+            let e = format!(
+                "{:#}",
+                patch_model(&base, &bad, None, PatchForm::Shift, &out).unwrap_err()
+            );
             assert!(e.contains(want), "{e}");
             assert!(!e.contains('\n'), "{e}");
             assert!(!out.exists(), "a failed patch wrote {}", out.display());
         }
         let e = format!(
             "{:#}",
-            patch_model(&base, &tmp.path().join("missing.csv"), None, &out).unwrap_err()
+            patch_model(
+                &base,
+                &tmp.path().join("missing.csv"),
+                None,
+                PatchForm::Shift,
+                &out
+            )
+            .unwrap_err()
         );
         assert!(e.contains("cannot read"), "{e}");
     }

@@ -38,7 +38,7 @@ pub use calibration::Isotonic;
 pub use config::{InputLayout, MAX_ENSEMBLE, PrecondConfig};
 pub use error::PrecondError;
 pub use model::{InputEncoder, MAX_NORMALISED, PrecondEnsemble, PrecondMlp};
-pub use patch::Patch;
+pub use patch::{Patch, PatchForm};
 pub use predictor::{Described, MODEL_FORMAT_VERSION, ModelInfo, Prediction, Predictor};
 pub use spread::Spread;
 pub use training::{

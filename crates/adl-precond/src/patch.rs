@@ -7,6 +7,15 @@
 //! simulation's the same way on every pair (more friction, more noise, another gripper) shows as
 //! a shift, one where the model's confidence is off as a slope.
 //!
+//! [`PatchForm::Shift`] (the default) fits the shift alone, the slope held at 1;
+//! [`PatchForm::Affine`] fits both. A robot's outcomes come from its acts, which a plan chooses
+//! where the model is confident, so they cover a narrow band of predictions: there the slope and
+//! the shift can hardly be told apart, and a slope fitted on them moves the predictions far
+//! outside the band (where the planner decides between acting and delegating) with nothing to
+//! support it. Measured on the block-insertion figure in a world of three times the friction
+//! (crates/adl-data's README), a fitted slope (0.5 to 0.6) halved the log loss of the acts but
+//! made the calibration on every other pair worse than no patch; the shift improved both.
+//!
 //! # The fit
 //! Maximum a posteriori on the outcomes (`successes` of `trials` per pair, at the base model's
 //! predictions), with a normal prior on each number: `shift ~ N(0, 1)`, `slope ~ N(1, 0.5^2)`
@@ -22,6 +31,36 @@ use crate::metrics::{logit, sigmoid};
 pub const SHIFT_PRIOR_SD: f64 = 1.0;
 /// Prior standard deviation of [`Patch::slope`] around 1.
 pub const SLOPE_PRIOR_SD: f64 = 0.5;
+
+/// Which numbers of a [`Patch`] a fit adapts (module documentation).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PatchForm {
+    /// The shift alone; the slope stays 1.
+    #[default]
+    Shift,
+    /// The shift and the slope.
+    Affine,
+}
+
+impl PatchForm {
+    /// The form's name (`shift`, `affine`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PatchForm::Shift => "shift",
+            PatchForm::Affine => "affine",
+        }
+    }
+
+    /// The form of a name (`shift`, `affine`).
+    pub fn parse(name: &str) -> Option<PatchForm> {
+        match name {
+            "shift" => Some(PatchForm::Shift),
+            "affine" => Some(PatchForm::Affine),
+            _ => None,
+        }
+    }
+}
 
 /// The correction a lab's outcomes make to a model's predictions (module documentation).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -82,9 +121,9 @@ impl Patch {
         }
     }
 
-    /// The maximum a posteriori patch of `observed` (module documentation). Pairs with no
-    /// trials add nothing; no pairs give the identity.
-    pub fn fit(observed: &[Observed]) -> Patch {
+    /// The maximum a posteriori patch of `observed` of the given form (module documentation).
+    /// Pairs with no trials add nothing; no pairs give the identity.
+    pub fn fit(observed: &[Observed], form: PatchForm) -> Patch {
         let xs: Vec<(f64, f64, f64)> = observed
             .iter()
             .filter(|o| o.trials > 0.0)
@@ -117,12 +156,16 @@ impl Patch {
                 hsb += w * z;
                 hbb += w * z * z;
             }
-            let det = hss * hbb - hsb * hsb;
-            if det.is_nan() || det <= 0.0 {
-                break;
-            }
-            let ds = (hbb * gs - hsb * gb) / det;
-            let db = (hss * gb - hsb * gs) / det;
+            let (ds, db) = match form {
+                PatchForm::Shift => (gs / hss, 0.0),
+                PatchForm::Affine => {
+                    let det = hss * hbb - hsb * hsb;
+                    if det.is_nan() || det <= 0.0 {
+                        break;
+                    }
+                    ((hbb * gs - hsb * gb) / det, (hss * gb - hsb * gs) / det)
+                }
+            };
             // Halve the step until the posterior does not fall (it is concave, so a full
             // Newton step rarely needs it) and the slope stays positive.
             let mut t = 1.0;
@@ -195,7 +238,8 @@ mod tests {
 
     #[test]
     fn no_outcomes_give_the_identity() {
-        assert_eq!(Patch::fit(&[]), Patch::IDENTITY);
+        assert_eq!(Patch::fit(&[], PatchForm::Shift), Patch::IDENTITY);
+        assert_eq!(Patch::fit(&[], PatchForm::Affine), Patch::IDENTITY);
         let p = Patch::IDENTITY;
         for q in [0.01, 0.3, 0.5, 0.9] {
             assert!((p.apply(q) - q).abs() < 1e-12);
@@ -205,7 +249,7 @@ mod tests {
     #[test]
     fn a_shifted_world_is_recovered_and_lowers_the_log_loss() {
         let obs = world(-1.2, 1.0, 4000);
-        let patch = Patch::fit(&obs);
+        let patch = Patch::fit(&obs, PatchForm::Affine);
         assert!((patch.shift + 1.2).abs() < 0.15, "{patch:?}");
         assert!((patch.slope - 1.0).abs() < 0.15, "{patch:?}");
         assert_eq!(patch.outcomes, 4000.0);
@@ -216,7 +260,7 @@ mod tests {
 
     #[test]
     fn an_overconfident_model_gets_a_slope_below_one() {
-        let patch = Patch::fit(&world(0.0, 0.5, 4000));
+        let patch = Patch::fit(&world(0.0, 0.5, 4000), PatchForm::Affine);
         assert!((patch.slope - 0.5).abs() < 0.12, "{patch:?}");
         assert!(patch.shift.abs() < 0.15, "{patch:?}");
     }
@@ -231,7 +275,7 @@ mod tests {
                 trials: 1.0,
             })
             .collect();
-        let patch = Patch::fit(&obs);
+        let patch = Patch::fit(&obs, PatchForm::Affine);
         assert!(patch.shift < 0.0 && patch.shift > -3.0, "{patch:?}");
         assert!(patch.slope > 0.0 && patch.slope < 1.0, "{patch:?}");
         // Zero gradient at the fit.
@@ -246,6 +290,37 @@ mod tests {
         };
         let (gs, gb) = grad(patch.shift, patch.slope);
         assert!(gs.abs() < 1e-6 && gb.abs() < 1e-6, "{gs} {gb}");
+    }
+
+    #[test]
+    fn the_shift_form_keeps_the_slope_and_recovers_the_shift() {
+        let obs = world(-1.2, 1.0, 4000);
+        let patch = Patch::fit(&obs, PatchForm::Shift);
+        assert_eq!(patch.slope, 1.0);
+        assert!((patch.shift + 1.2).abs() < 0.15, "{patch:?}");
+        // At the mode the shift's gradient is zero.
+        let g: f64 = obs
+            .iter()
+            .map(|o| o.successes - o.trials * sigmoid(patch.shift + logit(o.p)))
+            .sum::<f64>()
+            - patch.shift / SHIFT_PRIOR_SD.powi(2);
+        assert!(g.abs() < 1e-6, "{g}");
+        // Outcomes in a narrow band of predictions (as a plan's acts are): the shift is still
+        // found, and moves every prediction alike, inside the band and outside it.
+        let band: Vec<Observed> = world(-1.0, 1.0, 4000)
+            .into_iter()
+            .filter(|o| o.p > 0.8)
+            .collect();
+        let s = Patch::fit(&band, PatchForm::Shift);
+        assert!((s.shift + 1.0).abs() < 0.25, "{s:?}");
+        let at = |q: f64| logit(s.apply(q)) - logit(q);
+        assert!((at(0.1) - at(0.9)).abs() < 1e-9);
+        assert_eq!(PatchForm::parse("affine"), Some(PatchForm::Affine));
+        assert_eq!(
+            PatchForm::parse(PatchForm::Shift.name()),
+            Some(PatchForm::Shift)
+        );
+        assert_eq!(PatchForm::parse("slope"), None);
     }
 
     #[test]

@@ -732,12 +732,13 @@ fn train<'py>(
 }
 
 /// Patch the trained model in `base` with a CSV of outcomes (as `cargo xtask train --base BASE
-/// --pairs PAIRS`: a logit shift and slope fitted on them) and write the patched model
-/// directory `out` (it may be `base`); returns its `patch.json` (what the fit found, the log
-/// loss before and after) as a dict. `features` or `schema` say how to read the CSV (default:
-/// the base's feature names with the default columns, or the schema it was trained with).
+/// --pairs PAIRS`: a logit shift, and with `form="affine"` a slope, fitted on them) and write
+/// the patched model directory `out` (it may be `base`); returns its `patch.json` (what the fit
+/// found, the log loss before and after) as a dict. `features` or `schema` say how to read the
+/// CSV (default: the base's feature names with the default columns, or the schema it was
+/// trained with).
 #[pyfunction]
-#[pyo3(signature = (base, pairs, out, *, features=None, schema=None))]
+#[pyo3(signature = (base, pairs, out, *, features=None, schema=None, form="shift"))]
 fn patch<'py>(
     py: Python<'py>,
     base: PathBuf,
@@ -745,6 +746,7 @@ fn patch<'py>(
     out: PathBuf,
     features: Option<Vec<String>>,
     schema: Option<PathBuf>,
+    form: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     use adl_commands::train::{OwnData, PatchRequest};
     let request = PatchRequest {
@@ -755,6 +757,9 @@ fn patch<'py>(
             schema,
         },
         out: Some(out),
+        form: adl_commands::train::PatchForm::parse(form).ok_or_else(|| {
+            AdlError::new_err(format!("form {form:?}: expected \"shift\" or \"affine\""))
+        })?,
     };
     let (_, report) = py
         .detach(|| adl_commands::train::patch(&request))
