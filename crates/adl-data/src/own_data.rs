@@ -231,18 +231,27 @@ pub fn read_pairs(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<OwnDa
     read_pairs_inner(name, csv_bytes, schema).map_err(fsutil::one_line_error)
 }
 
-fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<OwnData> {
-    schema.check().context("schema")?;
+/// A reader of the CSV `bytes` (named `name` in errors), cells trimmed, and its header row.
+pub(crate) fn csv_with_header<'a>(
+    name: &str,
+    bytes: &'a [u8],
+) -> Result<(csv::Reader<&'a [u8]>, Vec<String>)> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
         .trim(csv::Trim::All)
-        .from_reader(csv_bytes);
+        .from_reader(bytes);
     let headers: Vec<String> = reader
         .headers()
         .with_context(|| format!("{name}: cannot read the header row"))?
         .iter()
         .map(str::to_string)
         .collect();
+    Ok((reader, headers))
+}
+
+fn read_pairs_inner(name: &str, csv_bytes: &[u8], schema: &Schema) -> Result<OwnData> {
+    schema.check().context("schema")?;
+    let (mut reader, headers) = csv_with_header(name, csv_bytes)?;
     let col = |c: &str, why: &str| -> Result<usize> {
         headers.iter().position(|h| h == c).with_context(|| {
             format!(

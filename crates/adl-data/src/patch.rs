@@ -232,16 +232,7 @@ pub fn patch_model(
 /// the columns. Some of the columns but not all, a row with some filled, or a cell that is not
 /// a finite number, is an error naming the place.
 fn skill_columns(name: &str, bytes: &[u8], names: &[String]) -> Result<Vec<Option<Vec<f64>>>> {
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .trim(csv::Trim::All)
-        .from_reader(bytes);
-    let headers: Vec<String> = reader
-        .headers()
-        .with_context(|| format!("{name}: cannot read the header row"))?
-        .iter()
-        .map(str::to_string)
-        .collect();
+    let (mut reader, headers) = crate::own_data::csv_with_header(name, bytes)?;
     let wanted: Vec<String> = names.iter().map(|n| format!("skill_{n}")).collect();
     let cols: Vec<Option<usize>> = wanted
         .iter()

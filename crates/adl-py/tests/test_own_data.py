@@ -191,6 +191,7 @@ def test_patch_adapts_a_model_to_a_world_with_fewer_successes(own_model, tmp_pat
     worse = tmp_path / "outcomes.csv"
     worse.write_text("\n".join([lines[0], *rows]) + "\n")
     report = adl.patch(own_model, worse, tmp_path / "patched")
+    assert report["form"] == "shift" and report["fitted"]["slope"] == 1.0
     assert report["fitted"]["shift"] < 0
     assert report["observed_rate"] < report["predicted_before"]
     assert abs(report["predicted_after"] - report["observed_rate"]) < abs(
@@ -204,6 +205,10 @@ def test_patch_adapts_a_model_to_a_world_with_fewer_successes(own_model, tmp_pat
     assert (tmp_path / "cli" / "config.json").read_bytes() == (
         tmp_path / "patched" / "config.json"
     ).read_bytes()
+    affine = adl.patch(own_model, worse, tmp_path / "affine", form="affine")
+    assert affine["form"] == "affine" and affine["fitted"]["slope"] != 1.0
+    with pytest.raises(adl.AdlError, match='form "slope"'):
+        adl.patch(own_model, worse, tmp_path / "m", form="slope")
     bad = tmp_path / "bad.csv"
     bad.write_text("train_task,success\ns1,1\n")
     with pytest.raises(adl.AdlError, match="train_peg_diameter_mm"):
