@@ -49,9 +49,13 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
                 merge job draws the figure (the same bytes as one machine's run)
   train         train the precondition model (writes models/precond/ by default;
                 --domain lego: models/precond-lego/; --pairs FILE.csv: on your own data,
-                see scenes/own-data/)
+                see scenes/own-data/; --base MODEL --pairs OUTCOMES.csv: that model patched
+                with real outcomes, out/patched-model/)
   session       a planning session a robot drives over JSON lines on stdin/stdout (next,
-                observe, status), re-planned after every outcome; --state FILE resumes
+                observe, status), re-planned after every outcome; --state FILE resumes;
+                --record FILE.csv appends every act's outcome (what train --base reads)
+  outcomes --trace DIR/trace.json --out FILE.csv
+                a figure's executed acts as such a CSV of outcomes (--policy, --limit N)
   sim-report    learn skills on sampled tasks, cross-evaluate them, print a JSON summary
   view rollout --task ID [--skill learn|FILE|pretrained:ID] [--seed S] [--trials K] --out F.rrd
                 a recording for the rerun viewer (pip install rerun-sdk; rerun F.rrd): the
