@@ -112,9 +112,18 @@ impl Recorder {
         })
     }
 
-    /// Append rows to the file.
-    fn append(&self, rows: &[OutcomeRow]) -> Result<()> {
-        append_outcomes(&self.path, &self.features, &self.skill_features, rows)
+    /// Append rows to the file (`keep`: the rows it must hold already, the rest dropped).
+    fn append(&self, keep: Option<usize>, rows: &[OutcomeRow]) -> Result<()> {
+        append_outcomes(&self.path, &self.features, &self.skill_features, keep, rows)
+    }
+
+    /// The rows `session` has recorded so far: one per step with an act's outcome.
+    fn recorded(&self, session: &Session) -> usize {
+        session
+            .steps
+            .iter()
+            .filter(|s| self.row(session, s).is_some())
+            .count()
     }
 }
 
@@ -152,7 +161,7 @@ pub fn recorder(request: &SessionRequest) -> Result<Option<Recorder>> {
         },
     };
     if path.exists() {
-        recorder.append(&[])?;
+        recorder.append(None, &[])?;
     }
     Ok(Some(recorder))
 }
@@ -290,7 +299,9 @@ fn step(session: &mut Session, line: &str, recorder: Option<&Recorder>) -> Resul
                     let mut next = session.clone();
                     let step = next.observe(task, success)?;
                     if let Some(row) = r.row(&next, &step) {
-                        r.append(&[row])?;
+                        // The rows of the steps before this one, as the saved session knows
+                        // them: a row a killed run appended without saving goes.
+                        r.append(Some(r.recorded(session)), &[row])?;
                     }
                     *session = next;
                     step

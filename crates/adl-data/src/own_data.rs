@@ -565,12 +565,16 @@ pub fn outcomes_csv(
 }
 
 /// Append `rows` to the outcomes CSV `path` (created with its header when missing; an existing
-/// file must have the same header). The file is rewritten atomically, so an interrupted append
-/// leaves it as it was.
+/// file must have the same header). With `keep = Some(k)`, rows of the file past its first `k`
+/// are dropped first: a writer that knows how many rows it has recorded (a session, from its
+/// saved state) does not record an outcome twice when it was killed after appending and
+/// before saving, and the outcome comes again. The file is rewritten atomically, so an
+/// interrupted append leaves it as it was.
 pub fn append_outcomes(
     path: &Path,
     features: &[String],
     skill_features: &[String],
+    keep: Option<usize>,
     rows: &[OutcomeRow],
 ) -> Result<()> {
     let mut bytes = if path.exists() {
@@ -591,7 +595,29 @@ pub fn append_outcomes(
             path.display(),
             header_list(&got)
         );
+        // Where the rows past the first `keep` start, if there are any.
+        let mut cut = None;
+        if let Some(k) = keep {
+            let mut record = csv::ByteRecord::new();
+            let mut kept = 0;
+            while kept < k
+                && reader
+                    .read_byte_record(&mut record)
+                    .with_context(|| format!("cannot read {}", path.display()))?
+            {
+                kept += 1;
+            }
+            // The reader stands at the start of the first row past the kept ones.
+            let end = usize::try_from(reader.position().byte()).unwrap_or(old.len());
+            if kept == k && end < old.len() {
+                cut = Some(end);
+            }
+        }
+        drop(reader);
         let mut old = old;
+        if let Some(end) = cut {
+            old.truncate(end);
+        }
         if !old.is_empty() && !old.ends_with(b"\n") {
             old.push(b'\n');
         }
@@ -767,5 +793,47 @@ mod tests {
         let csv = dir.path().join("pairs.csv");
         std::fs::write(&csv, CSV).unwrap();
         assert_eq!(schema_beside(&csv), Some(toml_path));
+    }
+
+    #[test]
+    fn appended_outcomes_keep_the_rows_their_writer_recorded_and_read_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("outcomes.csv");
+        let names = vec!["a".to_string()];
+        let row = |k: usize| OutcomeRow {
+            train: vec![k as f64],
+            test: vec![0.5],
+            skill: None,
+            success: k.is_multiple_of(2),
+            train_task: format!("s{k}"),
+            test_task: format!("t{k}"),
+        };
+        append_outcomes(&path, &names, &[], None, &[row(0), row(1), row(2)]).unwrap();
+        // A writer that recorded two rows and comes again with its third outcome: the stray
+        // third row (appended, never saved) goes, the new one takes its place.
+        append_outcomes(&path, &names, &[], Some(2), &[row(3)]).unwrap();
+        // More kept than the file holds: nothing goes.
+        append_outcomes(&path, &names, &[], Some(10), &[row(4)]).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], "train_a,test_a,success,train_task,test_task");
+        let tasks: Vec<&str> = lines[1..]
+            .iter()
+            .map(|l| l.rsplit(',').nth(1).unwrap())
+            .collect();
+        assert_eq!(tasks, ["s0", "s1", "s3", "s4"]);
+        let data = read_pairs(
+            "outcomes.csv",
+            text.as_bytes(),
+            &Schema::from_feature_names(&names),
+        )
+        .unwrap();
+        assert_eq!(data.set.samples.len(), 4);
+        assert_eq!(data.trials, [1.0; 4]);
+        let other = append_outcomes(&path, &["b".to_string()], &[], None, &[]).unwrap_err();
+        assert!(
+            format!("{other:#}").contains("holds outcomes of other columns"),
+            "{other:#}"
+        );
     }
 }
