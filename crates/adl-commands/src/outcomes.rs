@@ -151,11 +151,7 @@ fn rows<R: Registered>(
     let mut rows: Vec<Vec<(usize, OutcomeRow)>> = Vec::new();
     for seq in &trace.sequences {
         for exec in seq.executions.iter().filter(|e| e.policy == policy) {
-            sessions.push((seq.sequence, exec.pretrained));
-            let out = {
-                rows.push(Vec::new());
-                rows.last_mut().expect("just pushed")
-            };
+            let mut out = Vec::new();
             for step in &exec.steps {
                 let (Action::Act, Some(skill), Some(success)) =
                     (step.action, &step.skill, step.success)
@@ -190,6 +186,8 @@ fn rows<R: Registered>(
                     },
                 ));
             }
+            sessions.push((seq.sequence, exec.pretrained));
+            rows.push(out);
         }
     }
     let mut out = Vec::new();
@@ -205,10 +203,8 @@ fn skill_task(name: &str) -> Result<&str> {
     if let Some(id) = name.strip_prefix("pretrained:") {
         return Ok(id);
     }
-    match name.split_once(':') {
-        Some((pos, id)) if !pos.is_empty() && pos.bytes().all(|b| b.is_ascii_digit()) => Ok(id),
-        _ => bail!("not a skill name (pretrained:<task id> or NN:<task id>)"),
-    }
+    adl_eval::plan::task_of_position_id(name)
+        .context("not a skill name (pretrained:<task id> or NN:<task id>)")
 }
 
 #[cfg(test)]

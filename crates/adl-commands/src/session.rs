@@ -15,8 +15,8 @@
 //! With `--record FILE` (tasks given by feature vectors), every act's outcome is appended to
 //! FILE, a CSV of outcomes (`adl_data::own_data::outcomes_csv`: the skill's task and the task's
 //! features, the outcome) that `train --base MODEL --pairs FILE` patches a model with. The row
-//! is written before the state file, so a session killed between the two and resumed may
-//! record that outcome twice.
+//! is written before the state file; a row a session killed between the two appended is
+//! replaced when the outcome comes again after the resume, so none is recorded twice.
 //!
 //! A malformed line, an unknown `op`, an outcome for another task than the one waiting or
 //! before any decision: `{"error": "line L: ..."}` on the same channel; nothing changes. With a

@@ -580,15 +580,7 @@ pub fn append_outcomes(
     let mut bytes = if path.exists() {
         let old = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
         let want = outcomes_header(features, skill_features);
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .from_reader(old.as_slice());
-        let got: Vec<String> = reader
-            .headers()
-            .with_context(|| format!("{}: cannot read the header row", path.display()))?
-            .iter()
-            .map(str::to_string)
-            .collect();
+        let (mut reader, got) = csv_with_header(&path.display().to_string(), &old)?;
         ensure!(
             got == want,
             "{} holds outcomes of other columns ({}), not this model's; record into another file",

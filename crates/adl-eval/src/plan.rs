@@ -120,6 +120,16 @@ pub fn position_id(i: usize, task_id: &str) -> String {
     format!("{:02}:{task_id}", i + 1)
 }
 
+/// The task id of a [`position_id`] (`None` for text that is not one).
+pub fn task_of_position_id(id: &str) -> Option<&str> {
+    match id.split_once(':') {
+        Some((pos, task)) if !pos.is_empty() && pos.bytes().all(|b| b.is_ascii_digit()) => {
+            Some(task)
+        }
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
