@@ -4,9 +4,11 @@
 //!
 //! # The CSV
 //! The own-data format (crates/adl-data's README, "Own data"), with the base model's feature
-//! names: `train_<f>` and `test_<f>` for each of its features (or the columns of the schema
-//! recorded in a model trained on own data, or a schema given), the outcome, and the group
-//! column (default `train_task`, naming the skill). For a model that takes a skill's
+//! names: `train_<f>` and `test_<f>` for each of its features (or the columns of a schema
+//! given), the outcome (`success`, or `successes` and `trials`), and the group column (default
+//! `train_task`, naming the skill). A model trained on own data keeps the schema of its training
+//! CSV, but the outcomes are read with the default columns, the ones `session --record` writes,
+//! whatever columns that CSV had. For a model that takes a skill's
 //! description, columns `skill_<name>` for each of its skill features give it where known: a
 //! row with all of them filled is predicted with its skill described, a row with them empty
 //! (or a CSV without them) as a skill not known yet. `session --record` writes this format.
@@ -26,7 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::fsutil;
 use crate::model::{CONFIG_FILE, load_model_unchecked};
-use crate::own_data::{SCHEMA_FILE, Schema, read_pairs};
+use crate::own_data::{Schema, read_pairs};
 
 /// The report of a patch inside the model directory it wrote.
 pub const PATCH_FILE: &str = "patch.json";
@@ -101,7 +103,7 @@ impl PatchReport {
 }
 
 /// Patch the model in `base_dir` with the outcomes of `csv` (read with `schema`, default: the
-/// base's own-data schema, else its feature names with the default columns), fitting `form`,
+/// base's feature names with the default columns), fitting `form`,
 /// and write the patched model directory `out_dir` (replaced as a whole; it may be `base_dir`).
 pub fn patch_model(
     base_dir: &Path,
@@ -112,15 +114,9 @@ pub fn patch_model(
 ) -> Result<PatchReport> {
     let base = load_model_unchecked(base_dir)?;
     let info = base.info().clone();
-    let mut schema = match schema {
-        Some(s) => s.clone(),
-        None => match crate::own_data::recorded_schema(base_dir)? {
-            Some(v) => serde_json::from_value(v).with_context(|| {
-                format!("{} is not a schema", base_dir.join(SCHEMA_FILE).display())
-            })?,
-            None => Schema::from_feature_names(&info.feature_names),
-        },
-    };
+    let mut schema = schema
+        .cloned()
+        .unwrap_or_else(|| Schema::from_feature_names(&info.feature_names));
     ensure!(
         schema.feature_names() == info.feature_names,
         "the schema names the features {:?}, the model in {} takes {:?}",
@@ -384,6 +380,27 @@ mod tests {
             "{again:?}"
         );
         assert_eq!(again.patch.outcomes, 1440.0);
+    }
+
+    #[test]
+    fn a_model_trained_on_own_data_reads_recorded_outcomes_whatever_its_training_columns() {
+        let tmp = tempfile::tempdir().unwrap();
+        let (base, csv) = setup(tmp.path(), -1.0);
+        // The schema of a training CSV with counts and columns of its own, as `train --pairs`
+        // keeps it beside the model: the recorded outcomes (`success`, default columns) are
+        // read all the same.
+        let mut schema = Schema::from_feature_names(&names());
+        schema.outcome.successes = Some("wins".into());
+        schema.outcome.trials = Some("tries".into());
+        schema.features[0].train_column = Some("a_of_skill".into());
+        std::fs::write(
+            base.join(crate::own_data::SCHEMA_FILE),
+            serde_json::to_vec(&schema).unwrap(),
+        )
+        .unwrap();
+        let r = patch_model(&base, &csv, None, PatchForm::Shift, &tmp.path().join("p")).unwrap();
+        assert_eq!(r.outcomes, 720.0);
+        assert!((r.fitted.shift + 1.0).abs() < 0.3, "{r:?}");
     }
 
     #[test]

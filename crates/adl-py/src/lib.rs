@@ -735,8 +735,8 @@ fn train<'py>(
 /// --pairs PAIRS`: a logit shift, and with `form="affine"` a slope, fitted on them) and write
 /// the patched model directory `out` (it may be `base`); returns its `patch.json` (what the fit
 /// found, the log loss before and after) as a dict. `features` or `schema` say how to read the
-/// CSV (default: the base's feature names with the default columns, or the schema it was
-/// trained with).
+/// CSV (default: the base's feature names with the default columns, as `session --record`
+/// writes them).
 #[pyfunction]
 #[pyo3(signature = (base, pairs, out, *, features=None, schema=None, form="shift"))]
 fn patch<'py>(
