@@ -12,9 +12,17 @@ It reports the predictions a plan makes (`model_pool`, `model_transfer`: a learn
 known yet) and, for a skill-aware model, those once the learned skills are known
 (`model_transfer_known`). With the default screen the measured rates of stopped pairs are 0 or
 1, which biases them toward the ends: the script says so when the trace's config screened.
-Plain Python (json only)."""
+
+`--patch DIR/patch.json` applies the patch `train --base` wrote (`logit p' = shift + slope *
+logit p`, as the patched model applies it) to every prediction first: the patched model's
+calibration on the same tables, without running the figure again. Brier is the mean squared
+difference between prediction and measured rate. Last, the log loss of ADL's executed acts
+(each act's outcome against the prediction its plan used, patched where asked). Plain Python (json only).
+
+Usage: calibration.py trace.json [--patch patch.json]"""
 
 import json
+import math
 import sys
 
 BINS = 10
@@ -38,6 +46,14 @@ def pairs(trace, transfer_key):
     return out
 
 
+def patched(ps, patch):
+    """The pairs with `patch` (patch.json's `patch`) applied to each prediction."""
+    def f(p):
+        p = min(max(p, 1e-4), 1 - 1e-4)
+        return 1 / (1 + math.exp(-(patch["shift"] + patch["slope"] * math.log(p / (1 - p)))))
+    return [(f(p), r) for p, r in ps]
+
+
 def reliability(ps):
     bins = [[] for _ in range(BINS)]
     for pred, rate in ps:
@@ -54,9 +70,15 @@ def reliability(ps):
 
 
 def main():
-    if len(sys.argv) != 2:
+    args = sys.argv[1:]
+    patch = None
+    if len(args) == 3 and args[1] == "--patch":
+        with open(args[2]) as f:
+            patch = json.load(f)["patch"]
+        args = args[:1]
+    if len(args) != 1:
         sys.exit(__doc__)
-    with open(sys.argv[1]) as f:
+    with open(args[0]) as f:
         doc = json.load(f)
     trace = doc["sequences"]
     screened = doc["config"].get("oracle_screen", 0) != 0
@@ -67,11 +89,27 @@ def main():
         ps = pairs(trace, key)
         if ps is None:
             continue
+        if patch is not None:
+            ps = patched(ps, patch)
         ece, rows = reliability(ps)
-        print(f"{what}: {len(ps)} pairs, ECE {ece:.4f}")
+        brier = sum((p - r) ** 2 for p, r in ps) / len(ps)
+        print(f"{what}: {len(ps)} pairs, ECE {ece:.4f}, Brier {brier:.4f}")
         print("  bin          pairs  predicted  measured")
         for lo, hi, n, mp, mr in rows:
             print(f"  [{lo:.1f}, {hi:.1f})  {n:6d}  {mp:9.3f}  {mr:8.3f}")
+    acts = [
+        (step["predicted"], 1.0 if step["success"] else 0.0)
+        for seq in trace
+        for e in seq["executions"]
+        if e["policy"] == "adl"
+        for step in e["steps"]
+        if step["action"] == "act" and step["predicted"] is not None and step["success"] is not None
+    ]
+    if acts:
+        if patch is not None:
+            acts = patched(acts, patch)
+        loss = -sum(y * math.log(min(max(p, 1e-12), 1)) + (1 - y) * math.log(min(max(1 - p, 1e-12), 1)) for p, y in acts)
+        print(f"ADL's acts: {len(acts)}, log loss {loss / len(acts):.4f}")
     if screened:
         print("note: the oracle screened pairs (0 or 1 after equal outcomes): run the figure with --oracle-screen 0")
 
