@@ -1,10 +1,11 @@
 //! End-to-end test of `adl figure` with the committed scenes and model: a small run writes the
 //! figure files and its numbers add up, and its trace's acts become a CSV of outcomes
-//! (`adl outcomes`); bad flags are one-line errors.
+//! (`adl outcomes`); bad flags are one-line errors. A tiny learning curve (`adl
+//! learning-curve`) runs, resumes without redoing anything and refuses other settings.
 //!
 //! The binary runs through `adl_e2e::adl` (see `tests/lib.rs`).
 
-use adl_e2e::adl;
+use adl_e2e::{adl, assert_one_line_error};
 
 #[test]
 fn small_figure_writes_files_and_adl_is_never_worse_in_expectation() {
@@ -126,4 +127,133 @@ fn bad_figure_flags_are_one_line_errors() {
         );
         assert!(err.contains(needle), "{flags:?}: {err}");
     }
+}
+
+/// The train task ids of a data set's pairs, in order of first appearance.
+fn train_tasks(data: &std::path::Path) -> Vec<String> {
+    let text = std::fs::read_to_string(data.join("pairs.csv")).unwrap();
+    let mut ids: Vec<String> = Vec::new();
+    for line in text.lines().skip(1) {
+        let id = line.split('"').nth(1).unwrap().to_string();
+        if ids.last() != Some(&id) {
+            ids.push(id);
+        }
+    }
+    ids
+}
+
+#[test]
+fn a_tiny_learning_curve_runs_resumes_and_refuses_other_settings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("curve");
+    let out_arg = out.to_str().unwrap();
+    let args = [
+        "learning-curve",
+        "--budgets",
+        "6x8x2,4x8x1",
+        "--held-out",
+        "4x8x2",
+        "--quick",
+        "--epochs",
+        "5",
+        "--ensemble",
+        "2",
+        "--json",
+        "--out",
+        out_arg,
+    ];
+    let o = adl(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
+    let rows = rows.as_array().unwrap();
+    // Two budgets (in rollout order, whatever the order given) at the quick levels 0 and 3.
+    let key = |r: &serde_json::Value| {
+        (
+            r["budget"].as_str().unwrap().to_string(),
+            r["pretrained"].as_u64().unwrap(),
+        )
+    };
+    let keys: Vec<_> = rows.iter().map(key).collect();
+    assert_eq!(
+        keys,
+        [("4x8x1", 0), ("4x8x1", 3), ("6x8x2", 0), ("6x8x2", 3)].map(|(b, l)| (b.to_string(), l))
+    );
+    for r in rows {
+        let largest = r["budget"] == "6x8x2";
+        assert_eq!(r["rollouts"], if largest { 96 } else { 32 });
+        assert_eq!(r["held_out_pairs"], 32, "4 held-out skills x 8 test tasks");
+        for metric in ["auc", "brier_rate", "ece", "brier_rate_undescribed"] {
+            assert!(r[metric].is_number(), "{metric}: {r}");
+        }
+        // The largest budget against itself: no difference, within its own interval.
+        if largest {
+            assert_eq!(r["adl_minus_largest"]["mean"], 0.0);
+            assert_eq!(r["within_largest_ci"], true);
+        }
+        assert_eq!(r["sequences"], 2);
+    }
+    // Budgets of one seed share their first skills (Algorithm 1's iterations depend on their
+    // index alone), and the held-out set, of another seed, shares none.
+    let small = train_tasks(&out.join("budgets/4x8x1/data"));
+    let large = train_tasks(&out.join("budgets/6x8x2/data"));
+    assert_eq!((small.len(), large.len()), (4, 6));
+    assert_eq!(small[..], large[..4]);
+    let held_out = train_tasks(&out.join("held-out"));
+    assert!(held_out.iter().all(|t| !large.contains(t)), "{held_out:?}");
+    let csv = std::fs::read_to_string(out.join("learning-curve.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4);
+    assert!(csv.starts_with("budget,n,m,trials,rollouts,pretrained,"));
+    for f in [
+        "learning-curve.svg",
+        "learning-curve.png",
+        "learning-curve.json",
+        "settings.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+
+    // Again: everything is kept (nothing retrained or re-run) and the rows are the same.
+    let again = adl(&args[..args.len() - 3]
+        .iter()
+        .copied()
+        .chain(["--out", out_arg])
+        .collect::<Vec<_>>());
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&again.stdout).contains("0 stages run, 4 kept"),
+        "{}",
+        String::from_utf8_lossy(&again.stdout)
+    );
+    let rows_again: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("learning-curve.json")).unwrap())
+            .unwrap();
+    assert_eq!(rows_again.as_array().unwrap(), rows);
+
+    // Other settings into the same directory, a bad budget, the held-out seed of the budgets.
+    let mut other = args.to_vec();
+    other[2] = "6x8x2";
+    assert_one_line_error(&other, "other settings");
+    assert_one_line_error(
+        &["learning-curve", "--budgets", "96x64", "--out", out_arg],
+        "NxMxT",
+    );
+    let fresh = tmp.path().join("fresh");
+    assert_one_line_error(
+        &[
+            "learning-curve",
+            "--held-out-seed",
+            "1",
+            "--out",
+            fresh.to_str().unwrap(),
+        ],
+        "must differ",
+    );
+    assert!(
+        !fresh.join("held-out").exists(),
+        "nothing is run before the check"
+    );
 }

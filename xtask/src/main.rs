@@ -54,6 +54,11 @@ Commands for users (each forwards to the `adl` binary; `cargo xtask <command> --
   session       a planning session a robot drives over JSON lines on stdin/stdout (next,
                 observe, status), re-planned after every outcome; --state FILE resumes;
                 --record FILE.csv appends every act's outcome (what train --base reads)
+  learning-curve
+                gen-data, train and a figure run at growing budgets of labelled rollouts
+                (--budgets NxMxT,...: skills x test tasks x trials; default 1,024 to 61,440),
+                each model measured on a held-out data set and ADL against the oracle;
+                writes out/learning-curve/ (CSV, JSON, chart); rerunning resumes
   outcomes --trace DIR/trace.json --out FILE.csv
                 a figure's executed acts as such a CSV of outcomes (--policy, --limit N)
   sim-report    learn skills on sampled tasks, cross-evaluate them, print a JSON summary

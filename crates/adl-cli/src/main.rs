@@ -18,6 +18,7 @@ use clap::{Parser, Subcommand};
 mod figure;
 mod flags;
 mod gen_data;
+mod learning_curve;
 mod outcomes;
 mod plan;
 mod progress;
@@ -63,6 +64,9 @@ enum Command {
     /// Reproduce the paper's figure: total cost against pre-trained skills, plans executed in
     /// the simulator.
     Figure(figure::Args),
+    /// Algorithm 1 at growing budgets of labelled rollouts: a model trained on each, measured
+    /// on a held-out data set, and ADL's figure cost against the oracle (CSV and chart).
+    LearningCurve(learning_curve::Args),
     /// A figure's executed acts (its trace.json) as a CSV of outcomes, the file
     /// `train --base MODEL --pairs` patches a model with.
     Outcomes(outcomes::Args),
@@ -137,6 +141,7 @@ fn main() -> ExitCode {
         Command::Train(args) => train::run(args),
         Command::BenchTrain(args) => train::bench(args),
         Command::Figure(args) => figure::run(args),
+        Command::LearningCurve(args) => learning_curve::run(args),
         Command::Outcomes(args) => outcomes::run(args),
         Command::Session(args) => session::run(args),
         Command::View(command) => view::run(command),

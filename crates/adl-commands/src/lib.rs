@@ -10,6 +10,8 @@
 //! - [`train`]: `train` (a gen-data data set, or a lab's own CSV; with a base model, the
 //!   base patched with the CSV's outcomes);
 //! - [`outcomes`]: `outcomes` (a figure's executed acts as a CSV of outcomes);
+//! - [`learning_curve`]: `learning-curve` (gen-data, train and figure at growing budgets of
+//!   labelled rollouts, measured on a held-out data set and against the oracle);
 //! - [`figure`]: `figure` (the paper's figures and the cost study; its settings resolved once
 //!   in [`figure::config`]), `merge-figure`, `slurm figure`;
 //! - [`plan`]: `plan` (a problem file, a domain's tasks, or feature vectors) and `bench-plan`;
@@ -22,11 +24,13 @@
 //!
 //! No two files import each other: the commands import the registry and the shared modules
 //! (`domains`, `slurm`, `sim_hooks`, `scenes`), never one another (but `session` uses `plan`'s
-//! solver options). Long work reports progress through callbacks; nothing here prints.
+//! solver options, and `learning_curve`, the one command made of others, runs `gen_data`,
+//! `train` and `figure`). Long work reports progress through callbacks; nothing here prints.
 
 pub mod domains;
 pub mod figure;
 pub mod gen_data;
+pub mod learning_curve;
 pub mod outcomes;
 pub mod plan;
 pub mod scenes;

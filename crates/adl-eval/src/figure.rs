@@ -55,6 +55,7 @@ pub fn line_chart(points: &[Point], n_tasks: usize, title: Option<String>) -> Li
                     .collect(),
             })
             .collect(),
+        log_x: false,
     }
 }
 

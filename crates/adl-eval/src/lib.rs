@@ -13,7 +13,9 @@
 //! - [`session`]: a planning session a robot drives step by step (`next`, `observe`), open loop
 //!   or re-planning after every outcome;
 //! - [`figure`]: a report's files (the chart as SVG and PNG, the points as CSV, the report as
-//!   JSON).
+//!   JSON);
+//! - [`learning_curve`]: a model and ADL's figure cost against the labelled rollouts that
+//!   trained it (rows paired with an oracle run, the CSV and the chart).
 //!
 //! Progress is reported through a callback ([`adl_domain::Progress`]); nothing here prints.
 
@@ -21,6 +23,7 @@ pub mod beliefs;
 pub mod evaluation;
 pub mod features;
 pub mod figure;
+pub mod learning_curve;
 pub mod plan;
 pub mod session;
 pub mod tables;

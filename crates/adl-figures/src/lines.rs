@@ -33,7 +33,8 @@ pub struct Series {
 
 /// Lines with error bars: one series per entry, coloured by position, a legend on the right.
 /// The y axis starts at 0 and ends at a round value above the highest interval; the x axis
-/// has a tick at every distinct x of the points.
+/// has a tick at every distinct x of the points, spaced linearly or, with `log_x`, by their
+/// logarithms (for x values spanning orders of magnitude, such as a learning curve's budgets).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LineChart {
     /// Width, pixels.
@@ -48,6 +49,10 @@ pub struct LineChart {
     pub y_label: String,
     /// The series.
     pub series: Vec<Series>,
+    /// Space the x axis logarithmically (every x must then be positive; the others are left
+    /// out of the plot).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub log_x: bool,
 }
 
 /// Small multiples: [`LineChart`]s in a grid, row by row; each panel keeps its own title.
@@ -86,24 +91,26 @@ impl Panels {
 }
 
 impl LineChart {
-    /// The y axis: its top and its ticks (from 0).
+    /// The y axis: its top and its ticks (from 0; a round top above the highest value, so
+    /// values below 1, such as scores, get an axis of their own size; 1 when nothing is
+    /// positive).
     pub fn y_axis(&self) -> (f64, Vec<f64>) {
         let max = self
             .series
             .iter()
             .flat_map(|s| s.points.iter())
             .map(|p| p.high.max(p.y))
-            .fold(1.0_f64, f64::max);
+            .fold(0.0_f64, f64::max);
         ticks_from_zero(max)
     }
 
-    /// The distinct x values, ascending (the x ticks).
+    /// The distinct x values, ascending (the x ticks; with `log_x`, the positive ones).
     pub fn x_ticks(&self) -> Vec<f64> {
         let mut xs: Vec<f64> = self
             .series
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.x))
-            .filter(|x| x.is_finite())
+            .filter(|x| x.is_finite() && (!self.log_x || *x > 0.0))
             .collect();
         xs.sort_by(f64::total_cmp);
         xs.dedup();
@@ -128,7 +135,12 @@ impl LineChart {
         let legend_w = self.legend_width().min(w / 2);
         let (plot_area, legend_area) = area.split_horizontally(w - legend_w);
         let (y_top, y_ticks) = self.y_axis();
-        let xs = self.x_ticks();
+        // Positions on the x axis: x itself, or its logarithm (a point that has none is left
+        // out, as x_ticks leaves it out).
+        let log_x = self.log_x;
+        let at = move |x: f64| if log_x { x.log10() } else { x };
+        let shown = move |x: f64| x.is_finite() && (!log_x || x > 0.0);
+        let xs: Vec<f64> = self.x_ticks().into_iter().map(at).collect();
         let (x0, x1) = match (xs.first(), xs.last()) {
             (Some(&a), Some(&b)) if b > a => (a, b),
             (Some(&a), _) => (a - 1.0, a + 1.0),
@@ -158,7 +170,16 @@ impl LineChart {
             .y_desc(&self.y_label)
             .label_style(font(size::LABEL))
             .axis_desc_style(font(size::AXIS))
-            .x_label_formatter(&|v| tick_text(*v))
+            .x_label_formatter(&|v| {
+                if log_x {
+                    // The tick's own x, rounded off the logarithm's last bits.
+                    let x = 10f64.powf(*v);
+                    let scale = 10f64.powf(6.0 - x.log10().floor());
+                    tick_text((x * scale).round() / scale)
+                } else {
+                    tick_text(*v)
+                }
+            })
             .y_label_formatter(&|v| tick_text(*v))
             .draw()?;
         // The first series on top: where policies make the same plans their lines coincide,
@@ -166,14 +187,18 @@ impl LineChart {
         for (k, series) in self.series.iter().enumerate().rev() {
             let color = series_color(k);
             chart.draw_series(LineSeries::new(
-                series.points.iter().map(|p| (p.x, p.y)),
+                series
+                    .points
+                    .iter()
+                    .filter(|p| shown(p.x))
+                    .map(|p| (at(p.x), p.y)),
                 color.stroke_width(2),
             ))?;
-            chart.draw_series(series.points.iter().map(|p| {
+            chart.draw_series(series.points.iter().filter(|p| shown(p.x)).map(|p| {
                 // Intervals are clipped to the axis, the same way in every format.
                 let low = p.low.clamp(0.0, y_top);
                 let high = p.high.clamp(0.0, y_top);
-                ErrorBar::new_vertical(p.x, low, p.y, high, color.filled(), 8)
+                ErrorBar::new_vertical(at(p.x), low, p.y, high, color.filled(), 8)
             }))?;
         }
         // The legend, top-aligned with the plot.

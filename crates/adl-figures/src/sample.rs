@@ -36,6 +36,7 @@ pub fn line_chart() -> LineChart {
                 ],
             },
         ],
+        log_x: false,
     }
 }
 

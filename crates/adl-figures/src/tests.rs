@@ -164,3 +164,65 @@ fn a_title_too_long_for_its_chart_is_drawn_smaller_to_fit() {
     assert!((9.0..size::TITLE).contains(&s), "{s}");
     assert!(text::text_width(long, s) <= 740.0 + 1e-6);
 }
+
+#[test]
+fn a_log_x_axis_spaces_the_ticks_by_their_logarithms_and_labels_them_with_their_values() {
+    // The first series' error bars at x = 10, 100 and 1000 (the second series left at 0, 2,
+    // 4 would have no logarithm at 0: it is dropped, and so are its ticks).
+    let chart = |log_x: bool| {
+        let mut c = line_chart();
+        c.log_x = log_x;
+        c.series.truncate(1);
+        for (p, x) in c.series[0].points.iter_mut().zip([10.0, 100.0, 1000.0]) {
+            p.x = x;
+        }
+        c
+    };
+    let gaps = |log_x: bool| {
+        let svg = svg(&Chart::Lines(chart(log_x))).unwrap();
+        if log_x {
+            let texts = svg_texts(&svg);
+            for label in ["10", "100", "1000"] {
+                assert!(
+                    texts.iter().any(|t| t == label),
+                    "no tick {label}: {texts:?}"
+                );
+            }
+        }
+        let mut xs: Vec<f64> = svg_vertical_lines(&svg, &hex(series_color(0)))
+            .iter()
+            .map(|l| l.0)
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        assert_eq!(xs.len(), 3, "one error bar per point: {xs:?}");
+        (xs[1] - xs[0], xs[2] - xs[1])
+    };
+    let (a, b) = gaps(true);
+    assert!((a - b).abs() <= 2.0, "log spacing: gaps {a} and {b}");
+    // The same points on a linear axis: the second gap is ten times the first.
+    let (a, b) = gaps(false);
+    assert!(
+        (b / a - 10.0).abs() < 0.5,
+        "linear spacing: gaps {a} and {b}"
+    );
+    // Both formats draw it.
+    assert!(png(&Chart::Lines(chart(true))).is_ok());
+}
+
+#[test]
+fn a_line_chart_of_small_values_gets_an_axis_of_their_size() {
+    let mut c = line_chart();
+    for s in &mut c.series {
+        for p in &mut s.points {
+            (p.y, p.low, p.high) = (p.y / 20_000.0, p.y / 20_000.0, p.y / 20_000.0);
+        }
+    }
+    // The highest value is 0.045: a top of 0.05, not 1.
+    let (top, ticks) = c.y_axis();
+    assert!(
+        (0.045..=0.05 + 1e-12).contains(&top),
+        "top {top}, ticks {ticks:?}"
+    );
+    assert_eq!(ticks.first(), Some(&0.0));
+}

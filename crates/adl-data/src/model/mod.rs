@@ -21,6 +21,7 @@
 //!   written into a temporary sibling directory that is renamed into place
 //!   ([`crate::fsutil::replace_dir`]);
 //! - `load`: loading one, with the feature check ([`load_model`]);
+//! - `held_out`: a model measured on a data set it never saw ([`held_out_metrics`]);
 //! - `calibration`: the reliability table and chart;
 //! - `table`: the validation metrics as a text table;
 //! - `bench`: the training benchmark.
@@ -30,6 +31,7 @@ mod calibration;
 mod dir;
 #[cfg(test)]
 pub(crate) mod fixture;
+mod held_out;
 mod load;
 mod metrics;
 mod table;
@@ -38,6 +40,7 @@ mod train;
 pub use bench::{BenchReport, bench};
 pub use calibration::{calibration_chart, calibration_csv};
 pub use dir::{write_model_dir, write_model_dir_with};
+pub use held_out::{HeldOutMetrics, held_out_metrics};
 pub use load::{load_model, load_model_unchecked};
 pub use metrics::{LABEL_NOTE, MAX_SKILL_OFFSET_SD, MetricsFile, skill_offset_sd, spread};
 pub use table::metrics_table;

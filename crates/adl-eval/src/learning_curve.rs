@@ -1,0 +1,355 @@
+//! The learning curve: how the model and ADL's figure cost change with the labelled rollouts
+//! Algorithm 1 spends. Each budget is one gen-data run (n skills x m test tasks x trials),
+//! its model, the model's metrics on a held-out data set (other skills, other test tasks) and a
+//! figure run of ADL on fixed sequences; one oracle run on the same sequences is the yardstick.
+//! Execution noise depends only on (sequence, task), so every budget's ADL pairs sequence by
+//! sequence with the oracle and with the largest budget.
+//!
+//! This module turns those results into rows (one per budget and level), the CSV and the
+//! chart; running the budgets is `adl_commands::learning_curve`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use adl_data::fsutil::{write_atomic, write_json};
+use adl_figures::{Chart, ErrorPoint, LineChart, Panels, Series};
+use adl_precond::metrics::Metrics;
+use anyhow::{Context, Result, ensure};
+use serde::{Deserialize, Serialize};
+
+use crate::evaluation::{EvaluationReport, ORACLE};
+use crate::figure::write_chart;
+
+/// The policy whose cost the curve follows.
+pub const POLICY: &str = "adl";
+
+/// One budget of the curve: Algorithm 1's sizes and what came of them.
+#[derive(Clone, Debug)]
+pub struct Budget<'a> {
+    /// Its name, `NxMxT`.
+    pub name: String,
+    /// Skills learned (training tasks n).
+    pub n: usize,
+    /// Test tasks m.
+    pub m: usize,
+    /// Executions per (skill, test task) pair.
+    pub trials: u32,
+    /// The model's metrics on the held-out data set, skills described.
+    pub described: &'a Metrics,
+    /// The same with no skill described (as a plan predicts a skill not learned yet).
+    pub undescribed: &'a Metrics,
+    /// The figure run of ADL with this budget's model.
+    pub figure: &'a EvaluationReport,
+}
+
+impl Budget<'_> {
+    /// Labelled rollouts: n m trials.
+    pub fn rollouts(&self) -> u64 {
+        self.n as u64 * self.m as u64 * u64::from(self.trials)
+    }
+}
+
+/// A mean over sequences and its 95 % interval (Student's t).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Interval {
+    /// The mean.
+    pub mean: f64,
+    /// Low end of the 95 % interval.
+    pub low: f64,
+    /// High end.
+    pub high: f64,
+}
+
+impl Interval {
+    fn of(values: &[f64]) -> Interval {
+        let (mean, _, low, high) = adl_stats::mean_ci95(values);
+        Interval { mean, low, high }
+    }
+
+    fn contains(&self, x: f64) -> bool {
+        self.low <= x && x <= self.high
+    }
+}
+
+/// One row of the curve: a budget at one level of pre-trained skills.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CurveRow {
+    /// The budget's name, `NxMxT`.
+    pub budget: String,
+    /// Skills learned.
+    pub n: usize,
+    /// Test tasks.
+    pub m: usize,
+    /// Trials per pair.
+    pub trials: u32,
+    /// Labelled rollouts, n m trials.
+    pub rollouts: u64,
+    /// Pre-trained skills of the figure's level.
+    pub pretrained: usize,
+    /// Sequences paired at this level.
+    pub sequences: usize,
+    /// ADL's mean realised cost.
+    pub adl_cost: Interval,
+    /// ADL's realised cost minus the oracle's, paired by sequence.
+    pub adl_minus_oracle: Interval,
+    /// ADL's realised cost minus that of the largest budget's ADL, paired by sequence.
+    pub adl_minus_largest: Interval,
+    /// Whether ADL's mean cost lies within the largest budget's 95 % interval at this level.
+    pub within_largest_ci: bool,
+    /// Held-out ROC AUC, skills described.
+    pub auc: f64,
+    /// Held-out Brier score against the pairs' success rates, skills described.
+    pub brier_rate: f64,
+    /// Held-out expected calibration error (10 bins), skills described.
+    pub ece: f64,
+    /// Held-out ROC AUC, no skill described.
+    pub auc_undescribed: f64,
+    /// Held-out Brier score on rates, no skill described.
+    pub brier_rate_undescribed: f64,
+    /// Held-out ECE, no skill described.
+    pub ece_undescribed: f64,
+    /// Held-out pairs.
+    pub held_out_pairs: usize,
+}
+
+/// Realised costs of `policy` in `report`, by (level, sequence).
+fn costs(report: &EvaluationReport, policy: &str) -> BTreeMap<(usize, usize), f64> {
+    report
+        .executions
+        .iter()
+        .filter(|e| e.policy == policy)
+        .map(|e| ((e.pretrained, e.sequence), e.realised_cost))
+        .collect()
+}
+
+/// The rows of the curve, budgets in rollout order (ties in the given order), one per budget
+/// and level; `oracle` is a figure run of the oracle on the same sequences. The levels are
+/// those where every budget's ADL and the oracle ran on the same sequences.
+pub fn curve_rows(budgets: &[Budget<'_>], oracle: &EvaluationReport) -> Result<Vec<CurveRow>> {
+    ensure!(
+        !budgets.is_empty(),
+        "a learning curve needs at least one budget"
+    );
+    let mut order: Vec<&Budget<'_>> = budgets.iter().collect();
+    order.sort_by_key(|b| b.rollouts());
+    let oracle_cost = costs(oracle, ORACLE);
+    ensure!(
+        !oracle_cost.is_empty(),
+        "the oracle's figure run has no {ORACLE} executions"
+    );
+    let largest = costs(order[order.len() - 1].figure, POLICY);
+    let mut rows = Vec::new();
+    for b in &order {
+        let adl = costs(b.figure, POLICY);
+        ensure!(
+            !adl.is_empty(),
+            "the figure run of budget {} has no {POLICY} executions",
+            b.name
+        );
+        let mut levels: BTreeMap<usize, Vec<(f64, f64, f64)>> = BTreeMap::new();
+        for (key, &x) in &adl {
+            if let (Some(&o), Some(&l)) = (oracle_cost.get(key), largest.get(key)) {
+                levels.entry(key.0).or_default().push((x, o, l));
+            }
+        }
+        ensure!(
+            !levels.is_empty(),
+            "budget {}'s figure shares no (level, sequence) with the oracle's run",
+            b.name
+        );
+        for (pretrained, v) in levels {
+            let adl_cost = Interval::of(&v.iter().map(|t| t.0).collect::<Vec<_>>());
+            let largest_cost = Interval::of(&v.iter().map(|t| t.2).collect::<Vec<_>>());
+            rows.push(CurveRow {
+                budget: b.name.clone(),
+                n: b.n,
+                m: b.m,
+                trials: b.trials,
+                rollouts: b.rollouts(),
+                pretrained,
+                sequences: v.len(),
+                adl_cost,
+                adl_minus_oracle: Interval::of(&v.iter().map(|t| t.0 - t.1).collect::<Vec<_>>()),
+                adl_minus_largest: Interval::of(&v.iter().map(|t| t.0 - t.2).collect::<Vec<_>>()),
+                within_largest_ci: largest_cost.contains(adl_cost.mean),
+                auc: b.described.roc_auc,
+                brier_rate: b.described.brier_rate,
+                ece: b.described.ece,
+                auc_undescribed: b.undescribed.roc_auc,
+                brier_rate_undescribed: b.undescribed.brier_rate,
+                ece_undescribed: b.undescribed.ece,
+                held_out_pairs: b.described.pairs,
+            });
+        }
+    }
+    Ok(rows)
+}
+
+/// The smallest budget from which on every budget's ADL is within the largest budget's 95 %
+/// interval at every level (the largest is, trivially; `None` for no rows).
+pub fn smallest_within(rows: &[CurveRow]) -> Option<u64> {
+    let mut by_budget: Vec<(u64, bool)> = Vec::new();
+    for r in rows {
+        match by_budget.last_mut() {
+            Some((rollouts, ok)) if *rollouts == r.rollouts => *ok &= r.within_largest_ci,
+            _ => by_budget.push((r.rollouts, r.within_largest_ci)),
+        }
+    }
+    let mut answer = None;
+    for &(rollouts, ok) in by_budget.iter().rev() {
+        if !ok {
+            break;
+        }
+        answer = Some(rollouts);
+    }
+    answer
+}
+
+/// The rows as CSV: one line per budget and level, intervals as `_mean`, `_low`, `_high`
+/// columns.
+pub fn curve_csv(rows: &[CurveRow]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "budget",
+        "n",
+        "m",
+        "trials",
+        "rollouts",
+        "pretrained",
+        "sequences",
+        "adl_cost_mean",
+        "adl_cost_low",
+        "adl_cost_high",
+        "adl_minus_oracle_mean",
+        "adl_minus_oracle_low",
+        "adl_minus_oracle_high",
+        "adl_minus_largest_mean",
+        "adl_minus_largest_low",
+        "adl_minus_largest_high",
+        "within_largest_ci",
+        "auc",
+        "brier_rate",
+        "ece",
+        "auc_undescribed",
+        "brier_rate_undescribed",
+        "ece_undescribed",
+        "held_out_pairs",
+    ])?;
+    for r in rows {
+        let mut record = vec![
+            r.budget.clone(),
+            r.n.to_string(),
+            r.m.to_string(),
+            r.trials.to_string(),
+            r.rollouts.to_string(),
+            r.pretrained.to_string(),
+            r.sequences.to_string(),
+        ];
+        for i in [r.adl_cost, r.adl_minus_oracle, r.adl_minus_largest] {
+            record.extend([i.mean, i.low, i.high].map(|v| v.to_string()));
+        }
+        record.push(r.within_largest_ci.to_string());
+        record.extend(
+            [
+                r.auc,
+                r.brier_rate,
+                r.ece,
+                r.auc_undescribed,
+                r.brier_rate_undescribed,
+                r.ece_undescribed,
+            ]
+            .map(|v| v.to_string()),
+        );
+        record.push(r.held_out_pairs.to_string());
+        w.write_record(&record)?;
+    }
+    w.into_inner().context("cannot render CSV")
+}
+
+/// The chart: three panels against the labelled rollouts (log axis): ADL's cost minus the
+/// oracle's per level (paired 95 % intervals), the held-out Brier score on rates and the
+/// held-out calibration error (skills described, and not).
+pub fn curve_chart(rows: &[CurveRow]) -> Chart {
+    let mut levels: Vec<usize> = rows.iter().map(|r| r.pretrained).collect();
+    levels.sort_unstable();
+    levels.dedup();
+    let mut budgets: Vec<&CurveRow> = Vec::new();
+    for r in rows {
+        if budgets.last().is_none_or(|b| b.rollouts != r.rollouts) {
+            budgets.push(r);
+        }
+    }
+    let panel = |title: &str, y_label: &str, series: Vec<Series>| LineChart {
+        width: 640,
+        height: 420,
+        title: Some(title.to_string()),
+        x_label: "labelled rollouts (log scale)".into(),
+        y_label: y_label.to_string(),
+        series,
+        log_x: true,
+    };
+    let exact = |x: f64, y: f64| ErrorPoint {
+        x,
+        y,
+        low: y,
+        high: y,
+    };
+    let metric = |name: &str, f: fn(&CurveRow) -> f64| Series {
+        name: name.to_string(),
+        points: budgets
+            .iter()
+            .map(|r| exact(r.rollouts as f64, f(r)))
+            .collect(),
+    };
+    let distance = levels
+        .iter()
+        .map(|&level| Series {
+            name: format!("{level} pre-trained"),
+            points: rows
+                .iter()
+                .filter(|r| r.pretrained == level)
+                .map(|r| ErrorPoint {
+                    x: r.rollouts as f64,
+                    y: r.adl_minus_oracle.mean,
+                    low: r.adl_minus_oracle.low,
+                    high: r.adl_minus_oracle.high,
+                })
+                .collect(),
+        })
+        .collect();
+    Chart::Panels(Panels {
+        columns: 3,
+        panels: vec![
+            panel(
+                "ADL minus the oracle",
+                "realised cost difference (paired mean, 95 % CI)",
+                distance,
+            ),
+            panel(
+                "held-out Brier score on rates",
+                "Brier score",
+                vec![
+                    metric("skill described", |r| r.brier_rate),
+                    metric("not described", |r| r.brier_rate_undescribed),
+                ],
+            ),
+            panel(
+                "held-out calibration error",
+                "ECE (10 bins)",
+                vec![
+                    metric("skill described", |r| r.ece),
+                    metric("not described", |r| r.ece_undescribed),
+                ],
+            ),
+        ],
+    })
+}
+
+/// Write `learning-curve.csv`, `learning-curve.json` (the rows) and `learning-curve.svg` /
+/// `.png` into `out`, each atomically.
+pub fn write_learning_curve(out: &Path, rows: &[CurveRow]) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_chart(&out.join("learning-curve"), &curve_chart(rows))?;
+    write_atomic(&out.join("learning-curve.csv"), &curve_csv(rows)?)?;
+    write_json(&out.join("learning-curve.json"), &rows)
+}
