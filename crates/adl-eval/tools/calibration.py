@@ -19,7 +19,12 @@ calibration on the same tables, without running the figure again. Brier is the m
 difference between prediction and measured rate. Last, the log loss of ADL's executed acts
 (each act's outcome against the prediction its plan used, patched where asked). Plain Python (json only).
 
-Usage: calibration.py trace.json [--patch patch.json]"""
+`--measured OTHER/trace.json` takes the measured rates from another figure's trace of the same
+sequences (the same seed, tasks, pools and scenes; checked): a figure run with another model
+and without the oracle (`--policies adl`, minutes instead of the oracle's measurement) is then
+measured against the oracle of the first run.
+
+Usage: calibration.py trace.json [--patch patch.json] [--measured other/trace.json]"""
 
 import json
 import math
@@ -69,19 +74,37 @@ def reliability(ps):
     return ece, rows
 
 
+def with_measured(trace, other):
+    """`trace` with the measured rates of `other`, a trace of the same sequences."""
+    if len(trace) != len(other):
+        sys.exit(f"--measured: {len(other)} sequences, the trace has {len(trace)}")
+    out = []
+    for seq, o in zip(trace, other):
+        if (seq["sequence"], seq["tasks"], seq["pool"]) != (o["sequence"], o["tasks"], o["pool"]):
+            sys.exit(f"--measured: sequence {seq['sequence']} has other tasks or pools there")
+        out.append(dict(seq, measured_pool=o.get("measured_pool"), measured_transfer=o.get("measured_transfer")))
+    return out
+
+
 def main():
     args = sys.argv[1:]
-    patch = None
-    if len(args) == 3 and args[1] == "--patch":
-        with open(args[2]) as f:
-            patch = json.load(f)["patch"]
-        args = args[:1]
+    patch, measured = None, None
+    while len(args) >= 3 and args[-2] in ("--patch", "--measured"):
+        with open(args[-1]) as f:
+            if args[-2] == "--patch":
+                patch = json.load(f)["patch"]
+            else:
+                measured = json.load(f)
+        args = args[:-2]
     if len(args) != 1:
         sys.exit(__doc__)
     with open(args[0]) as f:
         doc = json.load(f)
     trace = doc["sequences"]
     screened = doc["config"].get("oracle_screen", 0) != 0
+    if measured is not None:
+        trace = with_measured(trace, measured["sequences"])
+        screened = measured["config"].get("oracle_screen", 0) != 0
     for key, what in [
         ("model_transfer", "pool skills and learned skills not known yet"),
         ("model_transfer_known", "pool skills and learned skills once known"),
