@@ -353,3 +353,66 @@ pub fn write_learning_curve(out: &Path, rows: &[CurveRow]) -> Result<()> {
     write_atomic(&out.join("learning-curve.csv"), &curve_csv(rows)?)?;
     write_json(&out.join("learning-curve.json"), &rows)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(rollouts: u64, pretrained: usize, within: bool) -> CurveRow {
+        let zero = Interval {
+            mean: 0.0,
+            low: 0.0,
+            high: 0.0,
+        };
+        CurveRow {
+            budget: format!("{rollouts}x1x1"),
+            n: rollouts as usize,
+            m: 1,
+            trials: 1,
+            rollouts,
+            pretrained,
+            sequences: 2,
+            adl_cost: zero,
+            adl_minus_oracle: zero,
+            adl_minus_largest: zero,
+            within_largest_ci: within,
+            auc: 0.9,
+            brier_rate: 0.03,
+            ece: 0.02,
+            auc_undescribed: 0.9,
+            brier_rate_undescribed: 0.03,
+            ece_undescribed: 0.02,
+            held_out_pairs: 10,
+        }
+    }
+
+    #[test]
+    fn the_smallest_budget_within_is_the_first_from_which_every_larger_one_is_within() {
+        let rows = |flags: &[[bool; 2]]| -> Vec<CurveRow> {
+            flags
+                .iter()
+                .enumerate()
+                .flat_map(|(k, f)| [row(k as u64 + 1, 0, f[0]), row(k as u64 + 1, 2, f[1])])
+                .collect()
+        };
+        let (t, f) = (true, false);
+        assert_eq!(smallest_within(&rows(&[[t, f], [t, t], [t, t]])), Some(2));
+        // A budget out at one level breaks the run of the larger ones.
+        assert_eq!(smallest_within(&rows(&[[t, t], [f, t], [t, t]])), Some(3));
+        assert_eq!(smallest_within(&rows(&[[t, t], [t, t], [t, t]])), Some(1));
+        assert_eq!(smallest_within(&[]), None);
+        // One CSV line per row, every interval's three columns.
+        let text = String::from_utf8(curve_csv(&rows(&[[t, f]])).unwrap()).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert_eq!(lines[0].split(',').count(), lines[1].split(',').count());
+        assert!(lines[1].starts_with("1x1x1,1,1,1,1,0,2,0,0,0,"));
+        // The chart: one distance series per level, two per metric panel.
+        let Chart::Panels(p) = curve_chart(&rows(&[[t, f], [t, t]])) else {
+            panic!("panels expected")
+        };
+        assert_eq!(p.panels.len(), 3);
+        assert_eq!(p.panels[0].series.len(), 2);
+        assert!(p.panels.iter().all(|c| c.log_x));
+    }
+}
