@@ -70,17 +70,19 @@ impl Progress {
         let due = s.last_print.is_none_or(|t| t.elapsed() >= PLAIN_INTERVAL);
         if due || s.done == self.len {
             let elapsed = s.started.elapsed().as_secs_f64();
+            // No estimate before the first unit of work is done.
             let eta = if s.done > 0 {
-                elapsed / s.done as f64 * (self.len - s.done.min(self.len)) as f64
+                let left = elapsed / s.done as f64 * (self.len - s.done.min(self.len)) as f64;
+                format!("{left:.0} s")
             } else {
-                f64::NAN
+                "unknown".to_string()
             };
             let message = message
                 .filter(|m| !m.is_empty())
                 .map(|m| format!(": {m}"))
                 .unwrap_or_default();
             eprintln!(
-                "{}: {}/{}{message} ({elapsed:.0} s elapsed, ETA {eta:.0} s)",
+                "{}: {}/{}{message} ({elapsed:.0} s elapsed, ETA {eta})",
                 self.label, s.done, self.len
             );
             s.last_print = Some(Instant::now());
