@@ -53,8 +53,10 @@ pub const DEFAULT_HELD_OUT: &str = "32x64x10";
 /// The held-out data set's default gen-data seed (gen-data's default is 1).
 pub const DEFAULT_HELD_OUT_SEED: u64 = 2;
 
-/// Default sequences of each budget's figure run.
-pub const DEFAULT_SEQUENCES: usize = 20;
+/// Default sequences of each budget's figure run: the figure's own 60. At 20 no budget of the
+/// default curve (1,024 to 61,440 rollouts) could be told from the largest (every paired
+/// interval held 0); at 60 the smallest is worse beyond noise at half the levels.
+pub const DEFAULT_SEQUENCES: usize = 60;
 
 /// The settings file in the output directory.
 pub const SETTINGS_FILE: &str = "settings.json";
