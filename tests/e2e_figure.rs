@@ -189,6 +189,7 @@ fn a_tiny_learning_curve_runs_resumes_and_refuses_other_settings() {
         if largest {
             assert_eq!(r["adl_minus_largest"]["mean"], 0.0);
             assert_eq!(r["within_largest_ci"], true);
+            assert_eq!(r["within_largest_paired"], true);
         }
         assert_eq!(r["sequences"], 2);
     }

@@ -121,11 +121,16 @@ pub fn run(args: Args) -> Result<()> {
         "AUC, Brier (on rates) and ECE on the held-out data set, skills described; costs paired by sequence ({} stages run, {} kept from an earlier run)",
         report.ran, report.kept
     );
-    match report.smallest_within {
-        Some(r) => println!(
-            "from {r} rollouts on, ADL's mean cost is within the largest budget's 95 % interval at every level"
-        ),
-        None => println!("no budget's curve"),
+    match (report.smallest_within_paired, report.smallest_within) {
+        (Some(paired), Some(loose)) => {
+            println!(
+                "from {paired} rollouts on, ADL's paired difference to the largest budget holds 0 at every level (no difference beyond noise)"
+            );
+            println!(
+                "from {loose} rollouts on, ADL's mean cost is within the largest budget's 95 % interval at every level (the sequences' spread: looser)"
+            );
+        }
+        _ => println!("no budget's curve"),
     }
     println!(
         "wrote {}/learning-curve.csv, .json, .svg, .png",

@@ -197,8 +197,11 @@ pub struct LearningCurveReport {
     /// The rows (budgets in rollout order, then levels).
     pub rows: Vec<CurveRow>,
     /// The smallest budget from which on ADL is within the largest budget's 95 % interval at
-    /// every level ([`smallest_within`]).
+    /// every level ([`smallest_within`] on [`CurveRow::within_largest_ci`]).
     pub smallest_within: Option<u64>,
+    /// The smallest budget from which on ADL's paired difference to the largest budget is
+    /// within noise at every level ([`CurveRow::within_largest_paired`]).
+    pub smallest_within_paired: Option<u64>,
     /// Stages run and stages kept from an earlier run.
     pub ran: usize,
     /// Stages kept.
@@ -315,7 +318,8 @@ pub fn learning_curve(
     write_learning_curve(&out, &rows)?;
     Ok(LearningCurveReport {
         out,
-        smallest_within: smallest_within(&rows),
+        smallest_within: smallest_within(&rows, |r| r.within_largest_ci),
+        smallest_within_paired: smallest_within(&rows, |r| r.within_largest_paired),
         rows,
         ran: stages.ran,
         kept: stages.kept,

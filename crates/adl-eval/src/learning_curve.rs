@@ -94,8 +94,13 @@ pub struct CurveRow {
     pub adl_minus_oracle: Interval,
     /// ADL's realised cost minus that of the largest budget's ADL, paired by sequence.
     pub adl_minus_largest: Interval,
-    /// Whether ADL's mean cost lies within the largest budget's 95 % interval at this level.
+    /// Whether ADL's mean cost lies within the largest budget's 95 % interval at this level
+    /// (the sequences' own spread: a loose test).
     pub within_largest_ci: bool,
+    /// Whether the paired 95 % interval of ADL minus the largest budget's ADL holds 0 at this
+    /// level (no difference beyond noise: the sharper test).
+    #[serde(default)]
+    pub within_largest_paired: bool,
     /// Held-out ROC AUC, skills described.
     pub auc: f64,
     /// Held-out Brier score against the pairs' success rates, skills described.
@@ -160,6 +165,7 @@ pub fn curve_rows(budgets: &[Budget<'_>], oracle: &EvaluationReport) -> Result<V
         for (pretrained, v) in levels {
             let adl_cost = Interval::of(&v.iter().map(|t| t.0).collect::<Vec<_>>());
             let largest_cost = Interval::of(&v.iter().map(|t| t.2).collect::<Vec<_>>());
+            let adl_minus_largest = Interval::of(&v.iter().map(|t| t.0 - t.2).collect::<Vec<_>>());
             rows.push(CurveRow {
                 budget: b.name.clone(),
                 n: b.n,
@@ -170,8 +176,9 @@ pub fn curve_rows(budgets: &[Budget<'_>], oracle: &EvaluationReport) -> Result<V
                 sequences: v.len(),
                 adl_cost,
                 adl_minus_oracle: Interval::of(&v.iter().map(|t| t.0 - t.1).collect::<Vec<_>>()),
-                adl_minus_largest: Interval::of(&v.iter().map(|t| t.0 - t.2).collect::<Vec<_>>()),
+                adl_minus_largest,
                 within_largest_ci: largest_cost.contains(adl_cost.mean),
+                within_largest_paired: adl_minus_largest.contains(0.0),
                 auc: b.described.roc_auc,
                 brier_rate: b.described.brier_rate,
                 ece: b.described.ece,
@@ -185,14 +192,15 @@ pub fn curve_rows(budgets: &[Budget<'_>], oracle: &EvaluationReport) -> Result<V
     Ok(rows)
 }
 
-/// The smallest budget from which on every budget's ADL is within the largest budget's 95 %
-/// interval at every level (the largest is, trivially; `None` for no rows).
-pub fn smallest_within(rows: &[CurveRow]) -> Option<u64> {
+/// The smallest budget from which on every budget's ADL passes `within` (for example
+/// [`CurveRow::within_largest_ci`] or [`CurveRow::within_largest_paired`]) at every level (the
+/// largest does, trivially; `None` for no rows).
+pub fn smallest_within(rows: &[CurveRow], within: impl Fn(&CurveRow) -> bool) -> Option<u64> {
     let mut by_budget: Vec<(u64, bool)> = Vec::new();
     for r in rows {
         match by_budget.last_mut() {
-            Some((rollouts, ok)) if *rollouts == r.rollouts => *ok &= r.within_largest_ci,
-            _ => by_budget.push((r.rollouts, r.within_largest_ci)),
+            Some((rollouts, ok)) if *rollouts == r.rollouts => *ok &= within(r),
+            _ => by_budget.push((r.rollouts, within(r))),
         }
     }
     let mut answer = None;
@@ -227,6 +235,7 @@ pub fn curve_csv(rows: &[CurveRow]) -> Result<Vec<u8>> {
         "adl_minus_largest_low",
         "adl_minus_largest_high",
         "within_largest_ci",
+        "within_largest_paired",
         "auc",
         "brier_rate",
         "ece",
@@ -249,6 +258,7 @@ pub fn curve_csv(rows: &[CurveRow]) -> Result<Vec<u8>> {
             record.extend([i.mean, i.low, i.high].map(|v| v.to_string()));
         }
         record.push(r.within_largest_ci.to_string());
+        record.push(r.within_largest_paired.to_string());
         record.extend(
             [
                 r.auc,
@@ -376,6 +386,7 @@ mod tests {
             adl_minus_oracle: zero,
             adl_minus_largest: zero,
             within_largest_ci: within,
+            within_largest_paired: !within,
             auc: 0.9,
             brier_rate: 0.03,
             ece: 0.02,
@@ -396,11 +407,31 @@ mod tests {
                 .collect()
         };
         let (t, f) = (true, false);
-        assert_eq!(smallest_within(&rows(&[[t, f], [t, t], [t, t]])), Some(2));
+        let ci = |r: &CurveRow| r.within_largest_ci;
+        assert_eq!(
+            smallest_within(&rows(&[[t, f], [t, t], [t, t]]), ci),
+            Some(2)
+        );
         // A budget out at one level breaks the run of the larger ones.
-        assert_eq!(smallest_within(&rows(&[[t, t], [f, t], [t, t]])), Some(3));
-        assert_eq!(smallest_within(&rows(&[[t, t], [t, t], [t, t]])), Some(1));
-        assert_eq!(smallest_within(&[]), None);
+        assert_eq!(
+            smallest_within(&rows(&[[t, t], [f, t], [t, t]]), ci),
+            Some(3)
+        );
+        assert_eq!(
+            smallest_within(&rows(&[[t, t], [t, t], [t, t]]), ci),
+            Some(1)
+        );
+        assert_eq!(smallest_within(&[], ci), None);
+        // The criterion is the caller's: here the paired one, set opposite to the other.
+        let paired = |r: &CurveRow| r.within_largest_paired;
+        assert_eq!(
+            smallest_within(&rows(&[[f, f], [t, f], [f, f]]), paired),
+            Some(3)
+        );
+        assert_eq!(
+            smallest_within(&rows(&[[f, f], [f, f], [f, f]]), paired),
+            Some(1)
+        );
         // One CSV line per row, every interval's three columns.
         let text = String::from_utf8(curve_csv(&rows(&[[t, f]])).unwrap()).unwrap();
         let lines: Vec<&str> = text.lines().collect();
