@@ -17,7 +17,7 @@ use adl_precond::metrics::Metrics;
 use anyhow::{Context, Result, ensure};
 use serde::{Deserialize, Serialize};
 
-use crate::evaluation::{EvaluationReport, ORACLE};
+use crate::evaluation::{EvaluationReport, ORACLE, realised_costs};
 use crate::figure::write_chart;
 
 /// The policy whose cost the curve follows.
@@ -117,16 +117,6 @@ pub struct CurveRow {
     pub held_out_pairs: usize,
 }
 
-/// Realised costs of `policy` in `report`, by (level, sequence).
-fn costs(report: &EvaluationReport, policy: &str) -> BTreeMap<(usize, usize), f64> {
-    report
-        .executions
-        .iter()
-        .filter(|e| e.policy == policy)
-        .map(|e| ((e.pretrained, e.sequence), e.realised_cost))
-        .collect()
-}
-
 /// The rows of the curve, budgets in rollout order (ties in the given order), one per budget
 /// and level; `oracle` is a figure run of the oracle on the same sequences. The levels are
 /// those where every budget's ADL and the oracle ran on the same sequences.
@@ -137,15 +127,15 @@ pub fn curve_rows(budgets: &[Budget<'_>], oracle: &EvaluationReport) -> Result<V
     );
     let mut order: Vec<&Budget<'_>> = budgets.iter().collect();
     order.sort_by_key(|b| b.rollouts());
-    let oracle_cost = costs(oracle, ORACLE);
+    let oracle_cost = realised_costs(oracle, ORACLE);
     ensure!(
         !oracle_cost.is_empty(),
         "the oracle's figure run has no {ORACLE} executions"
     );
-    let largest = costs(order[order.len() - 1].figure, POLICY);
+    let largest = realised_costs(order[order.len() - 1].figure, POLICY);
     let mut rows = Vec::new();
     for b in &order {
-        let adl = costs(b.figure, POLICY);
+        let adl = realised_costs(b.figure, POLICY);
         ensure!(
             !adl.is_empty(),
             "the figure run of budget {} has no {POLICY} executions",

@@ -48,7 +48,8 @@ pub use csv::{cba_grid_csv, points_csv};
 pub use merge::merge_shards;
 pub use names::{costs_title, display_name};
 pub use report::{
-    CbaGrid, EvaluationReport, Execution, Point, ReplanGain, SequenceWork, paired, shown_points,
+    CbaGrid, EvaluationReport, Execution, Point, ReplanGain, SequenceWork, paired, realised_costs,
+    shown_points,
 };
 pub use trace::{
     EvaluationTrace, ExecutionTrace, ExecutionTraceOf, NamedSequenceTrace, SequenceTrace,

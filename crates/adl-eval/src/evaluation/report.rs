@@ -336,18 +336,20 @@ fn summarize(executions: &[Execution]) -> Vec<Point> {
         .collect()
 }
 
+/// Realised costs of `policy` in `report`, by (level, sequence).
+pub fn realised_costs(report: &EvaluationReport, policy: &str) -> BTreeMap<(usize, usize), f64> {
+    report
+        .executions
+        .iter()
+        .filter(|e| e.policy == policy)
+        .map(|e| ((e.pretrained, e.sequence), e.realised_cost))
+        .collect()
+}
+
 /// Policy `a`'s realised cost minus policy `b`'s on the same sequences, per level: (level,
 /// mean, 95 % interval low, high), for the levels where both ran on the same sequences.
 pub fn paired(report: &EvaluationReport, a: &str, b: &str) -> Vec<(usize, f64, f64, f64)> {
-    let cost = |policy: &str| -> BTreeMap<(usize, usize), f64> {
-        report
-            .executions
-            .iter()
-            .filter(|e| e.policy == policy)
-            .map(|e| ((e.pretrained, e.sequence), e.realised_cost))
-            .collect()
-    };
-    let (a, b) = (cost(a), cost(b));
+    let (a, b) = (realised_costs(report, a), realised_costs(report, b));
     let mut by_level: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
     for (key, x) in &a {
         if let Some(y) = b.get(key) {
