@@ -99,7 +99,6 @@ pub struct CurveRow {
     pub within_largest_ci: bool,
     /// Whether the paired 95 % interval of ADL minus the largest budget's ADL holds 0 at this
     /// level (no difference beyond noise: the sharper test).
-    #[serde(default)]
     pub within_largest_paired: bool,
     /// Held-out ROC AUC, skills described.
     pub auc: f64,
