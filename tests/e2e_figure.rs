@@ -150,7 +150,9 @@ fn a_tiny_learning_curve_runs_resumes_and_refuses_other_settings() {
     let args = [
         "learning-curve",
         "--budgets",
-        "6x8x2,4x8x1",
+        "6x8x2,4x8x1,6x8x2@40",
+        "--batches",
+        "2",
         "--held-out",
         "4x8x2",
         "--quick",
@@ -166,7 +168,8 @@ fn a_tiny_learning_curve_runs_resumes_and_refuses_other_settings() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let rows: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON on stdout");
     let rows = rows.as_array().unwrap();
-    // Two budgets (in rollout order, whatever the order given) at the quick levels 0 and 3.
+    // Three budgets (in rollout order, whatever the order given) at the quick levels 0 and 3,
+    // one of them active (40 of the 6x8x2 grid's 96 executions, chosen by the model).
     let key = |r: &serde_json::Value| {
         (
             r["budget"].as_str().unwrap().to_string(),
@@ -176,11 +179,30 @@ fn a_tiny_learning_curve_runs_resumes_and_refuses_other_settings() {
     let keys: Vec<_> = rows.iter().map(key).collect();
     assert_eq!(
         keys,
-        [("4x8x1", 0), ("4x8x1", 3), ("6x8x2", 0), ("6x8x2", 3)].map(|(b, l)| (b.to_string(), l))
+        [
+            ("4x8x1", 0),
+            ("4x8x1", 3),
+            ("6x8x2@40", 0),
+            ("6x8x2@40", 3),
+            ("6x8x2", 0),
+            ("6x8x2", 3)
+        ]
+        .map(|(b, l)| (b.to_string(), l))
     );
     for r in rows {
         let largest = r["budget"] == "6x8x2";
-        assert_eq!(r["rollouts"], if largest { 96 } else { 32 });
+        let active = r["budget"] == "6x8x2@40";
+        assert_eq!(
+            r["rollouts"],
+            if largest {
+                96
+            } else if active {
+                40
+            } else {
+                32
+            }
+        );
+        assert_eq!(r["sampling"], if active { "active" } else { "uniform" });
         assert_eq!(r["held_out_pairs"], 32, "4 held-out skills x 8 test tasks");
         for metric in ["auc", "brier_rate", "ece", "brier_rate_undescribed"] {
             assert!(r[metric].is_number(), "{metric}: {r}");
@@ -201,9 +223,29 @@ fn a_tiny_learning_curve_runs_resumes_and_refuses_other_settings() {
     assert_eq!(small[..], large[..4]);
     let held_out = train_tasks(&out.join("held-out"));
     assert!(held_out.iter().all(|t| !large.contains(t)), "{held_out:?}");
+    // The active budget: the uniform grid's skills, 40 labelled executions, none beyond 2 a pair.
+    let active = out.join("budgets/6x8x2@40/data");
+    assert_eq!(
+        std::fs::read(active.join("skills.json")).unwrap(),
+        std::fs::read(out.join("budgets/6x8x2/data/skills.json")).unwrap()
+    );
+    let pairs = std::fs::read_to_string(active.join("pairs.csv")).unwrap();
+    let header: Vec<&str> = pairs.lines().next().unwrap().split(',').collect();
+    let trials = header.iter().position(|c| *c == "trials").unwrap();
+    let per_pair: Vec<u64> = pairs
+        .lines()
+        .skip(1)
+        .map(|l| {
+            // The task ids are quoted and hold commas: count columns from the end.
+            let from_end: Vec<&str> = l.rsplit(',').collect();
+            from_end[header.len() - 1 - trials].parse().unwrap()
+        })
+        .collect();
+    assert_eq!(per_pair.iter().sum::<u64>(), 40, "{pairs}");
+    assert!(per_pair.iter().all(|t| (1..=2).contains(t)));
     let csv = std::fs::read_to_string(out.join("learning-curve.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 4);
-    assert!(csv.starts_with("budget,n,m,trials,rollouts,pretrained,"));
+    assert_eq!(csv.lines().count(), 1 + 6);
+    assert!(csv.starts_with("budget,sampling,n,m,trials,rollouts,pretrained,"));
     for f in [
         "learning-curve.svg",
         "learning-curve.png",
@@ -225,7 +267,7 @@ fn a_tiny_learning_curve_runs_resumes_and_refuses_other_settings() {
         String::from_utf8_lossy(&again.stderr)
     );
     assert!(
-        String::from_utf8_lossy(&again.stdout).contains("0 stages run, 4 kept"),
+        String::from_utf8_lossy(&again.stdout).contains("0 stages run, 6 kept"),
         "{}",
         String::from_utf8_lossy(&again.stdout)
     );

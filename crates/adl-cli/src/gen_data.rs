@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use adl_commands::gen_data::{GenDataRequest, RunSpec, SlurmRequest};
 use adl_commands::slurm::ShardSpec;
+use adl_data::acquire::Acquire;
 use anyhow::Result;
 
 use crate::flags::{DomainArg, default_help, default_long_help, per_domain};
@@ -44,7 +45,12 @@ pub struct DataArgs {
 }
 
 impl DataArgs {
-    fn request(&self, threads: Option<usize>, shard: ShardSpec) -> GenDataRequest {
+    fn request(
+        &self,
+        threads: Option<usize>,
+        shard: ShardSpec,
+        acquire: Option<Acquire>,
+    ) -> GenDataRequest {
         GenDataRequest {
             domain: self.domain.name.clone(),
             spec: RunSpec {
@@ -57,6 +63,7 @@ impl DataArgs {
             scenes: self.scenes.clone(),
             threads,
             shard,
+            acquire,
         }
     }
 }
@@ -74,6 +81,15 @@ pub struct Args {
     /// `SLURM_ARRAY_TASK_COUNT` or `_MIN`/`_MAX`)
     #[arg(long, value_parser = parse_shard)]
     shard: Option<ShardSpec>,
+    /// Active Algorithm 1: label at most this many executions (fewer than n m trials), chosen
+    /// in batches where the precondition model's ensemble is least sure; each pair still at
+    /// most --trials times, with the uniform run's own execution noise
+    #[arg(long, value_name = "ROLLOUTS")]
+    acquire: Option<u64>,
+    /// With --acquire: the batches the labels are spent in (the first spread evenly over the
+    /// skills, each later one chosen by a model trained on the labels before it)
+    #[arg(long, default_value_t = adl_data::acquire::DEFAULT_BATCHES, requires = "acquire")]
+    batches: usize,
 }
 
 /// Flags of `adl merge`.
@@ -89,9 +105,11 @@ pub struct MergeArgs {
 
 /// Run `adl gen-data`.
 pub fn run(args: Args) -> Result<()> {
-    let request = args
-        .data
-        .request(args.threads, args.shard.unwrap_or(ShardSpec::Whole));
+    let request = args.data.request(
+        args.threads,
+        args.shard.unwrap_or(ShardSpec::Whole),
+        args.acquire.map(|r| Acquire::new(r, args.batches)),
+    );
     let bars = Phases::new("");
     let report = adl_commands::gen_data::gen_data(&request, &|phase, done, total| {
         bars.report(phase, done, total)
@@ -99,8 +117,14 @@ pub fn run(args: Args) -> Result<()> {
     bars.finish();
     let report = report?;
     eprintln!(
-        "gen-data: {} skills computed, {} resumed",
-        report.outcome.computed, report.outcome.resumed
+        "gen-data: {} skills computed, {} resumed{}",
+        report.outcome.computed,
+        report.outcome.resumed,
+        if request.acquire.is_some() {
+            format!("; {} batches of labels computed", report.outcome.batches)
+        } else {
+            String::new()
+        }
     );
     match &report.outcome.manifest {
         Some(manifest) => {
@@ -129,7 +153,7 @@ pub struct SlurmArgs {
 /// Run `adl slurm gen-data`.
 pub fn slurm(args: SlurmArgs) -> Result<()> {
     let request = SlurmRequest {
-        data: args.data.request(None, ShardSpec::Whole),
+        data: args.data.request(None, ShardSpec::Whole, None),
         slurm: args.slurm.options()?,
     };
     print_slurm(&adl_commands::gen_data::slurm_gen_data(&request)?);
@@ -147,10 +171,16 @@ pub fn merge(args: MergeArgs) -> Result<()> {
 fn print_summary(m: &adl_data::dataset::Manifest) {
     let s = &m.summary;
     let r = &m.run;
-    println!(
-        "data set: m = {} test tasks, n = {} skills, {} trials per pair, seed {}",
-        m.m, m.n, m.trials, m.seed
-    );
+    match &m.acquire {
+        None => println!(
+            "data set: m = {} test tasks, n = {} skills, {} trials per pair, seed {}",
+            m.m, m.n, m.trials, m.seed
+        ),
+        Some(a) => println!(
+            "data set: m = {} test tasks, n = {} skills, seed {}; active: {} labelled executions in {} batches, at most {} per pair",
+            m.m, m.n, m.seed, a.rollouts, a.batches, m.trials
+        ),
+    }
     println!("  pairs                      {}", s.n_pairs);
     println!(
         "  label balance (rate >= .5) {:.3} positive",
@@ -170,4 +200,7 @@ fn print_summary(m: &adl_data::dataset::Manifest) {
         100.0 * r.learn_s / cpu.max(1e-9),
         100.0 * r.evaluate_s / cpu.max(1e-9)
     );
+    if let Some(t) = r.acquire_train_s {
+        println!("  choosing the batches (training) {t:.1} s of the wall clock");
+    }
 }

@@ -17,9 +17,13 @@ pub struct Args {
     #[command(flatten)]
     domain: DomainArg,
     /// Budgets of labelled rollouts, comma-separated, each NxMxT: gen-data with n = N skills,
-    /// m = M test tasks and T trials per pair (N M T rollouts)
+    /// m = M test tasks and T trials per pair (N M T rollouts); or NxMxT@R: active gen-data
+    /// on that grid (--acquire R: R rollouts, chosen by the model); the largest is uniform
     #[arg(long, default_value = DEFAULT_BUDGETS, value_parser = parse_budgets)]
     budgets: std::vec::Vec<BudgetSpec>,
+    /// Batches of each active budget (gen-data's --batches)
+    #[arg(long, default_value_t = adl_data::acquire::DEFAULT_BATCHES)]
+    batches: usize,
     /// gen-data's seed of every budget (a budget's skills are then the first N of the largest
     /// budget's, its test tasks the first M, its trials the first T)
     #[arg(long, default_value_t = adl_commands::gen_data::SEED)]
@@ -73,6 +77,7 @@ pub fn run(args: Args) -> Result<()> {
     let request = LearningCurveRequest {
         domain: args.domain.name,
         budgets: args.budgets,
+        batches: args.batches,
         seed: Some(args.seed),
         held_out: args.held_out,
         held_out_seed: args.held_out_seed,
@@ -98,7 +103,7 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     println!(
-        "{:>10} {:>9} {:>10}  {:>8} {:>7} {:>6}  {:>24} {:>24}",
+        "{:>14} {:>9} {:>10}  {:>8} {:>7} {:>6}  {:>24} {:>24}",
         "budget", "rollouts", "pretrained", "AUC", "Brier", "ECE", "ADL - oracle", "ADL - largest"
     );
     let interval = |i: &adl_eval::learning_curve::Interval| {
@@ -106,7 +111,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     for r in &report.rows {
         println!(
-            "{:>10} {:>9} {:>10}  {:>8.3} {:>7.4} {:>6.3}  {:>24} {:>24}",
+            "{:>14} {:>9} {:>10}  {:>8.3} {:>7.4} {:>6.3}  {:>24} {:>24}",
             r.budget,
             r.rollouts,
             r.pretrained,
@@ -124,13 +129,29 @@ pub fn run(args: Args) -> Result<()> {
     match (report.smallest_within_paired, report.smallest_within) {
         (Some(paired), Some(loose)) => {
             println!(
-                "from {paired} rollouts on, ADL's paired difference to the largest budget holds 0 at every level (no difference beyond noise)"
+                "uniform: from {paired} rollouts on, ADL's paired difference to the largest budget holds 0 at every level (no difference beyond noise)"
             );
             println!(
-                "from {loose} rollouts on, ADL's mean cost is within the largest budget's 95 % interval at every level (the sequences' spread: looser)"
+                "uniform: from {loose} rollouts on, ADL's mean cost is within the largest budget's 95 % interval at every level (the sequences' spread: looser)"
             );
         }
         _ => println!("no budget's curve"),
+    }
+    if report
+        .rows
+        .iter()
+        .any(|r| r.sampling == adl_eval::learning_curve::ACTIVE)
+    {
+        let from = |r: Option<u64>| {
+            r.map_or("no active budget".to_string(), |r| {
+                format!("from {r} rollouts on")
+            })
+        };
+        println!(
+            "active: {}, the paired difference to the largest budget holds 0 at every level; {}, within its 95 % interval",
+            from(report.active_smallest_within_paired),
+            from(report.active_smallest_within)
+        );
     }
     println!(
         "wrote {}/learning-curve.csv, .json, .svg, .png",

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use adl_data::acquire::Acquire;
 use adl_data::algorithm1::Params;
 use adl_data::dataset::Manifest;
 use adl_data::gen_data::{self, GenDataOptions, GenDataOutcome, Shard};
@@ -63,6 +64,9 @@ pub struct GenDataRequest {
     pub threads: Option<usize>,
     /// The part of the loop to run.
     pub shard: ShardSpec,
+    /// Active Algorithm 1 (`--acquire R --batches B`): at most R labelled executions, chosen
+    /// in batches by the model ([`adl_data::acquire`]); `None`: uniform Algorithm 1.
+    pub acquire: Option<Acquire>,
 }
 
 /// What `gen-data` did.
@@ -95,6 +99,7 @@ pub fn gen_data(request: &GenDataRequest, on_progress: &Progress) -> Result<GenD
             out: &out,
             shard,
             threads: request.threads,
+            acquire: request.acquire,
             on_progress,
         },
     )?;
@@ -113,6 +118,7 @@ struct Run<'a> {
     out: &'a Path,
     shard: Shard,
     threads: Option<usize>,
+    acquire: Option<Acquire>,
     on_progress: &'a Progress<'a>,
 }
 
@@ -126,6 +132,7 @@ impl WithDomain for Run<'_> {
             out: self.out.to_path_buf(),
             shard: self.shard,
             threads: self.threads,
+            acquire: self.acquire,
         };
         let outcome = gen_data::gen_data(&domain, config, &options, self.on_progress)?;
         Ok((options.params, outcome))
@@ -164,6 +171,10 @@ pub struct SlurmRequest {
 
 /// Run `slurm gen-data`: write the scripts into `script_dir` and, with `submit`, submit them.
 pub fn slurm_gen_data(request: &SlurmRequest) -> Result<SlurmReport> {
+    anyhow::ensure!(
+        request.data.acquire.is_none(),
+        "gen-data --acquire runs on one machine (each batch is chosen by a model of the batches before it), not as a Slurm array"
+    );
     let d = domains::get(&request.data.domain)?;
     let scenes = or_default(&request.data.scenes, d.scenes);
     // Checks the files and resolves m and n, so every shard runs the same parameters.

@@ -14,8 +14,9 @@
 //! - `held-out/`: the held-out data set (gen-data with its own seed: other skills, other
 //!   test tasks);
 //! - `budgets/NxMxT/data`, `model`, `figure`: one budget (n skills, m test tasks, T trials);
-//!   the largest budget's figure runs the oracle beside ADL, the others ADL alone, all on the
-//!   same sequences;
+//!   `budgets/NxMxT@R/...`: an active one (`gen-data --acquire R`: at most R of the n m T
+//!   executions, chosen by the model in batches); the largest budget (uniform) runs the
+//!   oracle beside ADL, the others ADL alone, all on the same sequences;
 //! - `learning-curve.csv`, `.json`, `.svg`, `.png`: the curve.
 
 use std::fmt;
@@ -28,7 +29,7 @@ use adl_data::model::{HeldOutMetrics, TrainEvent, TrainOverrides, held_out_metri
 use adl_domain::{Domain, Progress};
 use adl_eval::evaluation::{EvaluationReport, ORACLE};
 use adl_eval::learning_curve::{
-    Budget, CurveRow, POLICY, curve_rows, smallest_within, write_learning_curve,
+    ACTIVE, Budget, CurveRow, POLICY, UNIFORM, curve_rows, smallest_within, write_learning_curve,
 };
 use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
@@ -44,8 +45,10 @@ use crate::train::TrainRequest;
 pub const DEFAULT_OUT: &str = "out/learning-curve";
 
 /// The default budgets, 1,024 to 61,440 labelled rollouts: trials first come down from
-/// gen-data's default 10 to 1 (96 skills), then skills from 96 to 16 (one trial each).
-pub const DEFAULT_BUDGETS: &str = "16x64x1,32x64x1,48x64x1,96x64x1,96x64x2,96x64x5,96x64x10";
+/// gen-data's default 10 to 1 (96 skills), then skills from 96 to 16 (one trial each); and
+/// active Algorithm 1 on gen-data's default grid (96 skills x 64 test tasks x 10 trials) at
+/// 1,536, 3,072, 6,144 and 15,360 (a quarter) labelled rollouts.
+pub const DEFAULT_BUDGETS: &str = "16x64x1,32x64x1,48x64x1,96x64x1,96x64x2,96x64x5,96x64x10,96x64x10@1536,96x64x10@3072,96x64x10@6144,96x64x10@15360";
 
 /// The default held-out data set: 32 skills on 64 test tasks, 10 trials per pair.
 pub const DEFAULT_HELD_OUT: &str = "32x64x10";
@@ -62,27 +65,41 @@ pub const DEFAULT_SEQUENCES: usize = 60;
 pub const SETTINGS_FILE: &str = "settings.json";
 
 /// One gen-data size: n skills (training tasks), m test tasks, trials per pair; written
-/// `NxMxT`.
+/// `NxMxT`. With `@R` (`NxMxT@R`), active Algorithm 1 on that grid: at most R labelled
+/// executions, each pair at most T times (`gen-data --acquire R`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct BudgetSpec {
     /// Training tasks n.
     pub n: usize,
     /// Test tasks m.
     pub m: usize,
-    /// Executions per pair.
+    /// Executions per pair (at most, for an active budget).
     pub trials: u32,
+    /// Active Algorithm 1's budget R; `None`: uniform.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acquire: Option<u64>,
 }
 
 impl BudgetSpec {
-    /// Labelled rollouts, n m trials.
+    /// Labelled rollouts: n m trials, or R for an active budget.
     pub fn rollouts(&self) -> u64 {
-        self.n as u64 * self.m as u64 * u64::from(self.trials)
+        self.acquire
+            .unwrap_or(self.n as u64 * self.m as u64 * u64::from(self.trials))
+    }
+
+    /// The order of a curve: by rollouts, active before uniform at equal rollouts.
+    fn order_key(&self) -> (u64, bool, usize, usize) {
+        (self.rollouts(), self.acquire.is_none(), self.n, self.m)
     }
 }
 
 impl fmt::Display for BudgetSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}x{}x{}", self.n, self.m, self.trials)
+        write!(f, "{}x{}x{}", self.n, self.m, self.trials)?;
+        match self.acquire {
+            Some(r) => write!(f, "@{r}"),
+            None => Ok(()),
+        }
     }
 }
 
@@ -91,9 +108,15 @@ impl FromStr for BudgetSpec {
 
     fn from_str(text: &str) -> Result<BudgetSpec, String> {
         let bad = || {
-            format!("{text:?} is not a budget NxMxT (skills x test tasks x trials, e.g. 96x64x10)")
+            format!(
+                "{text:?} is not a budget NxMxT (skills x test tasks x trials, e.g. 96x64x10) or NxMxT@R (active, at most R labelled rollouts, e.g. 96x64x10@6144)"
+            )
         };
-        let parts: Vec<&str> = text.trim().split('x').collect();
+        let (grid, acquire) = match text.trim().split_once('@') {
+            Some((grid, r)) => (grid, Some(r.trim().parse::<u64>().map_err(|_| bad())?)),
+            None => (text.trim(), None),
+        };
+        let parts: Vec<&str> = grid.trim().split('x').collect();
         let [n, m, t] = parts.as_slice() else {
             return Err(bad());
         };
@@ -107,7 +130,21 @@ impl FromStr for BudgetSpec {
                 "budget {text}: at least 2 skills (a validation split needs one), 1 test task and 1 trial"
             ));
         }
-        Ok(BudgetSpec { n, m, trials })
+        let grid = n as u64 * m as u64 * u64::from(trials);
+        if let Some(r) = acquire
+            && !(1..grid).contains(&r)
+        {
+            return Err(format!(
+                "budget {text}: an active budget labels 1 to {} of the grid's {grid} executions (all of them is the uniform budget {n}x{m}x{trials})",
+                grid - 1
+            ));
+        }
+        Ok(BudgetSpec {
+            n,
+            m,
+            trials,
+            acquire,
+        })
     }
 }
 
@@ -136,6 +173,9 @@ pub struct LearningCurveRequest {
     pub domain: String,
     /// The budgets (default [`DEFAULT_BUDGETS`]).
     pub budgets: Vec<BudgetSpec>,
+    /// Batches of every active budget (default [`adl_data::acquire::DEFAULT_BATCHES`]).
+    #[serde(default = "default_batches")]
+    pub batches: usize,
     /// gen-data's seed of every budget (default gen-data's).
     pub seed: Option<u64>,
     /// The held-out data set's size (default [`DEFAULT_HELD_OUT`]).
@@ -165,11 +205,16 @@ pub struct LearningCurveRequest {
     pub threads: Option<usize>,
 }
 
+fn default_batches() -> usize {
+    adl_data::acquire::DEFAULT_BATCHES
+}
+
 impl Default for LearningCurveRequest {
     fn default() -> Self {
         LearningCurveRequest {
             domain: domains::default_name().to_string(),
             budgets: parse_budgets(DEFAULT_BUDGETS).expect("the default budgets parse"),
+            batches: default_batches(),
             seed: None,
             held_out: DEFAULT_HELD_OUT
                 .parse()
@@ -196,12 +241,16 @@ pub struct LearningCurveReport {
     pub out: PathBuf,
     /// The rows (budgets in rollout order, then levels).
     pub rows: Vec<CurveRow>,
-    /// The smallest budget from which on ADL is within the largest budget's 95 % interval at
-    /// every level ([`smallest_within`] on [`CurveRow::within_largest_ci`]).
+    /// The smallest uniform budget from which on ADL is within the largest budget's 95 %
+    /// interval at every level ([`smallest_within`] on [`CurveRow::within_largest_ci`]).
     pub smallest_within: Option<u64>,
-    /// The smallest budget from which on ADL's paired difference to the largest budget is
-    /// within noise at every level ([`CurveRow::within_largest_paired`]).
+    /// The smallest uniform budget from which on ADL's paired difference to the largest
+    /// budget is within noise at every level ([`CurveRow::within_largest_paired`]).
     pub smallest_within_paired: Option<u64>,
+    /// The same two for the active budgets (`None` also when there are none).
+    pub active_smallest_within: Option<u64>,
+    /// See [`LearningCurveReport::active_smallest_within`].
+    pub active_smallest_within_paired: Option<u64>,
     /// Stages run and stages kept from an earlier run.
     pub ran: usize,
     /// Stages kept.
@@ -229,8 +278,12 @@ pub fn learning_curve(
     check_settings(&out, request)?;
     let scenes = or_default(&request.scenes, d.scenes);
     let mut budgets = request.budgets.clone();
-    budgets.sort_by_key(|b| (b.rollouts(), b.n, b.m));
+    budgets.sort_by_key(BudgetSpec::order_key);
     let largest = *budgets.last().expect("budgets is not empty");
+    ensure!(
+        largest.acquire.is_none(),
+        "the largest budget ({largest}) must be uniform: it is the yardstick the others are paired with"
+    );
     let mut stages = Stages::default();
 
     // The held-out data set.
@@ -305,6 +358,8 @@ pub fn learning_curve(
             .iter()
             .map(|(b, m, r)| Budget {
                 name: b.to_string(),
+                rollouts: b.rollouts(),
+                active: b.acquire.is_some(),
                 n: b.n,
                 m: b.m,
                 trials: b.trials,
@@ -318,8 +373,10 @@ pub fn learning_curve(
     write_learning_curve(&out, &rows)?;
     Ok(LearningCurveReport {
         out,
-        smallest_within: smallest_within(&rows, |r| r.within_largest_ci),
-        smallest_within_paired: smallest_within(&rows, |r| r.within_largest_paired),
+        smallest_within: smallest_within(&rows, UNIFORM, |r| r.within_largest_ci),
+        smallest_within_paired: smallest_within(&rows, UNIFORM, |r| r.within_largest_paired),
+        active_smallest_within: smallest_within(&rows, ACTIVE, |r| r.within_largest_ci),
+        active_smallest_within_paired: smallest_within(&rows, ACTIVE, |r| r.within_largest_paired),
         rows,
         ran: stages.ran,
         kept: stages.kept,
@@ -338,7 +395,7 @@ struct Stages {
 fn check_settings(out: &Path, request: &LearningCurveRequest) -> Result<()> {
     let path = out.join(SETTINGS_FILE);
     let mut settings = request.clone();
-    settings.budgets.sort_by_key(|b| (b.rollouts(), b.n, b.m));
+    settings.budgets.sort_by_key(BudgetSpec::order_key);
     settings.threads = None;
     settings.out = None;
     if path.is_file() {
@@ -377,6 +434,14 @@ fn gen_data(
         scenes: request.scenes.clone(),
         threads: request.threads,
         shard: ShardSpec::Whole,
+        // The model that chooses the batches is trained as the budgets' models are.
+        acquire: size.acquire.map(|r| adl_data::acquire::Acquire {
+            ensemble: request
+                .ensemble
+                .unwrap_or(adl_data::model::DEFAULT_ENSEMBLE),
+            max_epochs: request.epochs,
+            ..adl_data::acquire::Acquire::new(r, request.batches)
+        }),
     };
     let prefixed =
         |phase: &str, done: u64, total: u64| on_progress(&format!("{name}: {phase}"), done, total);
@@ -456,9 +521,28 @@ mod tests {
         assert_eq!((b.n, b.m, b.trials, b.rollouts()), (96, 64, 10, 61_440));
         assert_eq!(b.to_string(), "96x64x10");
         let all = parse_budgets(DEFAULT_BUDGETS).unwrap();
-        assert_eq!(all.len(), 7);
+        assert_eq!(all.len(), 11);
         assert_eq!(all.first().unwrap().rollouts(), 1_024);
-        assert_eq!(all.last().unwrap().rollouts(), 61_440);
+        assert_eq!(all[6].rollouts(), 61_440);
+        let mut sorted = all.clone();
+        sorted.sort_by_key(BudgetSpec::order_key);
+        assert_eq!(
+            sorted.last(),
+            all.get(6),
+            "the largest is the uniform 96x64x10"
+        );
+        let a: BudgetSpec = "96x64x10@6144".parse().unwrap();
+        assert_eq!(
+            (a.n, a.trials, a.acquire, a.rollouts()),
+            (96, 10, Some(6_144), 6_144)
+        );
+        assert_eq!(a.to_string(), "96x64x10@6144");
+        // At equal rollouts the active budget comes first.
+        let u: BudgetSpec = "96x64x1".parse().unwrap();
+        assert!(a.order_key() < u.order_key());
+        for bad in ["96x64x10@0", "96x64x10@61440", "96x64x10@x", "96x64x10@"] {
+            assert!(parse_budgets(bad).is_err(), "{bad:?} parsed");
+        }
         for bad in [
             "96x64",
             "96x64x10x2",

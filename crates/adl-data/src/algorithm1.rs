@@ -44,7 +44,7 @@ pub struct Params {
 }
 
 /// Seed streams, one per kind of random choice (first element of the derivation path).
-mod stream {
+pub(crate) mod stream {
     pub const TEST_TASK: u64 = 0;
     pub const TRAIN_TASK: u64 = 1;
     pub const LEARN: u64 = 2;

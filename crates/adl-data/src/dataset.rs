@@ -104,6 +104,11 @@ pub struct Manifest {
     pub adl_version: String,
     /// Domain configuration, as the domain serializes it (e.g. simulator and learner settings).
     pub domain_config: serde_json::Value,
+    /// Active Algorithm 1's budget (`gen-data --acquire`): then `trials` is the most any pair
+    /// was executed and the pairs are the labelled ones only, each with its own trials;
+    /// absent for uniform Algorithm 1 (every pair, `trials` times).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acquire: Option<crate::acquire::Acquire>,
     /// Summary statistics.
     pub summary: Summary,
     /// How long the run took. The only part of a data set that differs between two runs with
@@ -124,6 +129,10 @@ pub struct RunInfo {
     pub n_rollouts: u64,
     /// Rollouts per wall-clock second.
     pub rollouts_per_s: f64,
+    /// With `--acquire`: seconds spent training the models that chose the batches (inside
+    /// the wall-clock time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acquire_train_s: Option<f64>,
 }
 
 /// A loaded data set: the manifest and the pairs.

@@ -7,6 +7,10 @@
 //!   outcomes), written atomically the moment it finishes. Killing the job loses at most the
 //!   iterations that were running; rerunning the same command skips the finished ones.
 //! - `progress/shard-I-of-K.json`: written when shard I of K has finished (wall time of it).
+//! - with `--acquire` ([`crate::acquire`]): `progress/batch-BB.json`, one file per finished
+//!   batch of labels (the pairs chosen, their outcomes, the time spent choosing them); the
+//!   iteration files then hold each skill and its own-task check only. A batch is the unit of
+//!   resumption: killing the job loses at most the batch under way.
 //!
 //! When every iteration is present (a one-machine run, or [`merge`] over the shards' directories),
 //! the data set files of [`crate::dataset`] are assembled from the progress files alone; they
@@ -21,6 +25,7 @@ use anyhow::{Context, Result, bail, ensure};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::acquire::{self, Acquire, Belief, Counts, Label};
 use crate::algorithm1::{self, Iteration, Params, TaskEntry};
 use crate::dataset::{self, FORMAT_VERSION, Manifest, PairRecord, RunInfo, Summary};
 use crate::fsutil;
@@ -89,6 +94,9 @@ pub struct GenDataOptions {
     pub shard: Shard,
     /// Worker threads (`None`: one per core). Results do not depend on it.
     pub threads: Option<usize>,
+    /// Active Algorithm 1: label at most this budget, chosen in batches by the model
+    /// ([`crate::acquire`]); `None`: every pair, `trials` times (the paper's).
+    pub acquire: Option<Acquire>,
 }
 
 /// What a run did.
@@ -98,6 +106,8 @@ pub struct GenDataOutcome {
     pub computed: usize,
     /// Iterations found finished from an earlier invocation.
     pub resumed: usize,
+    /// With `--acquire`: batches of labels computed by this invocation.
+    pub batches: usize,
     /// The manifest, when the data set was assembled (one shard, or the last missing piece).
     pub manifest: Option<Manifest>,
 }
@@ -113,6 +123,19 @@ struct Header {
     params: Params,
     adl_version: String,
     test_tasks: Vec<TaskEntry<Value>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    acquire: Option<Acquire>,
+}
+
+/// `progress/batch-BB.json`: one batch of active Algorithm 1.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct BatchDone {
+    batch: usize,
+    labels: Vec<Label>,
+    /// Seconds training the model that chose the batch (0 for the first).
+    train_s: f64,
+    /// Seconds executing it.
+    evaluate_s: f64,
 }
 
 /// `progress/shard-I-of-K.json`.
@@ -128,6 +151,10 @@ fn progress_dir(out: &Path) -> PathBuf {
 
 fn iteration_path(out: &Path, i: usize) -> PathBuf {
     progress_dir(out).join(format!("iter-{i:05}.json"))
+}
+
+fn batch_path(out: &Path, b: usize) -> PathBuf {
+    progress_dir(out).join(format!("batch-{b:02}.json"))
 }
 
 fn shard_path(out: &Path, shard: Shard) -> PathBuf {
@@ -152,6 +179,12 @@ pub fn validate_params(params: &Params) -> Result<()> {
 /// ones finished by an earlier run counted at once.
 pub const PHASE: &str = "gen-data: skills";
 
+/// The phase of active Algorithm 1's batches: one unit per batch.
+pub const BATCH_PHASE: &str = "gen-data: batches";
+
+/// The phase of training the model that chooses a batch: one unit per epoch.
+pub const CHOOSE_PHASE: &str = "gen-data: choosing (epochs)";
+
 /// Run (or resume) Algorithm 1 for `domain` into `options.out`; `on_progress` hears of every
 /// finished skill (phase [`PHASE`]).
 pub fn gen_data<D: Domain>(
@@ -171,6 +204,13 @@ pub fn gen_data<D: Domain>(
     );
     if let Some(t) = options.threads {
         ensure!(t >= 1, "--threads must be at least 1");
+    }
+    if let Some(a) = &options.acquire {
+        a.validate(&params)?;
+        ensure!(
+            options.shard == Shard::WHOLE,
+            "--acquire runs on one machine: each batch is chosen by a model of the batches before it (leave --shard out)"
+        );
     }
     if let Some(ground) = domain.ground_set() {
         for (flag, count) in [("--m", params.m), ("--n", params.n)] {
@@ -208,8 +248,16 @@ pub fn gen_data<D: Domain>(
                 .iter()
                 .map(to_value_entry)
                 .collect::<Result<_>>()?,
+            acquire: options.acquire,
         };
         check_or_write_header(out, &header)?;
+        // With --acquire, the skills are learned and checked on their own task first, and
+        // labelled afterwards, batch by batch.
+        let evaluated: &[TaskEntry<D::Task>] = if options.acquire.is_some() {
+            &[]
+        } else {
+            &test_tasks
+        };
 
         let mine: Vec<usize> = (0..params.n)
             .filter(|&i| options.shard.contains(i))
@@ -238,15 +286,19 @@ pub fn gen_data<D: Domain>(
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             on_progress(PHASE, d, total);
         };
-        algorithm1::get_training_data(domain, &params, &test_tasks, &todo, &on_done);
+        algorithm1::get_training_data(domain, &params, evaluated, &todo, &on_done);
         if let Some(e) = write_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
             return Err(e);
         }
+        let batches = match &options.acquire {
+            Some(a) => label_batches(domain, &header, a, &test_tasks, out, on_progress)?,
+            None => 0,
+        };
         let previous = std::fs::read(shard_path(out, options.shard))
             .ok()
             .and_then(|b| serde_json::from_slice::<ShardDone>(&b).ok())
             .map_or(0.0, |d| d.wall_clock_s);
-        let wall = if todo.is_empty() {
+        let wall = if todo.is_empty() && batches == 0 {
             previous
         } else {
             previous + started.elapsed().as_secs_f64()
@@ -266,10 +318,169 @@ pub fn gen_data<D: Domain>(
         };
         Ok(GenDataOutcome {
             computed: todo.len(),
+            batches,
             resumed,
             manifest,
         })
     })
+}
+
+/// Active Algorithm 1's batches ([`crate::acquire`]) after every skill is learned: each batch
+/// not on disk yet is chosen (the first spread evenly, the others by a model trained on the
+/// labels before them), executed and written. Returns the number of batches computed.
+fn label_batches<D: Domain>(
+    domain: &D,
+    header: &Header,
+    a: &Acquire,
+    test_tasks: &[TaskEntry<D::Task>],
+    out: &Path,
+    on_progress: &Progress,
+) -> Result<usize> {
+    let params = header.params;
+    let iterations = read_iterations(std::slice::from_ref(&out.to_path_buf()), params.n)?;
+    let skills: Vec<D::Skill> = iterations
+        .iter()
+        .map(|it| {
+            serde_json::from_value(it.skill.clone()).with_context(|| {
+                format!(
+                    "{}: the skill is not one of the {} domain's",
+                    iteration_path(out, it.train_idx).display(),
+                    domain.name()
+                )
+            })
+        })
+        .collect::<Result<_>>()?;
+    let tasks: Vec<D::Task> = test_tasks.iter().map(|e| e.task.clone()).collect();
+    let mut counts = Counts::new(params.n, params.m);
+    let mut computed = 0;
+    for b in 0..a.batches {
+        on_progress(BATCH_PHASE, b as u64, a.batches as u64);
+        let path = batch_path(out, b);
+        if path.is_file() {
+            let done: BatchDone = fsutil::read_json(&path)?;
+            ensure!(
+                done.batch == b,
+                "{} records batch {} (expected {b})",
+                path.display(),
+                done.batch
+            );
+            counts
+                .add(&done.labels)
+                .with_context(|| format!("{}", path.display()))?;
+            continue;
+        }
+        let budget = a.batch_rollouts(b);
+        let started = Instant::now();
+        let requests = if b == 0 {
+            acquire::spread_evenly(&counts, params.trials, budget, params.seed)
+        } else {
+            let beliefs = beliefs(
+                domain,
+                header,
+                a,
+                b,
+                &iterations,
+                &skills,
+                &counts,
+                on_progress,
+            )
+            .with_context(|| format!("batch {b}: the model that chooses it"))?;
+            acquire::choose(&counts, &beliefs, params.trials, budget, params.seed)
+        };
+        let train_s = if b == 0 {
+            0.0
+        } else {
+            started.elapsed().as_secs_f64()
+        };
+        let started = Instant::now();
+        let labels = acquire::execute(domain, &params, &skills, &tasks, &requests);
+        let done = BatchDone {
+            batch: b,
+            labels,
+            train_s,
+            evaluate_s: started.elapsed().as_secs_f64(),
+        };
+        counts.add(&done.labels)?;
+        fsutil::write_json(&path, &done)?;
+        computed += 1;
+    }
+    on_progress(BATCH_PHASE, a.batches as u64, a.batches as u64);
+    Ok(computed)
+}
+
+/// The beliefs of the model that chooses batch `b` about every pair (entry `i * m + j`):
+/// the default precondition model with `a`'s ensemble, trained on `counts` (each pair's
+/// success rate, grouped by skill, skills described where the domain describes them).
+#[allow(clippy::too_many_arguments)]
+fn beliefs<D: Domain>(
+    domain: &D,
+    header: &Header,
+    a: &Acquire,
+    b: usize,
+    iterations: &[Iteration<Value, Value>],
+    skills: &[D::Skill],
+    counts: &Counts,
+    on_progress: &Progress,
+) -> Result<Vec<Belief>> {
+    let params = header.params;
+    let skill_names = domain.skill_feature_names();
+    let described: Vec<Option<Vec<f64>>> = skills
+        .iter()
+        .map(|s| (!skill_names.is_empty()).then(|| domain.skill_features(s)))
+        .collect();
+    let m = params.m;
+    let mut samples = Vec::new();
+    for (k, (&t, &s)) in counts.trials.iter().zip(&counts.successes).enumerate() {
+        if t > 0 {
+            let (i, j) = (k / m, k % m);
+            samples.push(adl_precond::Sample {
+                a: iterations[i].train.features.clone(),
+                b: header.test_tasks[j].features.clone(),
+                skill: described[i].clone().unwrap_or_default(),
+                target: f64::from(s) / f64::from(t),
+                group: i,
+            });
+        }
+    }
+    let set = adl_precond::TrainingSet {
+        domain: header.domain.clone(),
+        dataset_hash: format!("gen-data --acquire, batch {b}"),
+        feature_names: header.feature_names.clone(),
+        feature_ranges: header.feature_ranges.clone(),
+        skill_feature_names: skill_names.clone(),
+        skill_feature_ranges: domain.skill_feature_ranges(),
+        samples,
+    };
+    let overrides = crate::model::TrainOverrides {
+        seed: Some(Acquire::train_seed(&params, b)),
+        epochs: a.max_epochs,
+        ensemble: Some(a.ensemble),
+        ..Default::default()
+    };
+    let mut config = overrides.config(set.feature_names.len());
+    config.skill_features = skill_names.len();
+    let trained = adl_precond::train(&config, &set, &mut |r| {
+        on_progress(CHOOSE_PHASE, r.epoch as u64, r.max_epochs as u64)
+    })?;
+    let pairs: Vec<adl_precond::Described<'_>> = (0..params.n * m)
+        .map(|k| {
+            let (i, j) = (k / m, k % m);
+            (
+                iterations[i].train.features.as_slice(),
+                header.test_tasks[j].features.as_slice(),
+                described[i].as_deref(),
+            )
+        })
+        .collect();
+    Ok(trained
+        .predictor
+        .predict_spread(&pairs)?
+        .into_iter()
+        .map(|p| Belief {
+            p: p.p,
+            member_sd: p.member_sd,
+        })
+        .collect())
 }
 
 /// Join the progress of shard directories into a complete data set in `out` (which may be one of
@@ -373,19 +584,56 @@ fn finished_iterations(out: &Path, n: usize) -> Result<BTreeSet<usize>> {
     Ok(done)
 }
 
-/// Assemble the data set files in `out` from the progress of `dirs`.
-fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
-    let header = read_header(&dirs[0])?;
-    let params = header.params;
+/// Every iteration `0..n` from the progress of `dirs` (the first holding it), in order; an
+/// error naming the missing ones.
+fn read_iterations(dirs: &[PathBuf], n: usize) -> Result<Vec<Iteration<Value, Value>>> {
     let mut iterations: BTreeMap<usize, Iteration<Value, Value>> = BTreeMap::new();
-    let mut wall_clock_s = 0.0;
     for dir in dirs {
-        for i in 0..params.n {
+        for i in 0..n {
             let path = iteration_path(dir, i);
             if path.is_file() && !iterations.contains_key(&i) {
                 iterations.insert(i, fsutil::read_json(&path)?);
             }
         }
+    }
+    let missing: Vec<usize> = (0..n).filter(|i| !iterations.contains_key(i)).collect();
+    if !missing.is_empty() {
+        let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
+        bail!(
+            "{} of {} skills are missing (iterations {}{}); run the missing shards first",
+            missing.len(),
+            n,
+            shown.join(", "),
+            if missing.len() > 10 { ", ..." } else { "" }
+        );
+    }
+    Ok(iterations.into_values().collect())
+}
+
+/// A pair record of skill `it` on test task `tau_prime`.
+fn pair(
+    it: &Iteration<Value, Value>,
+    tau_prime: &TaskEntry<Value>,
+    trials: u32,
+    successes: u32,
+) -> PairRecord {
+    PairRecord {
+        train_idx: it.train_idx,
+        train_task: it.train.id.clone(),
+        test_task: tau_prime.id.clone(),
+        train_features: it.train.features.clone(),
+        test_features: tau_prime.features.clone(),
+        trials,
+        successes,
+    }
+}
+
+/// Assemble the data set files in `out` from the progress of `dirs`.
+fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
+    let header = read_header(&dirs[0])?;
+    let params = header.params;
+    let mut wall_clock_s = 0.0;
+    for dir in dirs {
         if let Ok(entries) = std::fs::read_dir(progress_dir(dir)) {
             for entry in entries.flatten() {
                 if entry.file_name().to_string_lossy().starts_with("shard-") {
@@ -395,53 +643,73 @@ fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
             }
         }
     }
-    let missing: Vec<usize> = (0..params.n)
-        .filter(|i| !iterations.contains_key(i))
-        .collect();
-    if !missing.is_empty() {
-        let shown: Vec<String> = missing.iter().take(10).map(|i| i.to_string()).collect();
-        bail!(
-            "{} of {} skills are missing (iterations {}{}); run the missing shards first",
-            missing.len(),
-            params.n,
-            shown.join(", "),
-            if missing.len() > 10 { ", ..." } else { "" }
-        );
-    }
-    let iterations: Vec<Iteration<Value, Value>> = iterations.into_values().collect();
+    let iterations = read_iterations(dirs, params.n)?;
 
+    // (pair, whether the skill's task and the test task are of one family)
     let mut pairs = Vec::with_capacity(params.n * params.m);
-    for it in &iterations {
-        ensure!(
-            it.successes.len() == params.m,
-            "iteration {} has {} outcomes for m = {}",
-            it.train_idx,
-            it.successes.len(),
-            params.m
-        );
-        for (tau_prime, &successes) in header.test_tasks.iter().zip(&it.successes) {
-            pairs.push(PairRecord {
-                train_idx: it.train_idx,
-                train_task: it.train.id.clone(),
-                test_task: tau_prime.id.clone(),
-                train_features: it.train.features.clone(),
-                test_features: tau_prime.features.clone(),
-                trials: params.trials,
-                successes,
-            });
+    let mut same_family = Vec::with_capacity(params.n * params.m);
+    let (mut evaluate_s, mut n_rollouts) = (0.0, 0);
+    let mut train_s = None;
+    match &header.acquire {
+        None => {
+            for it in &iterations {
+                ensure!(
+                    it.successes.len() == params.m,
+                    "iteration {} has {} outcomes for m = {}",
+                    it.train_idx,
+                    it.successes.len(),
+                    params.m
+                );
+                for (tau_prime, &successes) in header.test_tasks.iter().zip(&it.successes) {
+                    pairs.push(pair(it, tau_prime, params.trials, successes));
+                    same_family.push(tau_prime.family == it.train.family);
+                }
+            }
+        }
+        Some(a) => {
+            let mut counts = Counts::new(params.n, params.m);
+            let mut spent = 0.0;
+            for b in 0..a.batches {
+                let path = batch_path(&dirs[0], b);
+                ensure!(
+                    path.is_file(),
+                    "batch {b} of {} is missing ({}); run gen-data again to finish it",
+                    a.batches,
+                    path.display()
+                );
+                let done: BatchDone = fsutil::read_json(&path)?;
+                counts
+                    .add(&done.labels)
+                    .with_context(|| format!("{}", path.display()))?;
+                evaluate_s += done.evaluate_s;
+                spent += done.train_s;
+            }
+            train_s = Some(spent);
+            n_rollouts += counts.total();
+            for (k, (&t, &s)) in counts.trials.iter().zip(&counts.successes).enumerate() {
+                if t > 0 {
+                    let (it, tau_prime) =
+                        (&iterations[k / params.m], &header.test_tasks[k % params.m]);
+                    pairs.push(pair(it, tau_prime, t, s));
+                    same_family.push(tau_prime.family == it.train.family);
+                }
+            }
         }
     }
-    let summary = summarize(&header, &iterations, &pairs);
+    let summary = summarize(&header, &iterations, &pairs, &same_family);
+    evaluate_s += iterations.iter().map(|it| it.evaluate_s).sum::<f64>();
+    n_rollouts += iterations.iter().map(|it| it.rollouts).sum::<u64>();
     let run = RunInfo {
         wall_clock_s,
         learn_s: iterations.iter().map(|it| it.learn_s).sum(),
-        evaluate_s: iterations.iter().map(|it| it.evaluate_s).sum(),
-        n_rollouts: iterations.iter().map(|it| it.rollouts).sum(),
+        evaluate_s,
+        n_rollouts,
         rollouts_per_s: if wall_clock_s > 0.0 {
-            iterations.iter().map(|it| it.rollouts).sum::<u64>() as f64 / wall_clock_s
+            n_rollouts as f64 / wall_clock_s
         } else {
             0.0
         },
+        acquire_train_s: train_s,
     };
     let manifest = Manifest {
         format_version: FORMAT_VERSION,
@@ -454,6 +722,7 @@ fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
         seed: params.seed,
         adl_version: header.adl_version.clone(),
         domain_config: header.domain_config.clone(),
+        acquire: header.acquire,
         summary,
         run,
     };
@@ -496,6 +765,7 @@ fn summarize(
     header: &Header,
     iterations: &[Iteration<Value, Value>],
     pairs: &[PairRecord],
+    same_family: &[bool],
 ) -> Summary {
     let trials = header.params.trials as f64;
     let mean = |xs: &[f64]| {
@@ -507,14 +777,11 @@ fn summarize(
     };
     let rates: Vec<f64> = pairs.iter().map(PairRecord::success_rate).collect();
     let (mut same, mut other) = (Vec::new(), Vec::new());
-    for it in iterations {
-        for (tau_prime, &s) in header.test_tasks.iter().zip(&it.successes) {
-            let rate = s as f64 / trials;
-            if tau_prime.family == it.train.family {
-                same.push(rate)
-            } else {
-                other.push(rate)
-            }
+    for (&rate, &same_family) in rates.iter().zip(same_family) {
+        if same_family {
+            same.push(rate)
+        } else {
+            other.push(rate)
         }
     }
     let families: BTreeSet<&str> = header
@@ -565,6 +832,7 @@ mod tests {
             out: out.to_path_buf(),
             shard,
             threads: Some(threads),
+            acquire: None,
         }
     }
 
@@ -721,6 +989,97 @@ mod tests {
                 .to_string()
                 .contains("shards")
         );
+    }
+
+    fn acquiring(out: &Path, threads: usize) -> GenDataOptions {
+        GenDataOptions {
+            acquire: Some(Acquire {
+                rollouts: 60,
+                batches: 3,
+                ensemble: 2,
+                max_epochs: Some(15),
+            }),
+            ..options(out, Shard::WHOLE, threads)
+        }
+    }
+
+    #[test]
+    fn active_algorithm_1_spends_its_budget_in_batches_deterministically_and_resumes() {
+        let tmp = tempfile::tempdir().unwrap();
+        let one = tmp.path().join("one");
+        let o = gen_data(&Toy::default(), Value::Null, &acquiring(&one, 1)).unwrap();
+        assert_eq!((o.computed, o.batches), (8, 3));
+        let manifest = o.manifest.unwrap();
+        assert_eq!(manifest.acquire.unwrap().rollouts, 60);
+        assert!(manifest.run.acquire_train_s.is_some());
+        // Own-task checks (8 skills x 4 trials) and the 60 labels.
+        assert_eq!(manifest.run.n_rollouts, 8 * 4 + 60);
+        let ds = dataset::Dataset::load(&one).unwrap();
+        assert_eq!(
+            ds.pairs.iter().map(|p| u64::from(p.trials)).sum::<u64>(),
+            60
+        );
+        assert!(ds.pairs.iter().all(|p| (1..=4).contains(&p.trials)));
+        assert_eq!(manifest.summary.n_pairs, ds.pairs.len());
+        // Batch 0 gave every skill its turn; the later ones went where the model chose.
+        let skills: BTreeSet<usize> = ds.pairs.iter().map(|p| p.train_idx).collect();
+        assert_eq!(skills.len(), 8);
+
+        // The skills are uniform Algorithm 1's, and so is a pair labelled as often.
+        let uniform = tmp.path().join("uniform");
+        gen_data(
+            &Toy::default(),
+            Value::Null,
+            &options(&uniform, Shard::WHOLE, 2),
+        )
+        .unwrap();
+        let full = dataset::Dataset::load(&uniform).unwrap();
+        assert_eq!(
+            std::fs::read(one.join(dataset::SKILLS_FILE)).unwrap(),
+            std::fs::read(uniform.join(dataset::SKILLS_FILE)).unwrap()
+        );
+        for p in ds.pairs.iter().filter(|p| p.trials == 4) {
+            let q = full
+                .pairs
+                .iter()
+                .find(|q| q.train_idx == p.train_idx && q.test_task == p.test_task)
+                .unwrap();
+            assert_eq!(p.successes, q.successes);
+        }
+
+        // Two threads, the same files; killed after a batch, resumed to the same files.
+        let two = tmp.path().join("two");
+        gen_data(&Toy::default(), Value::Null, &acquiring(&two, 2)).unwrap();
+        assert_eq!(identity(&one), identity(&two));
+        std::fs::remove_file(batch_path(&two, 2)).unwrap();
+        std::fs::remove_file(batch_path(&two, 1)).unwrap();
+        std::fs::remove_file(two.join(dataset::MANIFEST_FILE)).unwrap();
+        let again = gen_data(&Toy::default(), Value::Null, &acquiring(&two, 1)).unwrap();
+        assert_eq!((again.computed, again.resumed, again.batches), (0, 8, 2));
+        assert_eq!(identity(&one), identity(&two));
+
+        // Another budget into the same directory is refused, and so is a shard.
+        let mut other = acquiring(&one, 1);
+        other.acquire.as_mut().unwrap().rollouts = 61;
+        let err = gen_data(&Toy::default(), Value::Null, &other)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("other parameters"), "{err}");
+        let sharded = GenDataOptions {
+            shard: Shard { index: 0, count: 2 },
+            ..acquiring(&tmp.path().join("s"), 1)
+        };
+        let err = gen_data(&Toy::default(), Value::Null, &sharded)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("one machine"), "{err}");
+        // A budget of the whole grid is uniform gen-data.
+        let mut whole = acquiring(&tmp.path().join("w"), 1);
+        whole.acquire.as_mut().unwrap().rollouts = 8 * 6 * 4;
+        let err = gen_data(&Toy::default(), Value::Null, &whole)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("uniform gen-data"), "{err}");
     }
 
     #[test]

@@ -2,6 +2,8 @@
 //!
 //! - [`algorithm1`]: Algorithm 1 of the paper, `GetTrainingData(m, n)`, generic over any
 //!   [`adl_domain::Domain`];
+//! - [`acquire`]: active Algorithm 1, the labels spent in batches where the model is least
+//!   sure;
 //! - [`gen_data`]: its resumable, shardable runner and [`gen_data::merge`], writing a data set;
 //! - [`dataset`]: the data set format (pairs CSV, tasks, skills, manifest);
 //! - [`slurm`]: the shard of a job-array task and the `sbatch` scripts of a sharded run;
@@ -19,6 +21,7 @@
 //! reported through callbacks ([`adl_domain::Progress`], [`model::TrainEvent`]); nothing here
 //! prints.
 
+pub mod acquire;
 pub mod algorithm1;
 pub mod dataset;
 pub mod fsutil;

@@ -5,6 +5,11 @@
 //! Execution noise depends only on (sequence, task), so every budget's ADL pairs sequence by
 //! sequence with the oracle and with the largest budget.
 //!
+//! A budget is uniform (Algorithm 1 as written: every pair, `trials` times) or active
+//! (`gen-data --acquire`: at most so many of the n m trials executions, chosen by the model);
+//! the two are separate curves on the same axes, both measured against the largest uniform
+//! budget.
+//!
 //! This module turns those results into rows (one per budget and level), the CSV and the
 //! chart; running the budgets is `adl_commands::learning_curve`.
 
@@ -23,16 +28,26 @@ use crate::figure::write_chart;
 /// The policy whose cost the curve follows.
 pub const POLICY: &str = "adl";
 
+/// [`CurveRow::sampling`] of uniform Algorithm 1.
+pub const UNIFORM: &str = "uniform";
+
+/// [`CurveRow::sampling`] of active Algorithm 1.
+pub const ACTIVE: &str = "active";
+
 /// One budget of the curve: Algorithm 1's sizes and what came of them.
 #[derive(Clone, Debug)]
 pub struct Budget<'a> {
-    /// Its name, `NxMxT`.
+    /// Its name, `NxMxT` (uniform) or `NxMxT@R` (active).
     pub name: String,
+    /// Labelled rollouts: n m trials for a uniform budget, at most R for an active one.
+    pub rollouts: u64,
+    /// Whether its labels were chosen by the model (`gen-data --acquire`).
+    pub active: bool,
     /// Skills learned (training tasks n).
     pub n: usize,
     /// Test tasks m.
     pub m: usize,
-    /// Executions per (skill, test task) pair.
+    /// Executions per (skill, test task) pair (at most, for an active budget).
     pub trials: u32,
     /// The model's metrics on the held-out data set, skills described.
     pub described: &'a Metrics,
@@ -40,13 +55,6 @@ pub struct Budget<'a> {
     pub undescribed: &'a Metrics,
     /// The figure run of ADL with this budget's model.
     pub figure: &'a EvaluationReport,
-}
-
-impl Budget<'_> {
-    /// Labelled rollouts: n m trials.
-    pub fn rollouts(&self) -> u64 {
-        self.n as u64 * self.m as u64 * u64::from(self.trials)
-    }
 }
 
 /// A mean over sequences and its 95 % interval (Student's t).
@@ -74,15 +82,17 @@ impl Interval {
 /// One row of the curve: a budget at one level of pre-trained skills.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CurveRow {
-    /// The budget's name, `NxMxT`.
+    /// The budget's name, `NxMxT` or `NxMxT@R`.
     pub budget: String,
+    /// [`UNIFORM`] or [`ACTIVE`].
+    pub sampling: String,
     /// Skills learned.
     pub n: usize,
     /// Test tasks.
     pub m: usize,
-    /// Trials per pair.
+    /// Trials per pair (at most, for an active budget).
     pub trials: u32,
-    /// Labelled rollouts, n m trials.
+    /// Labelled rollouts.
     pub rollouts: u64,
     /// Pre-trained skills of the figure's level.
     pub pretrained: usize,
@@ -116,16 +126,21 @@ pub struct CurveRow {
     pub held_out_pairs: usize,
 }
 
-/// The rows of the curve, budgets in rollout order (ties in the given order), one per budget
-/// and level; `oracle` is a figure run of the oracle on the same sequences. The levels are
-/// those where every budget's ADL and the oracle ran on the same sequences.
+/// The rows of the curve, budgets in rollout order (active before uniform at equal rollouts,
+/// other ties in the given order), one per budget and level; `oracle` is a figure run of the
+/// oracle on the same sequences, and the largest uniform budget is the yardstick. The levels
+/// are those where every budget's ADL and the oracle ran on the same sequences.
 pub fn curve_rows(budgets: &[Budget<'_>], oracle: &EvaluationReport) -> Result<Vec<CurveRow>> {
     ensure!(
         !budgets.is_empty(),
         "a learning curve needs at least one budget"
     );
     let mut order: Vec<&Budget<'_>> = budgets.iter().collect();
-    order.sort_by_key(|b| b.rollouts());
+    order.sort_by_key(|b| (b.rollouts, !b.active));
+    ensure!(
+        !order[order.len() - 1].active,
+        "the largest budget of a learning curve must be uniform (it is the yardstick)"
+    );
     let oracle_cost = realised_costs(oracle, ORACLE);
     ensure!(
         !oracle_cost.is_empty(),
@@ -157,10 +172,11 @@ pub fn curve_rows(budgets: &[Budget<'_>], oracle: &EvaluationReport) -> Result<V
             let adl_minus_largest = Interval::of(&v.iter().map(|t| t.0 - t.2).collect::<Vec<_>>());
             rows.push(CurveRow {
                 budget: b.name.clone(),
+                sampling: if b.active { ACTIVE } else { UNIFORM }.to_string(),
                 n: b.n,
                 m: b.m,
                 trials: b.trials,
-                rollouts: b.rollouts(),
+                rollouts: b.rollouts,
                 pretrained,
                 sequences: v.len(),
                 adl_cost,
@@ -181,12 +197,17 @@ pub fn curve_rows(budgets: &[Budget<'_>], oracle: &EvaluationReport) -> Result<V
     Ok(rows)
 }
 
-/// The smallest budget from which on every budget's ADL passes `within` (for example
-/// [`CurveRow::within_largest_ci`] or [`CurveRow::within_largest_paired`]) at every level (the
-/// largest does, trivially; `None` for no rows).
-pub fn smallest_within(rows: &[CurveRow], within: impl Fn(&CurveRow) -> bool) -> Option<u64> {
+/// The smallest budget of one `sampling` ([`UNIFORM`] or [`ACTIVE`]) from which on every
+/// budget of that sampling passes `within` (for example [`CurveRow::within_largest_ci`] or
+/// [`CurveRow::within_largest_paired`]) at every level (the largest uniform does, trivially;
+/// `None` for no rows).
+pub fn smallest_within(
+    rows: &[CurveRow],
+    sampling: &str,
+    within: impl Fn(&CurveRow) -> bool,
+) -> Option<u64> {
     let mut by_budget: Vec<(u64, bool)> = Vec::new();
-    for r in rows {
+    for r in rows.iter().filter(|r| r.sampling == sampling) {
         match by_budget.last_mut() {
             Some((rollouts, ok)) if *rollouts == r.rollouts => *ok &= within(r),
             _ => by_budget.push((r.rollouts, within(r))),
@@ -208,6 +229,7 @@ pub fn curve_csv(rows: &[CurveRow]) -> Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "budget",
+        "sampling",
         "n",
         "m",
         "trials",
@@ -236,6 +258,7 @@ pub fn curve_csv(rows: &[CurveRow]) -> Result<Vec<u8>> {
     for r in rows {
         let mut record = vec![
             r.budget.clone(),
+            r.sampling.clone(),
             r.n.to_string(),
             r.m.to_string(),
             r.trials.to_string(),
@@ -265,23 +288,33 @@ pub fn curve_csv(rows: &[CurveRow]) -> Result<Vec<u8>> {
     w.into_inner().context("cannot render CSV")
 }
 
-/// The chart: three panels against the labelled rollouts (log axis): ADL's cost minus the
-/// oracle's per level (paired 95 % intervals), the held-out Brier score on rates and the
-/// held-out calibration error (skills described, and not).
+/// The chart against the labelled rollouts (log axis): ADL's cost minus the oracle's per level
+/// (paired 95 % intervals), a panel per sampling present (uniform, then active), the held-out
+/// Brier score on rates and the held-out calibration error (skills described, and not; per
+/// sampling when both are present).
 pub fn curve_chart(rows: &[CurveRow]) -> Chart {
     let mut levels: Vec<usize> = rows.iter().map(|r| r.pretrained).collect();
     levels.sort_unstable();
     levels.dedup();
-    let mut budgets: Vec<&CurveRow> = Vec::new();
-    for r in rows {
-        if budgets.last().is_none_or(|b| b.rollouts != r.rollouts) {
-            budgets.push(r);
+    let samplings: Vec<&str> = [UNIFORM, ACTIVE]
+        .into_iter()
+        .filter(|s| rows.iter().any(|r| r.sampling == *s))
+        .collect();
+    let both = samplings.len() > 1;
+    // The first row of each budget of a sampling.
+    let budgets = |sampling: &str| -> Vec<&CurveRow> {
+        let mut v: Vec<&CurveRow> = Vec::new();
+        for r in rows.iter().filter(|r| r.sampling == sampling) {
+            if v.last().is_none_or(|b| b.budget != r.budget) {
+                v.push(r);
+            }
         }
-    }
-    let panel = |title: &str, y_label: &str, series: Vec<Series>| LineChart {
+        v
+    };
+    let panel = |title: String, y_label: &str, series: Vec<Series>| LineChart {
         width: 640,
         height: 420,
-        title: Some(title.to_string()),
+        title: Some(title),
         x_label: "labelled rollouts (log scale)".into(),
         y_label: y_label.to_string(),
         series,
@@ -293,54 +326,70 @@ pub fn curve_chart(rows: &[CurveRow]) -> Chart {
         low: y,
         high: y,
     };
-    let metric = |name: &str, f: fn(&CurveRow) -> f64| Series {
-        name: name.to_string(),
-        points: budgets
-            .iter()
-            .map(|r| exact(r.rollouts as f64, f(r)))
-            .collect(),
+    let named = |sampling: &str, name: &str| {
+        if both {
+            format!("{sampling}, {name}")
+        } else {
+            name.to_string()
+        }
     };
-    let distance = levels
-        .iter()
-        .map(|&level| Series {
-            name: format!("{level} pre-trained"),
-            points: rows
-                .iter()
-                .filter(|r| r.pretrained == level)
-                .map(|r| ErrorPoint {
-                    x: r.rollouts as f64,
-                    y: r.adl_minus_oracle.mean,
-                    low: r.adl_minus_oracle.low,
-                    high: r.adl_minus_oracle.high,
+    let metric = |f: fn(&CurveRow) -> f64, g: fn(&CurveRow) -> f64| -> Vec<Series> {
+        samplings
+            .iter()
+            .flat_map(|&sampling| {
+                [("skill described", f), ("not described", g)].map(|(name, h)| Series {
+                    name: named(sampling, name),
+                    points: budgets(sampling)
+                        .iter()
+                        .map(|r| exact(r.rollouts as f64, h(r)))
+                        .collect(),
                 })
-                .collect(),
-        })
-        .collect();
-    Chart::Panels(Panels {
-        columns: 3,
-        panels: vec![
+            })
+            .collect()
+    };
+    let mut panels: Vec<LineChart> = samplings
+        .iter()
+        .map(|&sampling| {
+            let distance = levels
+                .iter()
+                .map(|&level| Series {
+                    name: format!("{level} pre-trained"),
+                    points: rows
+                        .iter()
+                        .filter(|r| r.pretrained == level && r.sampling == sampling)
+                        .map(|r| ErrorPoint {
+                            x: r.rollouts as f64,
+                            y: r.adl_minus_oracle.mean,
+                            low: r.adl_minus_oracle.low,
+                            high: r.adl_minus_oracle.high,
+                        })
+                        .collect(),
+                })
+                .collect();
             panel(
-                "ADL minus the oracle",
+                if both {
+                    format!("ADL minus the oracle, {sampling}")
+                } else {
+                    "ADL minus the oracle".to_string()
+                },
                 "realised cost difference (paired mean, 95 % CI)",
                 distance,
-            ),
-            panel(
-                "held-out Brier score on rates",
-                "Brier score",
-                vec![
-                    metric("skill described", |r| r.brier_rate),
-                    metric("not described", |r| r.brier_rate_undescribed),
-                ],
-            ),
-            panel(
-                "held-out calibration error",
-                "ECE (10 bins)",
-                vec![
-                    metric("skill described", |r| r.ece),
-                    metric("not described", |r| r.ece_undescribed),
-                ],
-            ),
-        ],
+            )
+        })
+        .collect();
+    panels.push(panel(
+        "held-out Brier score on rates".into(),
+        "Brier score",
+        metric(|r| r.brier_rate, |r| r.brier_rate_undescribed),
+    ));
+    panels.push(panel(
+        "held-out calibration error".into(),
+        "ECE (10 bins)",
+        metric(|r| r.ece, |r| r.ece_undescribed),
+    ));
+    Chart::Panels(Panels {
+        columns: if both { 2 } else { 3 },
+        panels,
     })
 }
 
@@ -365,6 +414,7 @@ mod tests {
         };
         CurveRow {
             budget: format!("{rollouts}x1x1"),
+            sampling: UNIFORM.to_string(),
             n: rollouts as usize,
             m: 1,
             trials: 1,
@@ -398,27 +448,27 @@ mod tests {
         let (t, f) = (true, false);
         let ci = |r: &CurveRow| r.within_largest_ci;
         assert_eq!(
-            smallest_within(&rows(&[[t, f], [t, t], [t, t]]), ci),
+            smallest_within(&rows(&[[t, f], [t, t], [t, t]]), UNIFORM, ci),
             Some(2)
         );
         // A budget out at one level breaks the run of the larger ones.
         assert_eq!(
-            smallest_within(&rows(&[[t, t], [f, t], [t, t]]), ci),
+            smallest_within(&rows(&[[t, t], [f, t], [t, t]]), UNIFORM, ci),
             Some(3)
         );
         assert_eq!(
-            smallest_within(&rows(&[[t, t], [t, t], [t, t]]), ci),
+            smallest_within(&rows(&[[t, t], [t, t], [t, t]]), UNIFORM, ci),
             Some(1)
         );
-        assert_eq!(smallest_within(&[], ci), None);
+        assert_eq!(smallest_within(&[], UNIFORM, ci), None);
         // The criterion is the caller's: here the paired one, set opposite to the other.
         let paired = |r: &CurveRow| r.within_largest_paired;
         assert_eq!(
-            smallest_within(&rows(&[[f, f], [t, f], [f, f]]), paired),
+            smallest_within(&rows(&[[f, f], [t, f], [f, f]]), UNIFORM, paired),
             Some(3)
         );
         assert_eq!(
-            smallest_within(&rows(&[[f, f], [f, f], [f, f]]), paired),
+            smallest_within(&rows(&[[f, f], [f, f], [f, f]]), UNIFORM, paired),
             Some(1)
         );
         // One CSV line per row, every interval's three columns.
@@ -426,7 +476,7 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 3);
         assert_eq!(lines[0].split(',').count(), lines[1].split(',').count());
-        assert!(lines[1].starts_with("1x1x1,1,1,1,1,0,2,0,0,0,"));
+        assert!(lines[1].starts_with("1x1x1,uniform,1,1,1,1,0,2,0,0,0,"));
         // The chart: one distance series per level, two per metric panel.
         let Chart::Panels(p) = curve_chart(&rows(&[[t, f], [t, t]])) else {
             panic!("panels expected")
@@ -434,5 +484,23 @@ mod tests {
         assert_eq!(p.panels.len(), 3);
         assert_eq!(p.panels[0].series.len(), 2);
         assert!(p.panels.iter().all(|c| c.log_x));
+        // Active budgets: a curve of their own beside the uniform one, judged on their own.
+        let mut mixed = rows(&[[t, t], [t, t]]);
+        for r in rows(&[[f, t], [t, t]]) {
+            mixed.push(CurveRow {
+                budget: format!("{}@1", r.budget),
+                sampling: ACTIVE.to_string(),
+                ..r
+            });
+        }
+        assert_eq!(smallest_within(&mixed, UNIFORM, ci), Some(1));
+        assert_eq!(smallest_within(&mixed, ACTIVE, ci), Some(2));
+        let Chart::Panels(p) = curve_chart(&mixed) else {
+            panic!("panels expected")
+        };
+        assert_eq!(p.panels.len(), 4);
+        assert_eq!(p.panels[1].series.len(), 2);
+        assert_eq!(p.panels[1].series[0].points.len(), 2);
+        assert_eq!(p.panels[2].series.len(), 4);
     }
 }

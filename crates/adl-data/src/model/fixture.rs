@@ -48,6 +48,7 @@ pub(crate) fn write_dataset(dir: &Path) {
         seed: 1,
         adl_version: "test".into(),
         domain_config: serde_json::json!({}),
+        acquire: None,
         summary: Summary {
             n_pairs: pairs.len(),
             positive_fraction: 0.33,
@@ -63,6 +64,7 @@ pub(crate) fn write_dataset(dir: &Path) {
             evaluate_s: 0.0,
             n_rollouts: 0,
             rollouts_per_s: 0.0,
+            acquire_train_s: None,
         },
     };
     fsutil::write_atomic(
