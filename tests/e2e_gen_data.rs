@@ -113,9 +113,17 @@ fn bad_flags_are_one_line_errors() {
             vec!["--scenes", "/nonexistent/scenes"],
             "/nonexistent/scenes",
         ),
+        (vec!["--acquire", "40", "--batches", "1"], "at least 2"),
+        (vec!["--acquire", "40", "--shard", "0/2"], "one machine"),
+        (
+            vec!["--n", "2", "--m", "2", "--trials", "1", "--acquire", "4"],
+            "uniform gen-data",
+        ),
+        (vec!["--batches", "3"], "--acquire"),
     ] {
         let mut args = vec!["gen-data", "--out", out.as_str()];
         args.extend(flags.iter().copied());
         assert_one_line_error(&args, needle);
     }
+    assert!(!tmp.path().join("x").join("manifest.json").exists());
 }

@@ -12,8 +12,8 @@
 //!   turn, each skill's test tasks in an order drawn from the seed;
 //! - batch b >= 1 trains the precondition model (the default deep ensemble, its seed drawn from
 //!   the seed and b) on every label of the batches before it, predicts every pair, and gives
-//!   its trials to the pairs where one more execution would tell the most about the success
-//!   rate ([`trial_value`]), greedily, at most `trials` per pair in all.
+//!   one execution each to the pairs where it would tell the most about the success rate
+//!   ([`trial_value`], [`choose`]), at most `trials` per pair over all batches.
 //!
 //! A plan's expected cost is linear in each success rate it uses (a failed act costs the
 //! fix), so the variance of a rate is the variance of the cost term it enters: the batch
@@ -259,12 +259,12 @@ pub struct Belief {
 
 /// How much the `k+1`-th execution of a pair in this batch reduces the variance of its success
 /// rate: `V_k - V_{k+1}` with `V_k = V a / (a + k V)`, `V = (p (1 - p) sd)^2` the model's
-/// variance of the rate and `a = p (1 - p)` one execution's. Decreasing in k, so spending
-/// trials greedily by it maximises the total reduction.
+/// variance of the rate (at most `a / 3`, a Beta prior of mean p worth two executions, as
+/// unsure as a uniform prior at p = 1/2) and `a = p (1 - p)` one execution's. Decreasing in k.
 pub fn trial_value(belief: Belief, k: u32) -> f64 {
     let p = belief.p.clamp(0.0, 1.0);
     let a = p * (1.0 - p);
-    let v = (a * belief.member_sd).powi(2);
+    let v = (a * belief.member_sd).powi(2).min(a / 3.0);
     if !(a > 0.0 && v > 0.0 && v.is_finite()) {
         return 0.0;
     }
@@ -272,10 +272,14 @@ pub fn trial_value(belief: Belief, k: u32) -> f64 {
     left(k) - left(k + 1)
 }
 
-/// Requests of `budget` trials, at most `max_trials` per pair in all, given greedily to the
-/// executions of highest [`trial_value`] (ties to the lower pair index); `beliefs[k]` is the
-/// model's of pair k. Pairs the model knows nothing new of (value 0) get trials only when
-/// nothing else is left, then in [`spread_evenly`]'s order.
+/// Requests of `budget` trials: one execution each for the pairs of highest first-execution
+/// [`trial_value`] (ties to the lower pair index) among those below `max_trials`;
+/// `beliefs[k]` is the model's of pair k. A batch gives a pair at most one execution: a label
+/// on another pair teaches the model more than a second one on the same pair (measured: a
+/// greedy choice by [`trial_value`] that piled up to `max_trials` on the most disputed pairs
+/// did worse on held-out skills than one execution each, and worse than uniform at 6,144).
+/// When fewer pairs than `budget` are of positive value, the rest is spread evenly
+/// ([`spread_evenly`]).
 pub fn choose(
     counts: &Counts,
     beliefs: &[Belief],
@@ -283,58 +287,33 @@ pub fn choose(
     budget: u64,
     seed: u64,
 ) -> Vec<Request> {
-    use std::cmp::{Ordering, Reverse};
-    use std::collections::BinaryHeap;
-
-    #[derive(PartialEq)]
-    struct Key(f64, Reverse<usize>);
-    impl Eq for Key {}
-    impl PartialOrd for Key {
-        fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-            Some(self.cmp(other))
-        }
-    }
-    impl Ord for Key {
-        fn cmp(&self, other: &Self) -> Ordering {
-            self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
-        }
-    }
-
-    let mut added = vec![0u32; counts.trials.len()];
-    let mut heap: BinaryHeap<Key> = beliefs
+    let mut order: Vec<(f64, usize)> = beliefs
         .iter()
         .enumerate()
         .filter(|&(k, _)| counts.trials[k] < max_trials)
-        .map(|(k, &b)| Key(trial_value(b, 0), Reverse(k)))
-        .filter(|key| key.0 > 0.0)
+        .map(|(k, &b)| (trial_value(b, 0), k))
+        .filter(|&(v, _)| v > 0.0)
         .collect();
-    let mut left = budget;
-    while left > 0 {
-        let Some(Key(_, Reverse(k))) = heap.pop() else {
-            break;
-        };
-        added[k] += 1;
-        left -= 1;
-        if counts.trials[k] + added[k] < max_trials {
-            let value = trial_value(beliefs[k], added[k]);
-            if value > 0.0 {
-                heap.push(Key(value, Reverse(k)));
-            }
-        }
+    order.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    let mut added = vec![0u32; counts.trials.len()];
+    let taken = order
+        .len()
+        .min(usize::try_from(budget).unwrap_or(usize::MAX));
+    for &(_, k) in &order[..taken] {
+        added[k] = 1;
     }
-    let mut requests = requests_of(counts, &added);
-    if left > 0 {
-        // Every pair of positive value is at max_trials: the rest evenly.
-        let mut so_far = counts.clone();
-        so_far
-            .trials
-            .iter_mut()
-            .zip(&added)
-            .for_each(|(t, a)| *t += a);
-        let rest = spread_evenly(&so_far, max_trials, left, seed);
-        requests = merge_requests(counts, &added, &rest);
+    let left = budget - taken as u64;
+    if left == 0 {
+        return requests_of(counts, &added);
     }
-    requests
+    let mut so_far = counts.clone();
+    so_far
+        .trials
+        .iter_mut()
+        .zip(&added)
+        .for_each(|(t, a)| *t += a);
+    let rest = spread_evenly(&so_far, max_trials, left, seed);
+    merge_requests(counts, &added, &rest)
 }
 
 /// `added` plus the requests `rest` (made on top of it), as one request per pair.
@@ -484,7 +463,18 @@ mod tests {
             0.0
         );
         // The variance left after k more is V a / (a + k V); all of it is spent eventually.
-        let (p, sd) = (0.3, 0.8);
+        // No rate is less known than under a uniform prior: beyond it, disagreement adds nothing.
+        let very = |sd: f64| {
+            trial_value(
+                Belief {
+                    p: 0.5,
+                    member_sd: sd,
+                },
+                0,
+            )
+        };
+        assert_eq!(very(5.0), very(50.0));
+        let (p, sd): (f64, f64) = (0.3, 0.8);
         let v = (p * (1.0 - p) * sd).powi(2);
         let spent: f64 = (0..10_000)
             .map(|k| trial_value(Belief { p, member_sd: sd }, k))
@@ -530,19 +520,24 @@ mod tests {
                 member_sd: 0.1,
             },
         ];
-        let r = choose(&counts, &beliefs, 3, 4, 1);
+        let r = choose(&counts, &beliefs, 3, 3, 1);
         let mut c = counts.clone();
         c.add(&r.iter().map(|q| label(q, 0)).collect::<Vec<_>>())
             .unwrap();
-        // Pair 0 has room for one more, pair 2 takes the rest before the sure ones get any.
-        assert_eq!(c.trials, vec![3, 0, 3, 0, 0, 0]);
-        // A budget beyond the pairs of positive value is spread over the others.
+        // The two disputed pairs first, then the first of the equally sure ones; one each.
+        assert_eq!(c.trials, vec![3, 1, 1, 0, 0, 0]);
+        let r = choose(&counts, &beliefs, 2, 3, 1);
+        assert!(
+            r.iter().all(|q| q.skill * 3 + q.task != 0),
+            "pair 0 is at the cap"
+        );
+        // A budget beyond the pairs of positive value is spread over the rest, to the cap.
         let r = choose(&counts, &beliefs, 3, 16, 1);
         let mut c = counts.clone();
         c.add(&r.iter().map(|q| label(q, 0)).collect::<Vec<_>>())
             .unwrap();
         assert_eq!(c.total(), 18);
-        assert!(c.trials.iter().all(|&t| t <= 3));
+        assert!(c.trials.iter().all(|&t| t == 3));
         assert_eq!(
             r.len(),
             r.iter()
