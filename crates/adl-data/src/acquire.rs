@@ -555,44 +555,25 @@ mod tests {
         let uniform = iteration(&toy, &p, &s, 2);
         let tasks: Vec<[u8; 2]> = s.iter().map(|e| e.task).collect();
         let skills = [uniform.skill; 3];
-        let all = execute(
-            &toy,
-            &p,
-            &skills,
-            &tasks,
-            &[Request {
-                skill: 2,
-                task: 3,
-                first_trial: 0,
-                trials: 3,
-            }],
-        );
+        // Trials `first..first + trials` of skill 2 on test task 3.
+        let run = |first_trial: u32, trials: u32| {
+            execute(
+                &toy,
+                &p,
+                &skills,
+                &tasks,
+                &[Request {
+                    skill: 2,
+                    task: 3,
+                    first_trial,
+                    trials,
+                }],
+            )[0]
+        };
+        let all = [run(0, 3)];
         assert_eq!(all[0].successes, uniform.successes[3]);
         // In two requests, the same outcomes.
-        let first = execute(
-            &toy,
-            &p,
-            &skills,
-            &tasks,
-            &[Request {
-                skill: 2,
-                task: 3,
-                first_trial: 0,
-                trials: 1,
-            }],
-        );
-        let rest = execute(
-            &toy,
-            &p,
-            &skills,
-            &tasks,
-            &[Request {
-                skill: 2,
-                task: 3,
-                first_trial: 1,
-                trials: 2,
-            }],
-        );
+        let (first, rest) = ([run(0, 1)], [run(1, 2)]);
         assert_eq!(first[0].successes + rest[0].successes, uniform.successes[3]);
         assert_eq!(
             first[0].successes,
