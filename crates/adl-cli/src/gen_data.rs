@@ -15,6 +15,9 @@ use crate::slurm::{SlurmFlags, parse_shard, print_slurm};
 /// `--seed`'s help (its default is gen-data's, `adl_commands::gen_data::SEED`).
 const SEED_HELP: &str = "Base seed: the same seed gives the same data set, byte for byte";
 
+/// `--batches`' help (its default is `adl_data::acquire::DEFAULT_BATCHES`).
+const BATCHES_HELP: &str = "With --acquire: the batches the labels are spent in (the first spread evenly over the skills, each later one chosen by a model trained on the labels before it)";
+
 /// The flags that define a gen-data run's data (shared by `gen-data` and `slurm gen-data`).
 #[derive(clap::Args)]
 pub struct DataArgs {
@@ -88,8 +91,12 @@ pub struct Args {
     acquire: Option<u64>,
     /// With --acquire: the batches the labels are spent in (the first spread evenly over the
     /// skills, each later one chosen by a model trained on the labels before it)
-    #[arg(long, default_value_t = adl_data::acquire::DEFAULT_BATCHES, requires = "acquire")]
-    batches: usize,
+    #[arg(
+        long,
+        help = default_help(BATCHES_HELP, adl_data::acquire::DEFAULT_BATCHES),
+        long_help = default_long_help(BATCHES_HELP, adl_data::acquire::DEFAULT_BATCHES)
+    )]
+    batches: Option<usize>,
 }
 
 /// Flags of `adl merge`.
@@ -105,10 +112,15 @@ pub struct MergeArgs {
 
 /// Run `adl gen-data`.
 pub fn run(args: Args) -> Result<()> {
+    anyhow::ensure!(
+        args.batches.is_none() || args.acquire.is_some(),
+        "--batches is a setting of --acquire, which is not given"
+    );
+    let batches = args.batches.unwrap_or(adl_data::acquire::DEFAULT_BATCHES);
     let request = args.data.request(
         args.threads,
         args.shard.unwrap_or(ShardSpec::Whole),
-        args.acquire.map(|r| Acquire::new(r, args.batches)),
+        args.acquire.map(|r| Acquire::new(r, batches)),
     );
     let bars = Phases::new("");
     let report = adl_commands::gen_data::gen_data(&request, &|phase, done, total| {
