@@ -1,4 +1,4 @@
-//! Crash tests: `gen-data`, `merge`, `train`, `figure` and a `session` with `--state`, each
+//! Crash tests: `gen-data` (uniform and `--acquire`), `merge`, `train`, `figure` and a `session` with `--state`, each
 //! killed with SIGKILL at random moments, over and over. After every kill each output file is
 //! absent, the old one or a whole new one (a model directory as a whole: absent, the old
 //! model or the new one); after the last kill a rerun finishes, leaves no temporary behind and
@@ -6,7 +6,8 @@
 //!
 //! Timing fields differ between any two runs and are compared as zero: the manifest's `run`
 //! (wall clock, learn and evaluate seconds, rollouts per second), `learn_s` and `evaluate_s` of
-//! gen-data's `progress/iter-*.json`, `wall_clock_s` of its `progress/shard-*.json`, and
+//! gen-data's `progress/iter-*.json`, `wall_clock_s` of its `progress/shard-*.json`,
+//! `train_s` and `evaluate_s` of `--acquire`'s `progress/batch-*.json`, and
 //! `train_seconds` of a model's `metrics.json`. Everything else is compared byte for byte.
 //!
 //! Kills per command: `ADL_CRASH_KILLS` (default 4; `cargo xtask crash --kills N` runs this
@@ -145,6 +146,7 @@ fn without_timings(rel: &str, bytes: Vec<u8>) -> Vec<u8> {
         "metrics.json" => &["train_seconds"],
         n if n.starts_with("iter-") => &["learn_s", "evaluate_s"],
         n if n.starts_with("shard-") => &["wall_clock_s"],
+        n if n.starts_with("batch-") => &["train_s", "evaluate_s"],
         _ => return bytes,
     };
     let mut value: Value =
@@ -298,6 +300,36 @@ fn killed_gen_data_merge_train_and_figure_leave_whole_files_and_resume_to_the_sa
         let _ = std::fs::remove_dir_all(&killed);
     };
     kill_repeatedly(&args, length, 1, &check, &finished, &reset);
+
+    // gen-data --acquire: batches chosen by a model; the same, batch files included.
+    let acquire = ["--acquire", "100", "--batches", "3"];
+    let reference = t.join("acquired");
+    let length = run(&gen_data_args(&reference, &acquire));
+    let (want_acquired, _) = snapshot(&reference);
+    assert!(want_acquired.contains_key("progress/batch-02.json"));
+    let killed = t.join("acquired-killed");
+    let args = gen_data_args(&killed, &acquire);
+    let check = |k: usize| {
+        let (now, _) = snapshot(&killed);
+        each_file_old_or_new(
+            &now,
+            &BTreeMap::new(),
+            &want_acquired,
+            &format!("gen-data --acquire kill {k}"),
+        );
+    };
+    let finished = || {
+        let (got, temporaries) = snapshot(&killed);
+        assert_eq!(
+            got, want_acquired,
+            "gen-data --acquire resumed to other bytes"
+        );
+        assert!(temporaries.is_empty(), "{temporaries:?}");
+    };
+    let reset = || {
+        let _ = std::fs::remove_dir_all(&killed);
+    };
+    kill_repeatedly(&args, length, 7, &check, &finished, &reset);
 
     // merge: two shards joined; every file absent or whole new.
     let shards: Vec<PathBuf> = (0..2).map(|i| t.join(format!("shard-{i}"))).collect();
