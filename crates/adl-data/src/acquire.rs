@@ -141,6 +141,19 @@ pub struct Label {
     pub successes: u32,
 }
 
+impl Label {
+    /// `request` executed, with `successes` among its trials.
+    pub fn of(request: &Request, successes: u32) -> Label {
+        Label {
+            skill: request.skill,
+            task: request.task,
+            first_trial: request.first_trial,
+            trials: request.trials,
+            successes,
+        }
+    }
+}
+
 /// Trials and successes of every pair so far: entry `i * m + j` for skill i on test task j.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Counts {
@@ -351,13 +364,7 @@ pub fn execute<D: Domain>(
                     u32::from(domain.execute(&skills[r.skill], &test_tasks[r.task], seed))
                 })
                 .sum();
-            Label {
-                skill: r.skill,
-                task: r.task,
-                first_trial: r.first_trial,
-                trials: r.trials,
-                successes,
-            }
+            Label::of(r, successes)
         })
         .collect()
 }
@@ -406,7 +413,7 @@ mod tests {
         // The whole grid but one execution: every pair at the cap but one.
         let r = spread_evenly(&counts, 3, 59, 1);
         let mut c = counts.clone();
-        c.add(&r.iter().map(|q| label(q, 0)).collect::<Vec<_>>())
+        c.add(&r.iter().map(|q| Label::of(q, 0)).collect::<Vec<_>>())
             .unwrap();
         assert_eq!(c.total(), 59);
         assert!(c.trials.iter().all(|&t| t <= 3));
@@ -416,16 +423,6 @@ mod tests {
             spread_evenly(&counts, 3, 10, 1),
             spread_evenly(&counts, 3, 10, 2)
         );
-    }
-
-    fn label(r: &Request, successes: u32) -> Label {
-        Label {
-            skill: r.skill,
-            task: r.task,
-            first_trial: r.first_trial,
-            trials: r.trials,
-            successes,
-        }
     }
 
     #[test]
@@ -522,7 +519,7 @@ mod tests {
         ];
         let r = choose(&counts, &beliefs, 3, 3, 1);
         let mut c = counts.clone();
-        c.add(&r.iter().map(|q| label(q, 0)).collect::<Vec<_>>())
+        c.add(&r.iter().map(|q| Label::of(q, 0)).collect::<Vec<_>>())
             .unwrap();
         // The two disputed pairs first, then the first of the equally sure ones; one each.
         assert_eq!(c.trials, vec![3, 1, 1, 0, 0, 0]);
@@ -534,7 +531,7 @@ mod tests {
         // A budget beyond the pairs of positive value is spread over the rest, to the cap.
         let r = choose(&counts, &beliefs, 3, 16, 1);
         let mut c = counts.clone();
-        c.add(&r.iter().map(|q| label(q, 0)).collect::<Vec<_>>())
+        c.add(&r.iter().map(|q| Label::of(q, 0)).collect::<Vec<_>>())
             .unwrap();
         assert_eq!(c.total(), 18);
         assert!(c.trials.iter().all(|&t| t == 3));

@@ -351,22 +351,18 @@ fn label_batches<D: Domain>(
         })
         .collect::<Result<_>>()?;
     let tasks: Vec<D::Task> = test_tasks.iter().map(|e| e.task.clone()).collect();
+    let describes = !domain.skill_feature_names().is_empty();
+    let described: Vec<Option<Vec<f64>>> = skills
+        .iter()
+        .map(|s| describes.then(|| domain.skill_features(s)))
+        .collect();
     let mut counts = Counts::new(params.n, params.m);
     let mut computed = 0;
     for b in 0..a.batches {
         on_progress(BATCH_PHASE, b as u64, a.batches as u64);
         let path = batch_path(out, b);
         if path.is_file() {
-            let done: BatchDone = fsutil::read_json(&path)?;
-            ensure!(
-                done.batch == b,
-                "{} records batch {} (expected {b})",
-                path.display(),
-                done.batch
-            );
-            counts
-                .add(&done.labels)
-                .with_context(|| format!("{}", path.display()))?;
+            read_batch(out, b, &mut counts)?;
             continue;
         }
         let budget = a.batch_rollouts(b);
@@ -380,7 +376,7 @@ fn label_batches<D: Domain>(
                 a,
                 b,
                 &iterations,
-                &skills,
+                &described,
                 &counts,
                 on_progress,
             )
@@ -408,9 +404,26 @@ fn label_batches<D: Domain>(
     Ok(computed)
 }
 
+/// Batch `b` of the run in `out`, its labels added to `counts`.
+fn read_batch(out: &Path, b: usize, counts: &mut Counts) -> Result<BatchDone> {
+    let path = batch_path(out, b);
+    let done: BatchDone = fsutil::read_json(&path)?;
+    ensure!(
+        done.batch == b,
+        "{} records batch {} (expected {b})",
+        path.display(),
+        done.batch
+    );
+    counts
+        .add(&done.labels)
+        .with_context(|| format!("{}", path.display()))?;
+    Ok(done)
+}
+
 /// The beliefs of the model that chooses batch `b` about every pair (entry `i * m + j`):
 /// the default precondition model with `a`'s ensemble, trained on `counts` (each pair's
-/// success rate, grouped by skill, skills described where the domain describes them).
+/// success rate, grouped by skill); `described[i]`: skill i's description, where the domain
+/// describes its skills.
 #[allow(clippy::too_many_arguments)]
 fn beliefs<D: Domain>(
     domain: &D,
@@ -418,16 +431,12 @@ fn beliefs<D: Domain>(
     a: &Acquire,
     b: usize,
     iterations: &[Iteration<Value, Value>],
-    skills: &[D::Skill],
+    described: &[Option<Vec<f64>>],
     counts: &Counts,
     on_progress: &Progress,
 ) -> Result<Vec<Belief>> {
     let params = header.params;
     let skill_names = domain.skill_feature_names();
-    let described: Vec<Option<Vec<f64>>> = skills
-        .iter()
-        .map(|s| (!skill_names.is_empty()).then(|| domain.skill_features(s)))
-        .collect();
     let m = params.m;
     let mut samples = Vec::new();
     for (k, (&t, &s)) in counts.trials.iter().zip(&counts.successes).enumerate() {
@@ -677,10 +686,7 @@ fn assemble(out: &Path, dirs: &[PathBuf]) -> Result<Manifest> {
                     a.batches,
                     path.display()
                 );
-                let done: BatchDone = fsutil::read_json(&path)?;
-                counts
-                    .add(&done.labels)
-                    .with_context(|| format!("{}", path.display()))?;
+                let done = read_batch(&dirs[0], b, &mut counts)?;
                 evaluate_s += done.evaluate_s;
                 spent += done.train_s;
             }
